@@ -1,0 +1,5 @@
+include(GoogleTest)
+add_subdirectory(model)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plant/CMakeLists.txt)
+  add_subdirectory(plant)
+endif()

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package Singularis needs to build, test and benchmark.
+# Idempotent: apt-get skips what is already installed. Needs root (or sudo).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config git
+  libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev nlohmann-json3-dev
+  libode-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libgtest-dev libgmock-dev libbenchmark-dev
+  liborocos-kdl-dev
+  libxml2-dev libzstd-dev liblz4-dev
+  python3 python3-numpy python3-matplotlib
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} packages present"
+fi

@@ -1,0 +1,101 @@
+#include "args.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+namespace singularis::cli {
+
+Args::Args(int argc, char** argv, int first, const std::vector<std::string>& options,
+           const std::vector<std::string>& flags) {
+  auto listed = [](const std::vector<std::string>& v, const std::string& s) {
+    return std::find(v.begin(), v.end(), s) != v.end();
+  };
+  for (int i = first; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) != 0 || a.size() == 2) {
+      positional_.push_back(a);
+      continue;
+    }
+    std::string name = a.substr(2), value;
+    bool inline_value = false;
+    if (auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+      inline_value = true;
+    }
+    if (values_.count(name)) throw UsageError("option --" + name + " given twice");
+    if (listed(flags, name)) {
+      if (inline_value) throw UsageError("option --" + name + " takes no value");
+      values_[name] = "";
+    } else if (listed(options, name)) {
+      if (!inline_value) {
+        if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
+        value = argv[++i];
+      }
+      values_[name] = value;
+    } else {
+      std::string valid;
+      for (const auto& o : options) valid += " --" + o;
+      for (const auto& f : flags) valid += " --" + f;
+      throw UsageError("unknown option --" + name + " (valid:" + valid + ")");
+    }
+  }
+}
+
+const std::string& Args::get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) throw UsageError("option --" + name + " is required");
+  return it->second;
+}
+
+std::string Args::getOr(const std::string& name, const std::string& fallback) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? fallback : it->second;
+}
+
+double parseNumber(const std::string& text, const std::string& option) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw UsageError("--" + option + ": expected a finite number, got '" + text + "'");
+  return v;
+}
+
+VectorX parseVector(const std::string& text, int count, const std::string& option) {
+  std::vector<std::string> parts;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = text.find(',', start);
+    parts.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (count >= 0 && static_cast<int>(parts.size()) != count)
+    throw UsageError("--" + option + ": expected " + std::to_string(count) + " comma-separated numbers, got " +
+                     std::to_string(parts.size()) + " in '" + text + "'");
+  if (static_cast<int>(parts.size()) > kMaxDof)
+    throw UsageError("--" + option + ": more than " + std::to_string(kMaxDof) + " values");
+  VectorX v(static_cast<Eigen::Index>(parts.size()));
+  for (size_t i = 0; i < parts.size(); ++i) {
+    errno = 0;
+    char* end = nullptr;
+    const std::string& s = parts[i];
+    const double x = std::strtod(s.c_str(), &end);
+    if (s.empty() || errno != 0 || end != s.c_str() + s.size() || !std::isfinite(x))
+      throw UsageError("--" + option + ": value " + std::to_string(i + 1) + " is not a finite number: '" + s + "'");
+    v[static_cast<Eigen::Index>(i)] = x;
+  }
+  return v;
+}
+
+std::string parseChoice(const std::string& text, const std::vector<std::string>& choices, const std::string& option) {
+  if (std::find(choices.begin(), choices.end(), text) != choices.end()) return text;
+  std::string valid;
+  for (const auto& c : choices) valid += (valid.empty() ? "" : "|") + c;
+  throw UsageError("--" + option + ": expected " + valid + ", got '" + text + "'");
+}
+
+}  // namespace singularis::cli

@@ -1,0 +1,46 @@
+// Command-line parsing shared by the singularis verbs: strict, one-line errors.
+#pragma once
+
+#include "singularis/model/model.hpp"
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace singularis::cli {
+
+// A usage error: printed as one line "singularis VERB: MESSAGE", exit code 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr int kUsageExit = 2;
+
+// Options of the form --name value or --flag; flags are listed in `flags`.
+class Args {
+ public:
+  // Throws UsageError for an unknown option, a missing value or a repeated option.
+  Args(int argc, char** argv, int first, const std::vector<std::string>& options,
+       const std::vector<std::string>& flags);
+
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  const std::string& get(const std::string& name) const;  // throws if absent
+  std::string getOr(const std::string& name, const std::string& fallback) const;
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::vector<std::string> positional_;
+};
+
+// A finite number; throws UsageError naming the option.
+double parseNumber(const std::string& text, const std::string& option);
+// A comma-separated list of exactly `count` finite numbers (count < 0: any count).
+VectorX parseVector(const std::string& text, int count, const std::string& option);
+// One of the listed words.
+std::string parseChoice(const std::string& text, const std::vector<std::string>& choices,
+                        const std::string& option);
+
+}  // namespace singularis::cli

@@ -1,0 +1,9 @@
+// The verbs of the singularis program. Each returns the process exit code; argv[1] is the verb.
+#pragma once
+
+namespace singularis::cli {
+
+int runModelCommand(int argc, char** argv);
+int runPlantCommand(int argc, char** argv);
+
+}  // namespace singularis::cli

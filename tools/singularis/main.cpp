@@ -1,0 +1,41 @@
+// singularis: the command-line program of the Singularis framework.
+#include "args.hpp"
+#include "commands.hpp"
+
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+
+namespace {
+
+void usage(std::ostream& out) {
+  out << "usage: singularis VERB [options]\n"
+         "verbs:\n"
+         "  model   kinematics and dynamics at one state (--q ... [--qd] [--qdd] [--urdf] [--json])\n"
+         "  plant   run the ODE plant alone and write a CSV (--q0 ... --duration S --csv FILE ...)\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace singularis::cli;
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+    usage(argc < 2 ? std::cerr : std::cout);
+    return argc < 2 ? kUsageExit : 0;
+  }
+  const std::string verb = argv[1];
+  try {
+    if (verb == "model") return runModelCommand(argc, argv);
+    if (verb == "plant") return runPlantCommand(argc, argv);
+    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant)\n";
+    return kUsageExit;
+  } catch (const std::exception& e) {
+    // Usage errors, bad files (ModelError, PlantError) and bad values all end here: one line, exit 2.
+    std::string msg = e.what();
+    for (char& c : msg)
+      if (c == '\n') c = ' ';
+    std::cerr << "singularis " << verb << ": error: " << msg << "\n";
+    return kUsageExit;
+  }
+}
