@@ -1,5 +1,7 @@
 #include "singularis/model/singularity.hpp"
 
+#include "singularis/model/dynamics.hpp"
+
 #include <Eigen/LU>
 
 #include <cmath>
@@ -21,6 +23,23 @@ PumaGeometry pumaGeometryFromModel(const Model& model) {
   g.a2 = model.bodies[2].X_PJ.p.x();  // origin of joint 3 = F_2 = Tz(d2) Tx(a2) Rx(alpha2)
   g.a3 = model.bodies[3].X_PJ.p.x();  // origin of joint 4 = F_3
   g.d4 = model.bodies[4].X_PJ.p.z();  // origin of joint 5 = F_4
+  // The structure test above is necessary, not sufficient: check the factorisation itself at a
+  // few poses, with the Jacobian of the last body referred to the wrist centre (the origin of
+  // joint 6's frame, where the axes of joints 4, 5 and 6 meet).
+  Data data(model);
+  Matrix6X J;
+  const int wrist_frame = model.frameIndex(model.bodies[5].link_name);
+  const double poses[3][6] = {{0.1, 0.7, -0.5, 0.3, 0.9, -0.2}, {-1.0, 1.9, -2.2, 1.4, -0.6, 2.0},
+                              {2.0, -0.3, 0.4, -1.1, 1.3, 0.5}};
+  for (const auto& pose : poses) {
+    VectorX q(6);
+    for (int i = 0; i < 6; ++i) q[i] = pose[i];
+    pointJacobian(model, data, q, wrist_frame, Vector3d::Zero(), J);
+    const double det = detJacobian(J), analytic = pumaDetJacobian(g, pumaSingularityFactors(g, q));
+    if (!(std::abs(det - analytic) <= 1e-9 * (1.0 + std::abs(det))))
+      throw ModelError(model.source + ": not a PUMA-like arm: det J = " + std::to_string(det) +
+                       " but the PUMA factorisation gives " + std::to_string(analytic));
+  }
   return g;
 }
 

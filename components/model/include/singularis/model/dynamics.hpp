@@ -33,7 +33,8 @@ struct Data {
   // Recursive Newton-Euler scratch, body frames.
   std::array<Vector3d, kMaxDof> w, wd, vd, f, n;
 
-  // Composite-rigid-body scratch: mass, first moment, inertia about the body origin.
+  // Composite-rigid-body scratch, subtree of body i: mass, first moment and rotational inertia
+  // about the world origin, W frame.
   std::array<double, kMaxDof> mc;
   std::array<Vector3d, kMaxDof> hc;
   std::array<Matrix3d, kMaxDof> Ic;
@@ -93,6 +94,11 @@ void frictionTorque(const Model& model, const VectorX& qd, VectorX& tau_f);
 // q̈ = A⁻¹ (τ + τ_f − b − g); friction term only if with_friction.
 void forwardDynamics(const Model& model, Data& data, const VectorX& q, const VectorX& qd,
                      const VectorX& tau, VectorX& qdd, bool with_friction = false);
+
+// Λ = (J A⁻¹ Jᵀ)⁻¹ of the point p_F on frame F at q, with J, A (and its Cholesky factor),
+// Λ⁻¹ and A⁻¹Jᵀ, into data. Returns false if J A⁻¹ Jᵀ is singular to working precision.
+bool operationalSpaceInertia(const Model& model, Data& data, const VectorX& q, int frame,
+                             const Vector3d& p_F = Vector3d::Zero());
 
 // Everything one operational-space cycle needs, for the point p_F on frame F, at (q, q̇):
 // kinematics, J, J̇q̇, A (and its Cholesky factor), b, g, Λ, J̄, N, μ, p.
