@@ -1,0 +1,168 @@
+// singularis plant: runs the ODE plant alone from an initial state and writes its trajectory.
+//
+//   singularis plant --q0 q1,..,qn [--qd0 ...] --duration S [--dt S] [--torque zero|gravity]
+//                    [--friction on|off] [--limits on|off] [--urdf FILE] --csv FILE
+//
+// The CSV has the header t,q1..qn,qd1..qdn and one row per step, the initial state at t = 0 first
+// (rows = ceil(duration / dt) + 1). --torque gravity commands the model's g(q) at every step.
+// The file is written to a temporary file next to FILE and renamed at the end, so a failed run
+// leaves no partial output. A one-line summary goes to stdout.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "args.hpp"
+#include "commands.hpp"
+#include "singularis/model/dynamics.hpp"
+#include "singularis/plant/plant.hpp"
+
+namespace singularis::cli {
+namespace {
+
+constexpr double kMaxSteps = 1e8;
+
+bool parseSwitch(const Args& args, const std::string& name, bool fallback) {
+  if (!args.has(name)) return fallback;
+  return parseChoice(args.get(name), {"on", "off"}, name) == "on";
+}
+
+// A temporary file in FILE's directory, removed unless committed by rename.
+class TempOutput {
+ public:
+  explicit TempOutput(const std::string& final_path) : final_(final_path) {
+    std::string pattern = final_path + ".partial-XXXXXX";
+    const int fd = mkstemp(pattern.data());
+    if (fd < 0) throw UsageError("--csv: cannot create '" + final_path + "': " + std::strerror(errno));
+    path_ = pattern;
+    const mode_t mask = ::umask(0);  // mkstemp makes the file 0600; give it the usual permissions
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+    file_ = fdopen(fd, "w");
+    if (!file_) {
+      ::close(fd);
+      std::remove(path_.c_str());
+      throw UsageError("--csv: cannot write '" + final_path + "'");
+    }
+  }
+  ~TempOutput() {
+    if (file_) std::fclose(file_);
+    if (!committed_) std::remove(path_.c_str());
+  }
+  TempOutput(const TempOutput&) = delete;
+  TempOutput& operator=(const TempOutput&) = delete;
+
+  std::FILE* get() { return file_; }
+
+  void commit() {
+    const bool write_ok = std::ferror(file_) == 0;
+    const bool close_ok = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!write_ok || !close_ok) throw std::runtime_error("writing '" + final_ + "' failed");
+    if (std::rename(path_.c_str(), final_.c_str()) != 0)
+      throw std::runtime_error("cannot rename the output to '" + final_ + "': " + std::strerror(errno));
+    committed_ = true;
+  }
+
+ private:
+  std::string final_, path_;
+  std::FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+void writeRow(std::FILE* f, double t, const VectorX& q, const VectorX& qd) {
+  std::fprintf(f, "%.17g", t);
+  for (Eigen::Index i = 0; i < q.size(); ++i) std::fprintf(f, ",%.17g", q[i]);
+  for (Eigen::Index i = 0; i < qd.size(); ++i) std::fprintf(f, ",%.17g", qd[i]);
+  std::fputc('\n', f);
+}
+
+}  // namespace
+
+int runPlantCommand(int argc, char** argv) {
+  const Args args(argc, argv, 2, {"q0", "qd0", "duration", "dt", "torque", "friction", "limits", "urdf", "csv"}, {});
+  if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
+
+  // Every argument is checked before the model is loaded or a file is created.
+  const std::string q0_text = args.get("q0");
+  const double duration = parseNumber(args.get("duration"), "duration");
+  if (!(duration > 0.0))
+    throw UsageError("--duration: expected a number of seconds > 0, got '" + args.get("duration") + "'");
+  PlantConfig config;
+  if (args.has("dt")) {
+    config.dt = parseNumber(args.get("dt"), "dt");
+    if (!(config.dt > 0.0 && config.dt <= 0.01))
+      throw UsageError("--dt: expected a step in seconds in (0, 0.01], got '" + args.get("dt") + "'");
+  }
+  const double steps_real = std::ceil(duration / config.dt - 1e-9);
+  if (!(steps_real <= kMaxSteps))
+    throw UsageError("--duration/--dt: " + args.get("duration") + " s at dt " + std::to_string(config.dt) +
+                     " s is more than 1e8 steps");
+  const long steps = std::max(1L, static_cast<long>(steps_real));
+  const bool gravity_torque = parseChoice(args.getOr("torque", "zero"), {"zero", "gravity"}, "torque") == "gravity";
+  config.friction = parseSwitch(args, "friction", true);
+  config.limits = parseSwitch(args, "limits", true);
+  const std::string csv = args.get("csv");
+  if (csv.empty()) throw UsageError("--csv: expected a file name");
+
+  // A model the plant cannot load or simulate is an error of --urdf.
+  const std::string urdf = args.getOr("urdf", defaultUrdfPath());
+  Model model;
+  try {
+    model = buildModelFromUrdfFile(urdf);
+  } catch (const ModelError& e) {
+    throw UsageError(std::string("--urdf: ") + e.what());
+  }
+  const int n = model.dof();
+  const VectorX q0 = parseVector(q0_text, n, "q0");
+  const VectorX qd0 = args.has("qd0") ? parseVector(args.get("qd0"), n, "qd0") : VectorX(VectorX::Zero(n));
+  if (config.limits)
+    for (int i = 0; i < n; ++i)
+      if (q0[i] < model.bodies[i].lower || q0[i] > model.bodies[i].upper)
+        throw UsageError("--q0: value " + std::to_string(i + 1) + " (" + std::to_string(q0[i]) +
+                         " rad) is outside the limits of " + model.bodies[i].joint_name + " [" +
+                         std::to_string(model.bodies[i].lower) + ", " + std::to_string(model.bodies[i].upper) +
+                         "] (use --limits off to allow it)");
+
+  std::unique_ptr<Plant> plant_ptr;
+  try {
+    plant_ptr = std::make_unique<Plant>(model, config);
+  } catch (const PlantError& e) {
+    throw UsageError(std::string("--urdf: ") + e.what());
+  }
+  Plant& plant = *plant_ptr;
+  plant.reset(q0, qd0);
+  Data data(model);
+  const VectorX zero = VectorX::Zero(n);
+  VectorX tau = VectorX::Zero(n);
+
+  TempOutput out(csv);
+  std::FILE* f = out.get();
+  std::fprintf(f, "t");
+  for (int i = 1; i <= n; ++i) std::fprintf(f, ",q%d", i);
+  for (int i = 1; i <= n; ++i) std::fprintf(f, ",qd%d", i);
+  std::fputc('\n', f);
+  writeRow(f, 0.0, plant.output().q, plant.output().qd);
+  for (long s = 0; s < steps; ++s) {
+    if (gravity_torque) inverseDynamics(model, data, plant.output().q, zero, zero, tau);
+    if (plant.step(tau) == StepCode::kFault)
+      throw std::runtime_error("the simulation diverged at t = " + std::to_string(plant.output().t) + " s");
+    writeRow(f, plant.output().t, plant.output().q, plant.output().qd);
+  }
+  out.commit();
+
+  const PlantCounters& c = plant.counters();
+  std::printf(
+      "plant: %ld steps of %g s (t = %g s), torque %s, friction %s, limits %s; %llu saturated steps; wrote %s\n", steps,
+      config.dt, plant.output().t, gravity_torque ? "gravity" : "zero", config.friction ? "on" : "off",
+      config.limits ? "on" : "off", static_cast<unsigned long long>(c.saturated_steps), csv.c_str());
+  return 0;
+}
+
+}  // namespace singularis::cli
