@@ -29,7 +29,9 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 set(SINGULARIS_DATA_DIR ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(components/model)
+add_subdirectory(components/control)
 add_subdirectory(plant)
+add_subdirectory(components/sim)
 add_subdirectory(tools/singularis)
 
 if(SINGULARIS_BUILD_TESTS)

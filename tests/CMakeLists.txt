@@ -1,5 +1,6 @@
 include(GoogleTest)
 add_subdirectory(model)
+add_subdirectory(control)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plant/CMakeLists.txt)
   add_subdirectory(plant)
 endif()

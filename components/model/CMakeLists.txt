@@ -4,6 +4,7 @@ add_library(singularis_model
   src/model.cpp
   src/dynamics.cpp
   src/singularity.cpp
+  src/sensors.cpp
 )
 add_library(singularis::model ALIAS singularis_model)
 target_include_directories(singularis_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -13,7 +13,8 @@ void usage(std::ostream& out) {
   out << "usage: singularis VERB [options]\n"
          "verbs:\n"
          "  model   kinematics and dynamics at one state (--q ... [--qd] [--qdd] [--urdf] [--json])\n"
-         "  plant   run the ODE plant alone and write a CSV (--q0 ... --duration S --csv FILE ...)\n";
+         "  plant   run the ODE plant alone and write a CSV (--q0 ... --duration S --csv FILE ...)\n"
+         "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n";
 }
 
 }  // namespace
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   try {
     if (verb == "model") return runModelCommand(argc, argv);
     if (verb == "plant") return runPlantCommand(argc, argv);
-    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant)\n";
+    if (verb == "sim") return runSimCommand(argc, argv);
+    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim)\n";
     return kUsageExit;
   } catch (const std::exception& e) {
     // Usage errors, bad files (ModelError, PlantError) and bad values all end here: one line, exit 2.

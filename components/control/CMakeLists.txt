@@ -1,0 +1,16 @@
+# Pure control library: trajectories, singular-region detection, the operational-space laws,
+# the exit re-planner, scenarios and metrics. Eigen, tinyxml2, nlohmann_json only: no DDS, no ODE.
+add_library(singularis_control
+  src/trajectory.cpp
+  src/state.cpp
+  src/regions.cpp
+  src/controller.cpp
+  src/generator.cpp
+  src/metrics.cpp
+  src/scenario.cpp
+)
+add_library(singularis::control ALIAS singularis_control)
+target_include_directories(singularis_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(singularis_control PUBLIC singularis::model PRIVATE tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
+target_compile_definitions(singularis_control PRIVATE SINGULARIS_DATA_DIR="${SINGULARIS_DATA_DIR}")
+target_compile_options(singularis_control PRIVATE -O3)

@@ -1,0 +1,130 @@
+// Operational-space torque control (Khatib 1987) with the singularity handling of Oetomo & Ang
+// and its baselines, selectable by name:
+//
+//   osc           full Jacobian, no handling.
+//   dls           damped least squares on Λ⁻¹ = J A⁻¹ Jᵀ: Λ = (Λ⁻¹ + λ² I)⁻¹ with Chiaverini's adaptive
+//                 damping λ² = (1 − (σ/ε)²) λ²max when the smallest eigenvalue σ of Λ⁻¹ is below ε.
+//   reduced       inside a singular region the degenerate direction is removed in the singular
+//                 frame (paper §2.2); only joint damping in the null space.
+//   reduced-null  plus null-space motion (§2.3): type 1 drives |s| to s0, type 2 turns joint 4 so
+//                 that the singular direction is orthogonal to the desired motion.
+//   paper         plus exit handling (§3.2): re-planning at a type-1 exit (done by the trajectory
+//                 generator, see lawReplans) and damping of the disturbance at a type-2 exit.
+//   blend         ours: as paper, but the degenerate direction is faded out continuously over a
+//                 band s0 (1 − w) ≤ |s| ≤ s0 inside the region (as Stanford's SAI blends full and
+//                 reduced laws between singular-value thresholds), so no torque step at entry or
+//                 exit: Γ = (1 − α) Γ_full + α Γ_reduced, α a quintic smoothstep of |s| over the band.
+//
+// All laws share the same gains, so comparisons are fair. The law, written once for all:
+//   F* = ẍ_d + Kv ė + Kp e                       (e: position error, orientation error from quaternions)
+//   Γ  = Jrᵀ Λr (P (F* − J̇q̇) − Jr q̈0) + A q̈0 + b + g
+// which equals Khatib's Γ = Jrᵀ F + Nrᵀ Γ0 with F = Λr P F* + μr + pr, Γ0 = A q̈0 + b + g,
+// Nr = I − J̄r Jr, J̄r = A⁻¹ Jrᵀ Λr; P selects the rows kept in the singular frame (P = I outside
+// every region, Jr = P J, Λr = (P Λ⁻¹ Pᵀ)⁻¹), and q̈0 = −∇V0 − Kn q̇ is the null-space acceleration.
+// The rate of change of P (the singular frame turns with q) is neglected in J̇r q̇ ≈ P J̇ q̇.
+#pragma once
+
+#include "singularis/control/state.hpp"
+
+#include <Eigen/QR>
+
+#include <string>
+#include <vector>
+
+namespace singularis {
+
+enum class ControlLaw { Osc, Dls, Reduced, ReducedNull, Paper, Blend };
+
+// The task with some directions removed in the singular frame (paper §2.2), written out for
+// checking and for users who want the quantities themselves: P (rows kept, orthonormal, ⟂ every
+// removed direction), Jr = P J, Λr = (Jr A⁻¹ Jrᵀ)⁻¹, J̄r = A⁻¹ Jrᵀ Λr, Nr = I − J̄r Jr.
+using TaskDirections = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6>;
+struct ReducedTask {
+  int rows = 6;
+  Eigen::Matrix<double, Eigen::Dynamic, 6, 0, 6, 6> P;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, kMaxDof> Jr;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> Lambda_r;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDof, 6> Jbar_r;
+  MatrixX N_r;
+};
+// Not for the control cycle's hot path (the controller uses an equivalent, cheaper form), but it
+// does not allocate either. `removed` has k <= 5 linearly independent columns.
+void reducedTask(const ModelState& ms, const TaskDirections& removed, ReducedTask& out);
+
+const char* controlLawName(ControlLaw law);
+// Parses a name; false if unknown.
+bool parseControlLaw(const std::string& name, ControlLaw& law);
+const std::vector<std::string>& controlLawNames();
+// Whether the trajectory generator re-plans at a type-1 exit for this law.
+bool lawReplans(ControlLaw law);
+
+struct ControllerConfig {
+  ControlLaw law = ControlLaw::Paper;
+  // Task-space gains, per axis of W: [x y z] position (1/s², 1/s), [rx ry rz] orientation.
+  Vector3d kp_position = Vector3d::Constant(400.0);
+  Vector3d kv_position = Vector3d::Constant(40.0);
+  Vector3d kp_orientation = Vector3d::Constant(400.0);
+  Vector3d kv_orientation = Vector3d::Constant(40.0);
+  double null_damping = 10.0;        // Kn, 1/s: joint damping in the null space
+  double type1_gain = 1600.0;        // V0 = ½ k (|s|ε − s_t)² for |s| < s_t, |s|ε = √(s² + (0.2 s0)²)
+                                     // (k in rad²/(s² m²) for factors in metres)
+  double type1_exit_margin = 0.25;   // s_t = s0 (1 + margin): the potential's minimum lies just outside
+                                     // the region, so the null motion carries the arm across s0
+  double type2_gain = 6400.0;        // V0 = ½ k δ4², δ4: joint-4 angle to the orthogonal wrist (1/s²)
+  double exit_damping_time = 0.2;    // s, paper: the error and rate along the singular direction at a
+                                     // type-2 exit are re-introduced over this time
+  double dls_epsilon = 0.02;         // ε on the smallest eigenvalue of Λ⁻¹ (1/kg or 1/(kg m²))
+  double dls_lambda_max2 = 0.02;     // λ²max
+  double blend_width = 0.5;          // w: the band is s0 (1 − w) ≤ |s| ≤ s0
+  double slide_ramp_time = 0.05;     // s, blend: the reference starts sliding along a type-1
+                                     // direction over this time after the entry
+  bool friction_compensation = false;
+  double friction_velocity_epsilon = 0.02;  // rad/s, smoothing of the Coulomb sign
+  double hold_damping = 20.0;        // N m s/rad, the hold used if the law produced a non-finite torque
+};
+
+// What the controller did in one cycle.
+struct ControllerStatus {
+  int removed_directions = 0;  // rows removed in the singular frame
+  double blend = 0.0;          // weight of the more-reduced law (blend only)
+  bool exit_damping = false;   // paper: a type-2 exit's error is being re-introduced
+  bool held = false;           // the law produced a non-finite torque: gravity hold sent instead
+  Vector6 error = Vector6::Zero();  // e = [p_d − p; orientation error], W frame
+};
+
+class OperationalSpaceController {
+ public:
+  OperationalSpaceController(const Model& model, const ControllerConfig& cfg);
+
+  // Forget the exit-damping memory (call before a new run, or when taking over the command path).
+  void reset();
+  // Real-time: no allocation, no throw. tau has model.dof() entries on return, always finite.
+  void update(double t, const ModelState& ms, const RegionState& rs, const TaskReference& ref, VectorX& tau,
+              ControllerStatus& status);
+
+  const ControllerConfig& config() const { return cfg_; }
+
+ private:
+  using Dirs = TaskDirections;
+  // Γ for the directions in `removed` (k columns, k = 0: the full law).
+  void law(const ModelState& ms, const Dirs& removed, const Vector6& Fstar, const VectorX& qdd0, VectorX& tau);
+  void nullAcceleration(const ModelState& ms, const RegionState& rs, const TaskReference& ref,
+                        const std::array<double, kMaxRegions>& weight, VectorX& qdd0) const;
+
+  const Model& model_;
+  ControllerConfig cfg_;
+  int n_;
+  Eigen::LLT<MatrixX> A_llt_;
+  MatrixX6 Ainv_Jt_;
+  Matrix6 Linv_;
+  Eigen::HouseholderQR<Dirs> qr_;
+  // Exit damping (paper, type 2).
+  std::array<bool, kMaxRegions> was_active_{};
+  std::array<double, kMaxRegions> entered_at_{};
+  double exit_time_ = -1.0;
+  Vector6 exit_error_ = Vector6::Zero();
+  Vector6 exit_rate_ = Vector6::Zero();
+  VectorX tau_a_, tau_b_, qdd0_, tau_f_;
+};
+
+}  // namespace singularis

@@ -1,0 +1,583 @@
+// Tests of the pure control library: trajectories, regions, the reduced task, the laws, the
+// re-planner, scenarios and metrics. Truths: finite differences, explicit formulas written here
+// (Khatib's form of the law), synthetic signals with known answers.
+#include "singularis/control/controller.hpp"
+#include "singularis/control/generator.hpp"
+#include "singularis/control/metrics.hpp"
+#include "singularis/control/regions.hpp"
+#include "singularis/control/scenario.hpp"
+#include "singularis/control/trajectory.hpp"
+#include "singularis/model/singularity.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+
+#include <cmath>
+#include <random>
+
+namespace singularis {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+const Model& puma() {
+  static const Model m = buildModelFromUrdfFile(defaultUrdfPath());
+  return m;
+}
+
+VectorX vec(std::initializer_list<double> v) {
+  VectorX x(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double e : v) x[i++] = e;
+  return x;
+}
+
+ModelState stateAt(const VectorX& q, const VectorX& qd) {
+  const Model& m = puma();
+  Data d(m);
+  ModelState ms(m.dof());
+  computeModelState(m, d, q, qd, m.frameIndex("flange"), Vector3d::Zero(), ms);
+  return ms;
+}
+
+int rank(const Eigen::MatrixXd& M, double tol = 1e-9) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(M);
+  int r = 0;
+  for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i) r += svd.singularValues()[i] > tol * svd.singularValues()[0];
+  return r;
+}
+
+// ---- Trajectories ----
+TEST(Trajectory, RestToRestQuinticHasZeroVelocityAndAccelerationAtBothEnds) {
+  const Vector3d p0(0.1, 0.2, 0.3), p1(0.4, -0.1, 0.5);
+  const Eigen::Quaterniond R0(Eigen::AngleAxisd(0.3, Vector3d::UnitZ())), R1(Eigen::AngleAxisd(1.1, Vector3d(1, 1, 0).normalized()));
+  const TaskTrajectory tr = TaskTrajectory::fromRest(2.0, 3.0, p0, R0, p1, R1);
+  for (double t : {2.0, 5.0, 7.0}) {
+    const TaskReference r = tr.at(t);
+    EXPECT_LT(r.v.norm(), 1e-12);
+    EXPECT_LT(r.a.norm(), 1e-9);
+    EXPECT_LT(r.w.norm(), 1e-12);
+  }
+  EXPECT_LT((tr.at(2.0).p - p0).norm(), 1e-15);
+  EXPECT_LT((tr.at(5.0).p - p1).norm(), 1e-12);
+  EXPECT_LT(tr.at(5.0).R.angularDistance(R1), 1e-12);
+  // Midpoint of the quintic scaling is the midpoint of the path.
+  EXPECT_LT((tr.at(3.5).p - 0.5 * (p0 + p1)).norm(), 1e-12);
+}
+
+TEST(Trajectory, DerivativesMatchFiniteDifferences) {
+  TaskReference start;
+  start.p = Vector3d(0.5, 0.1, 0.2);
+  start.v = Vector3d(0.2, -0.1, 0.3);
+  start.a = Vector3d(1.0, 0.5, -0.4);
+  start.R = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vector3d(0, 1, 1).normalized()));
+  start.w = Vector3d(0.3, -0.5, 0.2);
+  const Eigen::Quaterniond R1(Eigen::AngleAxisd(-0.4, Vector3d::UnitX()));
+  const TaskTrajectory moving = TaskTrajectory::fromState(1.0, 2.0, start, Vector3d(0.3, 0.3, 0.3), R1);
+  const TaskTrajectory rest = TaskTrajectory::fromRest(1.0, 2.0, start.p, start.R, Vector3d(0.3, 0.3, 0.3), R1);
+  const double h = 1e-5;
+  for (const TaskTrajectory* tr : {&moving, &rest}) {
+    for (double t : {1.3, 1.9, 2.6}) {
+      const TaskReference a = tr->at(t - h), b = tr->at(t + h), c = tr->at(t);
+      EXPECT_LT(((b.p - a.p) / (2 * h) - c.v).norm(), 1e-8);
+      EXPECT_LT(((b.v - a.v) / (2 * h) - c.a).norm(), 1e-6);
+      // Angular velocity in W: R(t+h) R(t-h)^T = exp(2h [w]).
+      const Vector3d w_fd = quaternionLog(b.R * a.R.conjugate()) / (2 * h);
+      EXPECT_LT((w_fd - c.w).norm(), 1e-7);
+      EXPECT_LT(((b.w - a.w) / (2 * h) - c.wd).norm(), 1e-5);
+    }
+  }
+}
+
+TEST(Trajectory, ReplannedTrajectoryIsContinuousInPositionAndVelocity) {
+  TaskReference start;
+  start.p = Vector3d(0.8, -0.15, 0.0);
+  start.v = Vector3d(-0.05, 0.01, 0.02);
+  start.R = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Vector3d::UnitY()));
+  start.w = Vector3d(0.05, 0.1, -0.02);
+  const TaskTrajectory tr = TaskTrajectory::fromState(0.4, 1.5, start, Vector3d(0.6, -0.1, 0.0), Eigen::Quaterniond::Identity());
+  const TaskReference r = tr.at(0.4);
+  EXPECT_LT((r.p - start.p).norm(), 1e-15);
+  EXPECT_LT((r.v - start.v).norm(), 1e-15);
+  EXPECT_LT(r.R.angularDistance(start.R), 1e-12);
+  EXPECT_LT((r.w - start.w).norm(), 1e-12);
+  const TaskReference end = tr.at(1.9);
+  EXPECT_LT((end.p - Vector3d(0.6, -0.1, 0.0)).norm(), 1e-12);
+  EXPECT_LT(end.v.norm(), 1e-12);
+}
+
+TEST(Trajectory, So3JacobiansAreInverses) {
+  std::mt19937 rng(3);
+  for (int k = 0; k < 20; ++k) {
+    Vector3d phi = Vector3d::Random() * 2.0;
+    if (k == 0) phi = Vector3d(1e-8, 0, 0);
+    EXPECT_LT((so3RightJacobian(phi) * so3RightJacobianInverse(phi) - Matrix3d::Identity()).norm(), 1e-9);
+    // Jr maps φ̇ to the body angular velocity of exp(φ): check by finite differences.
+    const Vector3d phid(0.3, -0.2, 0.5);
+    const double h = 1e-6;
+    const Eigen::Quaterniond a = quaternionExp(phi - h * phid), b = quaternionExp(phi + h * phid);
+    const Vector3d w_body = quaternionLog(a.conjugate() * b) / (2 * h);
+    EXPECT_LT((w_body - so3RightJacobian(phi) * phid).norm(), 1e-6);
+  }
+}
+
+// ---- Regions: the removed row is the singular direction, the reduced Jacobian has full rank ----
+struct SingularPose {
+  const char* name;
+  int region;
+  VectorX q;
+};
+
+std::vector<SingularPose> singularPoses() {
+  const PumaGeometry g = pumaGeometryFromModel(puma());
+  VectorX wrist = vec({0.43, 0.95, -2.4, 0.3, 0.0, 0.2});
+  VectorX elbow = vec({0.1, 0.3, -kPi / 2 + std::atan2(g.a3, g.d4), 0.4, -0.9, 0.1});
+  VectorX shoulder = vec({0.0, 0.0, -3.1, 0.2, -0.5, 0.0});
+  const double a = g.a2 + g.a3 * std::cos(shoulder[2]) - g.d4 * std::sin(shoulder[2]);
+  const double c = -(g.a3 * std::sin(shoulder[2]) + g.d4 * std::cos(shoulder[2]));
+  shoulder[1] = std::atan2(-a, c);
+  return {{"wrist", 0, wrist}, {"elbow", 1, elbow}, {"shoulder", 2, shoulder}};
+}
+
+TEST(Regions, AtEachSingularityTheRemovedDirectionIsTheVanishingRowAndTheReducedTaskHasFullRank) {
+  PumaRegionDetector det(pumaGeometryFromModel(puma()), RegionDetectorConfig{});
+  for (const auto& sp : singularPoses()) {
+    const ModelState ms = stateAt(sp.q, VectorX::Zero(6));
+    RegionState rs;
+    det.update(ms, rs);
+    const Region& r = rs.regions[sp.region];
+    EXPECT_TRUE(r.active) << sp.name;
+    EXPECT_NEAR(r.factor, 0.0, 1e-12) << sp.name;
+    EXPECT_NEAR(r.direction.norm(), 1.0, 1e-12);
+    const Eigen::MatrixXd J = ms.J;
+    EXPECT_EQ(rank(J), 5) << sp.name;
+    // u^T J = 0: the removed direction is the row that vanishes in the singular frame.
+    EXPECT_LT((r.direction.transpose() * J).cwiseAbs().maxCoeff(), 1e-12) << sp.name;
+    TaskDirections D(6, 1);
+    D.col(0) = r.direction;
+    ReducedTask rt;
+    reducedTask(ms, D, rt);
+    EXPECT_EQ(rt.rows, 5);
+    EXPECT_EQ(rank(Eigen::MatrixXd(rt.Jr)), 5) << sp.name;
+    EXPECT_LT((rt.P * r.direction).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((Eigen::MatrixXd(rt.P * rt.P.transpose()) - Eigen::MatrixXd::Identity(5, 5)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Regions, DirectionsAreThePhysicalOnes) {
+  PumaRegionDetector det(pumaGeometryFromModel(puma()), RegionDetectorConfig{});
+  const auto poses = singularPoses();
+  // Elbow: a translation along the shoulder-to-wrist line.
+  {
+    const ModelState ms = stateAt(poses[1].q, VectorX::Zero(6));
+    RegionState rs;
+    det.update(ms, rs);
+    const Vector6 u = rs.regions[1].direction;
+    EXPECT_LT(u.tail<3>().norm(), 1e-12);
+    EXPECT_NEAR(std::abs(u.head<3>().dot(ms.X_WE.p.normalized())), 1.0, 1e-12);
+  }
+  // Shoulder: a translation along the axis of joint 2.
+  {
+    const ModelState ms = stateAt(poses[2].q, VectorX::Zero(6));
+    RegionState rs;
+    det.update(ms, rs);
+    const Vector6 u = rs.regions[2].direction;
+    EXPECT_LT(u.tail<3>().norm(), 1e-12);
+    EXPECT_NEAR(std::abs(u.head<3>().dot(ms.axis_W[1])), 1.0, 1e-12);
+  }
+  // Wrist: its rotation part is about x4 = z3 x z4 (the paper's "X axis of frame 4").
+  {
+    const ModelState ms = stateAt(poses[0].q, VectorX::Zero(6));
+    RegionState rs;
+    det.update(ms, rs);
+    const Vector3d x4 = ms.axis_W[3].cross(ms.axis_W[4]).normalized();
+    const Vector3d uw = rs.regions[0].direction.tail<3>();
+    EXPECT_NEAR(std::abs(uw.normalized().dot(x4)), 1.0, 1e-12);
+  }
+}
+
+TEST(Regions, ThresholdsAndHysteresis) {
+  RegionDetectorConfig cfg;
+  cfg.hysteresis = 0.5;
+  PumaRegionDetector det(pumaGeometryFromModel(puma()), cfg);
+  RegionState rs;
+  auto wristAt = [&](double q5) {
+    const ModelState ms = stateAt(vec({0.43, 0.95, -2.4, 0.3, q5, 0.2}), VectorX::Zero(6));
+    det.update(ms, rs);
+    return rs.regions[0].active;
+  };
+  EXPECT_FALSE(wristAt(std::asin(0.12)));
+  EXPECT_TRUE(wristAt(std::asin(0.09)));
+  EXPECT_TRUE(wristAt(std::asin(0.14)));   // inside the hysteresis band, was active
+  EXPECT_FALSE(wristAt(std::asin(0.16)));  // beyond s0 (1 + h)
+  EXPECT_FALSE(wristAt(std::asin(0.14)));  // band entered from outside: not active
+}
+
+TEST(Regions, GenericSvdDetectorFindsTheSameSingularDirection) {
+  RegionDetectorConfig cfg;
+  SvdRegionDetector svd(cfg, 6);
+  PumaRegionDetector puma_det(pumaGeometryFromModel(puma()), cfg);
+  const auto poses = singularPoses();
+  for (int k : {1, 2}) {  // pure translations: the SVD's direction is the same unit vector
+    const ModelState ms = stateAt(poses[k].q, VectorX::Zero(6));
+    RegionState a, b;
+    svd.update(ms, a);
+    puma_det.update(ms, b);
+    EXPECT_TRUE(a.regions[0].active);
+    EXPECT_NEAR(std::abs(a.regions[0].direction.dot(b.regions[k].direction)), 1.0, 1e-9) << poses[k].name;
+  }
+}
+
+// ---- The reduced task and the law ----
+TEST(ReducedTask, NullSpaceAnnihilatesTheReducedTaskAndLambdaIsTheExplicitInverse) {
+  std::mt19937 rng(5);
+  for (const auto& sp : singularPoses()) {
+    VectorX q = sp.q;
+    q[0] += 0.01;
+    q[4] += sp.region == 0 ? 0.02 : 0.0;  // near, not at, the singularity
+    const ModelState ms = stateAt(q, VectorX::Constant(6, 0.1));
+    PumaRegionDetector det(pumaGeometryFromModel(puma()), RegionDetectorConfig{});
+    RegionState rs;
+    det.update(ms, rs);
+    TaskDirections D(6, 1);
+    D.col(0) = rs.regions[sp.region].direction;
+    ReducedTask rt;
+    reducedTask(ms, D, rt);
+    const Eigen::MatrixXd Jr = rt.Jr, A = ms.A, N = rt.N_r;
+    EXPECT_LT((Jr * N).cwiseAbs().maxCoeff(), 1e-9) << sp.name;
+    const Eigen::MatrixXd Lambda = (Jr * A.inverse() * Jr.transpose()).inverse();
+    EXPECT_LT((Eigen::MatrixXd(rt.Lambda_r) - Lambda).cwiseAbs().maxCoeff(), 1e-9 * Lambda.cwiseAbs().maxCoeff());
+    // Dynamic consistency: N^T does not disturb the task (J̄ᵀ Nᵀ = 0).
+    EXPECT_LT((Eigen::MatrixXd(rt.Jbar_r).transpose() * N.transpose()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(Controller, ReducedLawEqualsKhatibsFormWrittenOut) {
+  // Γ = Jrᵀ (Λr P F* + μr + pr) + Nrᵀ Γ0,  μr = J̄rᵀ b − Λr P J̇q̇,  pr = J̄rᵀ g,  Γ0 = A q̈0 + b + g.
+  const Model& m = puma();
+  ControllerConfig cfg;
+  cfg.law = ControlLaw::Reduced;
+  OperationalSpaceController ctl(m, cfg);
+  for (const auto& sp : singularPoses()) {
+    VectorX q = sp.q;
+    q[1] += 0.005;
+    const VectorX qd = vec({0.1, -0.2, 0.15, 0.3, -0.1, 0.2});
+    const ModelState ms = stateAt(q, qd);
+    PumaRegionDetector det(pumaGeometryFromModel(m), RegionDetectorConfig{});
+    RegionState rs;
+    det.update(ms, rs);
+    ASSERT_TRUE(rs.regions[sp.region].active) << sp.name;
+    TaskReference ref;
+    ref.p = ms.X_WE.p + Vector3d(0.001, -0.002, 0.0015);
+    ref.R = Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Vector3d(0, 0, 1))) * Eigen::Quaterniond(ms.X_WE.R);
+    ref.v = Vector3d(0.01, 0.02, -0.01);
+    ref.w = Vector3d(0.0, 0.05, 0.0);
+    ref.a = Vector3d(0.1, 0.0, 0.2);
+    VectorX tau(6);
+    ControllerStatus st;
+    ctl.reset();
+    ctl.update(0.0, ms, rs, ref, tau, st);
+    ASSERT_FALSE(st.held);
+
+    TaskDirections D(6, 0);
+    for (int i = 0; i < rs.count; ++i)
+      if (rs.regions[i].active) {
+        D.conservativeResize(6, D.cols() + 1);
+        D.col(D.cols() - 1) = rs.regions[i].direction;
+      }
+    ReducedTask rt;
+    reducedTask(ms, D, rt);
+    Vector6 e, ed, Fstar;
+    e << ref.p - ms.X_WE.p, quaternionLog(ref.R * Eigen::Quaterniond(ms.X_WE.R).conjugate());
+    ed << ref.v - ms.twist.head<3>(), ref.w - ms.twist.tail<3>();
+    Vector6 a_d;
+    a_d << ref.a, ref.wd;
+    Fstar = a_d + 40.0 * ed + 400.0 * e;
+    const Eigen::VectorXd Fr_star = rt.P * Fstar;
+    const Eigen::MatrixXd Jr = rt.Jr, Lr = rt.Lambda_r, Jbar = rt.Jbar_r, N = rt.N_r;
+    const Eigen::VectorXd mu = Jbar.transpose() * Eigen::VectorXd(ms.b) - Lr * (rt.P * ms.Jdot_qd);
+    const Eigen::VectorXd p = Jbar.transpose() * Eigen::VectorXd(ms.g);
+    const Eigen::VectorXd F = Lr * Fr_star + mu + p;
+    const Eigen::VectorXd qdd0 = -cfg.null_damping * Eigen::VectorXd(qd);
+    const Eigen::VectorXd Gamma0 = Eigen::MatrixXd(ms.A) * qdd0 + Eigen::VectorXd(ms.b) + Eigen::VectorXd(ms.g);
+    const Eigen::VectorXd Gamma = Jr.transpose() * F + N.transpose() * Gamma0;
+    EXPECT_LT((Eigen::VectorXd(tau) - Gamma).cwiseAbs().maxCoeff(), 1e-8 * (1 + Gamma.cwiseAbs().maxCoeff())) << sp.name;
+  }
+}
+
+TEST(Controller, FullLawEqualsInverseDynamicsOfTheDesiredTaskAcceleration) {
+  // Away from singularities Γ = A J⁻¹ (F* − J̇q̇) + b + g.
+  const Model& m = puma();
+  ControllerConfig cfg;
+  cfg.law = ControlLaw::Osc;
+  OperationalSpaceController ctl(m, cfg);
+  const VectorX q = vec({0.2, 0.7, -2.6, 0.5, 0.8, -0.3}), qd = vec({0.1, 0.2, -0.1, 0.3, 0.2, -0.2});
+  const ModelState ms = stateAt(q, qd);
+  RegionState rs;
+  TaskReference ref;
+  ref.p = ms.X_WE.p + Vector3d(0.002, 0, -0.001);
+  ref.R = Eigen::Quaterniond(ms.X_WE.R);
+  VectorX tau(6);
+  ControllerStatus st;
+  ctl.update(0.0, ms, rs, ref, tau, st);
+  Vector6 Fstar;
+  Fstar << 400.0 * (ref.p - ms.X_WE.p) - 40.0 * ms.twist.head<3>(), -40.0 * ms.twist.tail<3>();
+  const Eigen::MatrixXd J = ms.J;
+  const Eigen::VectorXd expected =
+      Eigen::MatrixXd(ms.A) * J.inverse() * (Eigen::VectorXd(Fstar) - Eigen::VectorXd(ms.Jdot_qd)) + Eigen::VectorXd(ms.b + ms.g);
+  EXPECT_LT((Eigen::VectorXd(tau) - expected).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(Controller, NeverOutputsANonFiniteTorque) {
+  const Model& m = puma();
+  for (const auto& name : controlLawNames()) {
+    ControllerConfig cfg;
+    ASSERT_TRUE(parseControlLaw(name, cfg.law));
+    OperationalSpaceController ctl(m, cfg);
+    ModelState ms = stateAt(singularPoses()[0].q, VectorX::Zero(6));  // exactly wrist-singular
+    RegionState rs;
+    TaskReference ref;
+    ref.p = ms.X_WE.p + Vector3d(0, 0.01, 0);
+    ref.R = Eigen::Quaterniond(ms.X_WE.R);
+    VectorX tau(6);
+    ControllerStatus st;
+    ctl.update(0.0, ms, rs, ref, tau, st);
+    EXPECT_TRUE(tau.allFinite()) << name;
+    ms.q[2] = std::nan("");
+    ms.J(0, 0) = std::nan("");
+    ctl.update(0.001, ms, rs, ref, tau, st);
+    EXPECT_TRUE(tau.allFinite()) << name;
+  }
+}
+
+TEST(Controller, NamesRoundTripAndUnknownNamesAreRefused) {
+  for (const auto& n : controlLawNames()) {
+    ControlLaw law;
+    ASSERT_TRUE(parseControlLaw(n, law));
+    EXPECT_EQ(n, controlLawName(law));
+  }
+  ControlLaw law;
+  EXPECT_FALSE(parseControlLaw("pid", law));
+  EXPECT_EQ(controlLawNames().size(), 6u);
+}
+
+// ---- Re-planner ----
+TEST(Generator, ReplansAtATypeOneExitFromTheMeasuredStateKeepingTheEndTime) {
+  const Model& m = puma();
+  ReplanConfig cfg;
+  cfg.enabled = true;
+  TrajectoryGenerator gen(cfg);
+  Pose start;
+  start.p = Vector3d(0.8, -0.15, 0.0);
+  Move mv;
+  mv.position = Vector3d(0.6, -0.15, 0.0);
+  mv.duration = 4.0;
+  gen.start(0.0, start, {mv});
+  ModelState ms(m.dof());
+  ms.X_WE = start;
+  RegionState rs;
+  rs.count = 1;
+  rs.regions[0].type = 1;
+  rs.regions[0].active = true;
+  rs.regions[0].direction << 1, 0, 0, 0, 0, 0;
+  TaskReference ref;
+  GeneratorStatus gs;
+  gen.update(0.0, ms, rs, ref, gs);
+  EXPECT_FALSE(gs.replanned);
+  // Exit at t = 0.5 with the arm ahead of the desired trajectory and moving.
+  rs.regions[0].active = false;
+  ms.X_WE.p = Vector3d(0.79, -0.15, 0.001);
+  ms.twist << -0.05, 0.0, 0.002, 0, 0, 0;
+  gen.update(0.5, ms, rs, ref, gs);
+  EXPECT_TRUE(gs.replanned);
+  EXPECT_EQ(gs.replans, 1);
+  EXPECT_LT((ref.p - ms.X_WE.p).norm(), 1e-15);  // continuous in position...
+  EXPECT_LT((ref.v - ms.twist.head<3>()).norm(), 1e-15);  // ...and velocity
+  EXPECT_NEAR(gen.current().endTime(), 4.0, 1e-12);  // the paper's T − time inside, for a start inside
+  EXPECT_NEAR(gs.inside_time, 0.5, 1e-12);
+  EXPECT_LT((gen.current().at(4.0).p - mv.position).norm(), 1e-12);
+}
+
+TEST(Generator, LowerBoundOnTheReplannedDuration) {
+  ReplanConfig cfg;
+  cfg.enabled = true;
+  cfg.min_duration = 0.3;
+  cfg.max_speed = 0.5;
+  TrajectoryGenerator gen(cfg);
+  Pose start;
+  Move mv;
+  mv.position = Vector3d(0.5, 0, 0);
+  mv.duration = 1.0;
+  gen.start(0.0, start, {mv});
+  ModelState ms(6);
+  RegionState rs;
+  rs.count = 1;
+  rs.regions[0].type = 1;
+  rs.regions[0].active = true;
+  rs.regions[0].direction << 1, 0, 0, 0, 0, 0;
+  TaskReference ref;
+  GeneratorStatus gs;
+  gen.update(0.0, ms, rs, ref, gs);
+  rs.regions[0].active = false;  // exits at 0.95 s, still at the start: 0.5 m left
+  gen.update(0.95, ms, rs, ref, gs);
+  ASSERT_TRUE(gs.replanned);
+  EXPECT_NEAR(gen.current().duration(), 1.875 * 0.5 / 0.5, 1e-12);
+}
+
+TEST(Generator, RunsMovesInSequence) {
+  TrajectoryGenerator gen;
+  Pose start;
+  Move a, b;
+  a.position = Vector3d(0.1, 0, 0);
+  a.duration = 1.0;
+  b.position = Vector3d(0.1, 0.2, 0);
+  b.duration = 2.0;
+  gen.start(0.0, start, {a, b});
+  ModelState ms(6);
+  RegionState rs;
+  TaskReference ref;
+  GeneratorStatus gs;
+  gen.update(1.0, ms, rs, ref, gs);
+  EXPECT_LT((ref.p - a.position).norm(), 1e-12);
+  gen.update(2.0, ms, rs, ref, gs);
+  EXPECT_LT((ref.p - Vector3d(0.1, 0.1, 0)).norm(), 1e-12);
+  gen.update(3.5, ms, rs, ref, gs);
+  EXPECT_LT((ref.p - b.position).norm(), 1e-12);
+  EXPECT_EQ(gs.move, 2);
+}
+
+// ---- Metrics on synthetic signals with known answers ----
+MetricsInput synthetic(int n, double dt) {
+  MetricsInput in;
+  in.scenario = "synthetic";
+  in.controller = "none";
+  in.effort_limits = VectorX::Constant(2, 10.0);
+  in.region_names = {"a", "b"};
+  for (int k = 0; k < n; ++k) {
+    CycleSample s;
+    s.t = k * dt;
+    s.q = VectorX::Zero(2);
+    s.qd = VectorX::Zero(2);
+    s.tau = VectorX::Zero(2);
+    in.samples.push_back(s);
+  }
+  return in;
+}
+
+TEST(Metrics, KnownAnswers) {
+  const double dt = 1e-3;
+  MetricsInput in = synthetic(3001, dt);  // 3 s
+  in.goal_position = Vector3d(1, 0, 0);
+  for (int k = 0; k <= 3000; ++k) {
+    CycleSample& s = in.samples[k];
+    const double t = s.t;
+    // Position approaches the goal; error to the goal < 1 mm and speed < 1 mm/s from t = 2 s.
+    s.p = t < 2.0 ? Vector3d(1 - 0.01 * (2.0 - t), 0, 0) : Vector3d(1, 0, 0);
+    s.v = t < 2.0 ? Vector3d(0.01, 0, 0) : Vector3d::Zero();
+    s.p_d = s.p + Vector3d(0, 0.002, 0);  // 2 mm tracking error throughout
+    s.tau << (k == 1500 ? 7.0 : 1.0), (k >= 2500 ? 12.0 : 0.0);  // one 6 N m spike, saturation at the end
+    s.qd << 0.5 * std::sin(t), -1.25;
+    s.inside[0] = (k >= 1000 && k < 1200) || (k >= 1500 && k < 1501);  // two visits of region a
+    s.inside[1] = false;
+  }
+  const Metrics m = computeMetrics(in);
+  ASSERT_TRUE(m.time_to_goal_s.has_value());
+  EXPECT_NEAR(*m.time_to_goal_s, 2.0, 1.5e-3);
+  EXPECT_NEAR(m.final_position_error_mm, 0.0, 1e-12);
+  EXPECT_NEAR(m.max_position_error_mm, 2.0, 1e-9);
+  EXPECT_NEAR(m.rms_position_error_mm, 2.0, 1e-9);
+  ASSERT_TRUE(m.rms_error_inside_mm.has_value());
+  EXPECT_NEAR(*m.rms_error_inside_mm, 2.0, 1e-9);
+  EXPECT_EQ(m.boundary_crossings.at("a"), 4);
+  EXPECT_EQ(m.boundary_crossings.at("b"), 0);
+  EXPECT_NEAR(m.time_inside_s, 0.201, 1e-9);
+  EXPECT_NEAR(m.max_torque_jump, 12.0, 1e-12);  // the saturation step at k = 2500
+  ASSERT_TRUE(m.max_torque_jump_at_exit.has_value());
+  EXPECT_NEAR(*m.max_torque_jump_at_exit, 6.0, 1e-12);  // the spike is the cycle before the exit at 1501
+  EXPECT_NEAR(m.peak_torque_ratio, 1.2, 1e-12);
+  EXPECT_EQ(m.saturated_cycles, 501);
+  EXPECT_NEAR(m.peak_joint_speed, 1.25, 1e-12);
+}
+
+TEST(Metrics, NeverReachingTheGoalGivesNull) {
+  MetricsInput in = synthetic(1000, 1e-3);
+  in.goal_position = Vector3d(1, 0, 0);
+  for (auto& s : in.samples) s.p = Vector3d(0.5, 0, 0);
+  const Metrics m = computeMetrics(in);
+  EXPECT_FALSE(m.time_to_goal_s.has_value());
+  EXPECT_FALSE(m.rms_error_inside_mm.has_value());
+  EXPECT_FALSE(m.max_torque_jump_at_exit.has_value());
+  EXPECT_NEAR(m.final_position_error_mm, 500.0, 1e-9);
+  EXPECT_NE(metricsToJson(m).find("\"time_to_goal_s\": null"), std::string::npos);
+}
+
+TEST(Metrics, JerkOfACubicIsItsConstantThirdDerivative) {
+  // x = c t³: d³x/dt³ = 6c; the moving averages leave a cubic's third difference unchanged away
+  // from the ends, so ∫ (6c)² dt over the interior is known.
+  const double dt = 1e-3, c = 0.5;
+  MetricsInput in = synthetic(4001, dt);
+  for (auto& s : in.samples) s.p = Vector3d(c * s.t * s.t * s.t, 0, 0);
+  const Metrics m = computeMetrics(in);
+  const int h = kJerkFilterWindow / 2;
+  const double duration = (4001 - 2 * h - (4 * h + 3)) * dt;  // the interior the integral covers
+  EXPECT_NEAR(m.jerk_integral, 36 * c * c * duration, 1e-6 * 36 * c * c * duration);
+}
+
+TEST(Metrics, JsonHasTheIssueKeys) {
+  MetricsInput in = synthetic(10, 1e-3);
+  const std::string j = metricsToJson(computeMetrics(in));
+  for (const char* key : {"scenario", "controller", "nominal_duration_s", "time_to_goal_s", "final_position_error_mm",
+                          "max_position_error_mm", "rms_position_error_mm", "max_orientation_error_deg",
+                          "rms_error_inside_mm", "max_torque_jump", "max_torque_jump_at_exit", "boundary_crossings",
+                          "time_inside_s", "jerk_integral", "peak_torque_ratio", "saturated_cycles", "peak_joint_speed"})
+    EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key;
+}
+
+// ---- Scenarios ----
+TEST(Scenario, ShippedScenariosLoadAndStartWhereTheySay) {
+  const auto names = scenarioNames();
+  for (const char* n : {"wrist-crossing", "elbow-retraction", "shoulder-crossing", "wrist-hold", "boundary-graze"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  for (const auto& n : names) {
+    const Scenario sc = loadScenario(n);
+    EXPECT_EQ(sc.name, n);
+    EXPECT_GT(sc.nominalDuration(), 0.0);
+  }
+  const Scenario wc = loadScenario("wrist-crossing");
+  EXPECT_LT((wc.moves.back().position - Vector3d(0.681, 0.150, 0.50)).norm(), 1e-12);
+}
+
+void expectScenarioError(const std::string& body, const std::string& needle) {
+  const std::string xml = "<scenario name='bad'>\n" + body + "\n</scenario>\n";
+  try {
+    parseScenario(xml, "bad.xml");
+    ADD_FAILURE() << "accepted: " << body;
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, BadFilesAreRefusedWithFileLineAndField) {
+  const std::string init = "<initial q='0 0.7 -2.6 0 0.8 0'/>";
+  expectScenarioError(init + "\n<move position='0.5 0 0.2'/>", "bad.xml:3: <move>: missing attribute 'duration'");
+  expectScenarioError(init + "\n<move duration='2' position='1.5 0 0.2'/>", "bad.xml:3: <move> attribute 'position': the goal (1.5, 0, 0.2) is outside the workspace");
+  expectScenarioError(init + "\n<move duration='2' position='0.05 0 0.2'/>", "inside the unreachable cylinder");
+  expectScenarioError(init + "\n<move duration='2' position='0.5 0'/>", "bad.xml:3: <move> attribute 'position': expected 3 numbers, got 2");
+  expectScenarioError(init + "\n<move duration='abc' position='0.5 0 0.2'/>", "bad.xml:3: <move> attribute 'duration': expected numbers");
+  expectScenarioError("<move duration='2' position='0.5 0 0.2'/>", "bad.xml:1: <scenario>: missing element <initial");
+  expectScenarioError(init + "\n<mvoe duration='2'/>", "bad.xml:3: unknown element <mvoe>");
+  expectScenarioError(init + "\n<plant dt='0.001' fricton='on'/>", "bad.xml:3: <plant>: unknown attribute 'fricton'");
+  expectScenarioError("<initial q='0 0.7 -2.6 0 0.8'/>", "bad.xml:2: <initial> attribute 'q': expected 6 numbers, got 5");
+  expectScenarioError("<initial q='0 0.7 3.0 0 0.8 0'/>", "joint3 = 3.000000 rad is outside its limits");
+  expectScenarioError(init + "\n<start position='0.9 0 0'/>", "bad.xml:3: <start> attribute 'position': the initial configuration puts");
+  try {
+    loadScenario("no-such-scenario");
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("valid: boundary-graze, elbow-retraction"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace singularis

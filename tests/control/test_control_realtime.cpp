@@ -1,0 +1,69 @@
+// Real-time discipline of the control cycle: after construction, one cycle of every law (model
+// state, region detection, trajectory, controller) touches the heap zero times.
+#include "singularis/control/controller.hpp"
+#include "singularis/control/generator.hpp"
+#include "singularis/control/regions.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <new>
+
+namespace {
+long g_new_calls = 0;
+}
+
+void* operator new(std::size_t size) {
+  ++g_new_calls;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace singularis {
+namespace {
+
+TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
+  const Model model = buildModelFromUrdfFile(defaultUrdfPath());
+  Data data(model);
+  const int frame = model.frameIndex("flange");
+  for (const auto& name : controlLawNames()) {
+    ControllerConfig cfg;
+    ASSERT_TRUE(parseControlLaw(name, cfg.law));
+    OperationalSpaceController ctl(model, cfg);
+    auto detector = makeRegionDetector(model, RegionDetectorConfig{});
+    ReplanConfig rc;
+    rc.enabled = lawReplans(cfg.law);
+    TrajectoryGenerator gen(rc);
+    ModelState ms(model.dof());
+    RegionState rs;
+    TaskReference ref;
+    GeneratorStatus gs;
+    ControllerStatus cs;
+    VectorX q(6), qd(6), tau(6);
+    q << 0.43, 0.95, -2.45, 0.0, 0.05, 0.0;  // inside the wrist region
+    qd << 0.01, 0.02, -0.02, 0.1, -0.05, 0.03;
+    computeModelState(model, data, q, qd, frame, Vector3d::Zero(), ms);
+    Move mv;
+    mv.position = ms.X_WE.p + Vector3d(0, 0, 0.05);
+    mv.orientation = Eigen::Quaterniond(ms.X_WE.R);
+    mv.duration = 1.0;
+    gen.start(0.0, ms.X_WE, {mv});
+    const long before = g_new_calls;
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int k = 0; k < 200; ++k) {
+      q[4] = 0.05 + 0.001 * k;  // leaves the region on the way: exit handling runs too
+      computeModelState(model, data, q, qd, frame, Vector3d::Zero(), ms);
+      detector->update(ms, rs);
+      gen.update(k * 1e-3, ms, rs, ref, gs);
+      ctl.update(k * 1e-3, ms, rs, ref, tau, cs);
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(g_new_calls - before, 0) << name;
+    EXPECT_TRUE(tau.allFinite()) << name;
+  }
+}
+
+}  // namespace
+}  // namespace singularis

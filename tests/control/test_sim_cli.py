@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""`singularis sim` end to end: one run's CSV and JSON, determinism, compare, and bad input."""
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+exe = sys.argv[1]
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+
+
+def run(*args):
+    return subprocess.run([exe, "sim", *args], capture_output=True, text=True)
+
+
+KEYS = ["scenario", "controller", "nominal_duration_s", "time_to_goal_s", "final_position_error_mm",
+        "max_position_error_mm", "rms_position_error_mm", "max_orientation_error_deg", "rms_error_inside_mm",
+        "max_torque_jump", "max_torque_jump_at_exit", "boundary_crossings", "time_inside_s", "jerk_integral",
+        "peak_torque_ratio", "saturated_cycles", "peak_joint_speed"]
+
+with tempfile.TemporaryDirectory() as tmp:
+    csv_path, json_path = os.path.join(tmp, "run.csv"), os.path.join(tmp, "run.json")
+    r = run("--scenario", "wrist-crossing", "--controller", "paper", "--csv", csv_path, "--json", json_path)
+    check(r.returncode == 0, "sim exit code %d: %s" % (r.returncode, r.stderr))
+    j = json.load(open(json_path))
+    check(list(j.keys()) == KEYS, "metrics keys %s" % list(j.keys()))
+    check(j["scenario"] == "wrist-crossing" and j["controller"] == "paper", "names")
+    check(json.loads(r.stdout) == j, "stdout is the JSON")
+    rows = list(csv.DictReader(open(csv_path)))
+    check(len(rows) == 6500, "6.5 s at 1 kHz: %d rows" % len(rows))
+    for col in ["t", "q1", "qd6", "tau3", "x", "xd", "ex", "eoz", "s_wrist", "s_elbow", "s_shoulder", "in_wrist", "removed"]:
+        check(col in rows[0], "CSV column " + col)
+    check(any(row["in_wrist"] == "1" for row in rows), "the wrist region is crossed")
+    # Determinism: the same run again gives the same metrics, bit for bit.
+    again = run("--scenario", "wrist-crossing", "--controller", "paper")
+    check(again.stdout == r.stdout, "two runs differ")
+    # A scenario file given by path.
+    shipped = os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "scenarios", "wrist-hold.xml")
+    r = run("--scenario", shipped, "--controller", "osc")
+    check(r.returncode == 0 and json.loads(r.stdout)["scenario"] == "wrist-hold", "scenario by path")
+    # Compare writes Markdown and JSON for the chosen subset.
+    md, js = os.path.join(tmp, "t.md"), os.path.join(tmp, "t.json")
+    r = run("--compare", "--scenarios", "wrist-hold", "--controllers", "osc,paper", "--markdown", md, "--json", js)
+    check(r.returncode == 0, "compare: %s" % r.stderr)
+    check(len(json.load(open(js))) == 2, "compare JSON has one entry per run")
+    check(open(md).read().count("| wrist-hold |") == 2, "compare table rows")
+
+    # Bad input: one line, exit 2, the valid names listed, no file left behind.
+    bad_csv = os.path.join(tmp, "bad.csv")
+    for args, needle in [
+        (["--scenario", "nope", "--controller", "paper"], "unknown scenario 'nope' (valid: boundary-graze, elbow-retraction, shoulder-crossing, wrist-crossing, wrist-hold"),
+        (["--scenario", "wrist-hold", "--controller", "pid", "--csv", bad_csv], "unknown controller 'pid' (valid: osc, dls, reduced, reduced-null, paper, blend)"),
+        (["--controller", "paper"], "option --scenario is required"),
+        (["--scenario", "/nonexistent.xml", "--controller", "paper"], "/nonexistent.xml: cannot open scenario file"),
+    ]:
+        r = run(*args)
+        lines = r.stderr.strip().splitlines()
+        check(r.returncode == 2, "%s: exit %d" % (args, r.returncode))
+        check(len(lines) == 1 and needle in lines[0], "%s: stderr %r lacks %r" % (args, r.stderr, needle))
+    check(not os.path.exists(bad_csv), "a refused run wrote its CSV")
+    bad = os.path.join(tmp, "bad.xml")
+    with open(bad, "w") as f:
+        f.write("<scenario name='x'>\n<initial q='0 0.7 -2.6 0 0.8 0'/>\n<move position='2 0 0'/>\n</scenario>\n")
+    r = run("--scenario", bad, "--controller", "paper")
+    check(r.returncode == 2 and (bad + ":3: <move>: missing attribute 'duration'") in r.stderr, "bad file: %r" % r.stderr)
+
+if failures:
+    print("\n".join("FAIL: " + f for f in failures))
+    sys.exit(1)
+print("cli.sim: all checks passed")
