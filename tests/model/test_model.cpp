@@ -2,6 +2,7 @@
 // Toolbox's printed values (reference sheet), an explicit standard-DH product written here,
 // finite differences, a second dynamics algorithm, or a conservation law.
 #include "singularis/model/dynamics.hpp"
+#include "singularis/model/sensors.hpp"
 #include "singularis/model/singularity.hpp"
 
 #include <gtest/gtest.h>
@@ -506,6 +507,36 @@ TEST(RealTime, NoAlgorithmAllocatesAfterConstruction) {
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(g_new_calls - before, 0);
+}
+
+// ---- Sensors and payloads ----
+TEST(Sensors, EncodersRoundToTheJointSideResolution) {
+  const Model& m = puma();
+  const VectorX q = vec({0.1234567, -0.7654321, 1.0, 2.0, -0.3, 0.05});
+  VectorX qm(6);
+  quantizeEncoders(m, 4000.0, q, qm);
+  for (int i = 0; i < 6; ++i) {
+    const double res = 2 * kPi / (4000.0 * std::abs(m.bodies[i].motor.gear_ratio));
+    EXPECT_LE(std::abs(qm[i] - q[i]), 0.5 * res + 1e-15) << i;
+    EXPECT_NEAR(std::remainder(qm[i], res), 0.0, 1e-12) << i;  // on the grid
+  }
+  quantizeEncoders(m, 0.0, q, qm);
+  EXPECT_EQ((qm - q).norm(), 0.0);
+}
+
+TEST(Sensors, APayloadAddsItsPointMassToTheMassMatrix) {
+  Model loaded = puma();
+  const Vector3d p_F(0.0, 0.0, 0.1);
+  addPointMass(loaded, loaded.frameIndex("flange"), 0.5, p_F);
+  Data d0(puma()), d1(loaded);
+  const VectorX q = vec({0.3, 0.6, -2.5, 0.4, 0.7, -0.2});
+  massMatrix(puma(), d0, q);
+  massMatrix(loaded, d1, q);
+  Matrix6X J;
+  pointJacobian(puma(), d0, q, puma().frameIndex("flange"), p_F, J);
+  const MatrixX expected = d0.A + 0.5 * J.topRows<3>().transpose() * J.topRows<3>();
+  EXPECT_LT((d1.A - expected).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_THROW(addPointMass(loaded, loaded.frameIndex("base_link"), 1.0, p_F), ModelError);
 }
 
 // ---- Bad input ----

@@ -39,19 +39,10 @@ Pose toPose(const urdf::Pose& u) {
 void lumpInertial(Body& body, const urdf::Link& link, const Pose& X_BL) {
   if (!link.inertial) return;
   const urdf::Inertial& in = *link.inertial;
-  const Pose X_LI = toPose(in.origin);
-  const Pose X_BI = X_BL * X_LI;
+  const Pose X_BI = X_BL * toPose(in.origin);
   Matrix3d I_I;
   I_I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  const Matrix3d I_B = X_BI.R * I_I * X_BI.R.transpose();  // about the COM, body axes
-  const Vector3d c2 = X_BI.p;
-  const double m1 = body.mass, m2 = in.mass;
-  const double m = m1 + m2;
-  Vector3d c = Vector3d::Zero();
-  if (m > 0.0) c = (m1 * body.com + m2 * c2) / m;
-  body.inertia_com = body.inertia_com + m1 * skewSquare(body.com - c) + I_B + m2 * skewSquare(c2 - c);
-  body.mass = m;
-  body.com = c;
+  body.addInertia(in.mass, X_BI.p, X_BI.R * I_I * X_BI.R.transpose());
   body.has_inertial = true;
 }
 
@@ -132,6 +123,14 @@ std::map<std::string, Motor> parseTransmissions(const tinyxml2::XMLDocument& doc
 }
 
 }  // namespace
+
+void Body::addInertia(double m2, const Vector3d& c2, const Matrix3d& I2) {
+  const double m1 = mass, m = m1 + m2;
+  const Vector3d c = m > 0.0 ? Vector3d((m1 * com + m2 * c2) / m) : com;
+  inertia_com = inertia_com + m1 * skewSquare(com - c) + I2 + m2 * skewSquare(c2 - c);
+  mass = m;
+  com = c;
+}
 
 int Model::frameIndex(const std::string& frame_name) const {
   for (size_t i = 0; i < frames.size(); ++i)

@@ -18,15 +18,7 @@ void addPointMass(Model& model, int frame, double mass, const Vector3d& p_F) {
   const Frame& f = model.frames.at(static_cast<size_t>(frame));
   if (f.body < 0) throw ModelError(model.source + ": cannot add a payload to the base frame '" + f.name + "'");
   if (!(mass >= 0.0)) throw ModelError(model.source + ": payload mass must be >= 0");
-  Body& b = model.bodies[f.body];
-  const Vector3d c2 = f.X_BF * p_F;
-  const double m = b.mass + mass;
-  if (!(m > 0.0)) return;
-  const Vector3d c = (b.mass * b.com + mass * c2) / m;
-  auto S = [](const Vector3d& x) { return Matrix3d(x.squaredNorm() * Matrix3d::Identity() - x * x.transpose()); };
-  b.inertia_com = b.inertia_com + b.mass * S(b.com - c) + mass * S(c2 - c);
-  b.mass = m;
-  b.com = c;
+  model.bodies[f.body].addInertia(mass, f.X_BF * p_F, Matrix3d::Zero());
 }
 
 }  // namespace singularis

@@ -70,6 +70,10 @@ struct Body {
   double effort = 0.0;                      // effort limit, N m (0: none given)
   double velocity = 0.0;                    // velocity limit, rad/s (0: none given)
   Motor motor;
+
+  // Lumps a rigid inertia (mass, centre of mass and rotational inertia about it, body frame) into
+  // this body: the parallel-axis theorem about the new common centre of mass.
+  void addInertia(double m, const Vector3d& c, const Matrix3d& I_c);
 };
 
 // A named frame rigidly attached to a body (every URDF link is one). body == -1: the base.
