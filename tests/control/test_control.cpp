@@ -351,6 +351,24 @@ TEST(Controller, NeverOutputsANonFiniteTorque) {
   }
 }
 
+TEST(Controller, TorqueLimitsClampEachJoint) {
+  const Model& m = puma();
+  ControllerConfig cfg;
+  cfg.law = ControlLaw::Osc;
+  cfg.torque_limit_fraction = 0.5;
+  OperationalSpaceController ctl(m, cfg);
+  const ModelState ms = stateAt(vec({0.2, 0.7, -2.6, 0.5, 0.8, -0.3}), VectorX::Zero(6));
+  RegionState rs;
+  TaskReference ref;
+  ref.p = ms.X_WE.p + Vector3d(0.5, 0, 0);  // a huge error: every joint wants a large torque
+  ref.R = Eigen::Quaterniond(ms.X_WE.R);
+  VectorX tau(6);
+  ControllerStatus st;
+  ctl.update(0.0, ms, rs, ref, tau, st);
+  EXPECT_GT(st.clamped, 0);
+  for (int i = 0; i < 6; ++i) EXPECT_LE(std::abs(tau[i]), 0.5 * m.bodies[i].effort + 1e-12) << i;
+}
+
 TEST(Controller, NamesRoundTripAndUnknownNamesAreRefused) {
   for (const auto& n : controlLawNames()) {
     ControlLaw law;

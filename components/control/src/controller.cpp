@@ -288,6 +288,15 @@ void OperationalSpaceController::update(double t, const ModelState& ms, const Re
     tau = ms.g - cfg_.hold_damping * ms.qd;
     status.held = true;
   }
+  if (cfg_.torque_limit_fraction > 0.0) {
+    for (int i = 0; i < n_; ++i) {
+      const double lim = cfg_.torque_limit_fraction * model_.bodies[i].effort;
+      if (lim > 0.0 && std::abs(tau[i]) > lim) {
+        tau[i] = std::copysign(lim, tau[i]);
+        ++status.clamped;
+      }
+    }
+  }
 }
 
 }  // namespace singularis

@@ -81,6 +81,9 @@ struct ControllerConfig {
   bool friction_compensation = false;
   double friction_velocity_epsilon = 0.02;  // rad/s, smoothing of the Coulomb sign
   double hold_damping = 20.0;        // N m s/rad, the hold used if the law produced a non-finite torque
+  // Torque limits: each joint's command is clamped at this fraction of its URDF effort limit
+  // (0: no clamp; the plant saturates at its limits anyway and counts it).
+  double torque_limit_fraction = 0.0;
 };
 
 // What the controller did in one cycle.
@@ -89,6 +92,7 @@ struct ControllerStatus {
   double blend = 0.0;          // weight of the more-reduced law (blend only)
   bool exit_damping = false;   // paper: a type-2 exit's error is being re-introduced
   bool held = false;           // the law produced a non-finite torque: gravity hold sent instead
+  int clamped = 0;             // joints clamped at torque_limit_fraction × effort
   Vector6 error = Vector6::Zero();  // e = [p_d − p; orientation error], W frame
 };
 
