@@ -32,6 +32,8 @@ add_subdirectory(components/model)
 add_subdirectory(components/control)
 add_subdirectory(plant)
 add_subdirectory(components/sim)
+add_subdirectory(idl)
+add_subdirectory(components/framework)
 add_subdirectory(tools/singularis)
 
 if(SINGULARIS_BUILD_TESTS)

@@ -1,0 +1,41 @@
+# The DDS component framework: the component API (ports, parameters, lifecycle), plugins, the
+# deployment file (schema, parser, validator) and the runtime that owns every DDS entity.
+# A shared library, so that plugins and programs share one copy of its registries and types.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(LibXml2 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The deployment schema, embedded so that validation needs no installed file (re-embedded when the
+# schema changes: it is a configure dependency).
+set(SINGULARIS_DEPLOYMENT_XSD_FILE ${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/schema/deployment.xsd)
+file(READ ${SINGULARIS_DEPLOYMENT_XSD_FILE} SINGULARIS_DEPLOYMENT_XSD)
+string(FIND "${SINGULARIS_DEPLOYMENT_XSD}" ")singularis_xsd\"" xsd_bad_delimiter)
+if(NOT xsd_bad_delimiter EQUAL -1)
+  message(FATAL_ERROR "deployment.xsd contains the raw-string delimiter )singularis_xsd\"")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${SINGULARIS_DEPLOYMENT_XSD_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/src/schema_text.cpp.in)
+configure_file(src/schema_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp @ONLY)
+
+add_library(singularis_framework SHARED
+  src/component.cpp
+  src/parameter.cpp
+  src/topic_type.cpp
+  src/registry.cpp
+  src/diagnostics.cpp
+  src/stats.cpp
+  src/xml_document.cpp
+  src/qos.cpp
+  src/deployment.cpp
+  src/runtime.cpp
+  src/testing.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
+)
+add_library(singularis::framework ALIAS singularis_framework)
+target_include_directories(singularis_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(singularis_framework
+  PUBLIC singularis::idl fastrtps fastcdr
+  PRIVATE LibXml2::LibXml2 ${CMAKE_DL_LIBS} Threads::Threads)
+target_compile_features(singularis_framework PUBLIC cxx_std_17)

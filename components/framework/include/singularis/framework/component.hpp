@@ -1,0 +1,155 @@
+// The component API: what a Singularis component is and how it declares itself.
+//
+// A component is a thin adapter over a pure library: read its input ports, call the library, write
+// its output ports. It declares everything the framework and the deployment checker need in ONE
+// place, its constructor:
+//
+//   class Gain final : public Component {
+//    public:
+//     Gain() {
+//       declareInput(in_, "in", "joint state to scale");
+//       declareOutput(out_, "out", "scaled torque");
+//       declareParameter(gain_, "gain", 2.0, "scale factor, N m per rad", Range<double>::between(-10, 10));
+//     }
+//     UpdateCode update(const CycleInfo&) noexcept override { ...; out_.write(); return UpdateCode::kOk; }
+//    private:
+//     Input<msg::JointState> in_;
+//     Output<msg::JointTorqueCommand> out_;
+//     Parameter<double> gain_;
+//   };
+//
+// The constructor only declares (the validator constructs components to read their declarations,
+// then discards them); work that can fail goes in onConfigure().
+//
+// Lifecycle (driven by the runtime; the hooks run in the component's own thread or before it
+// starts, never concurrently with update()):
+//
+//   Unconfigured --onConfigure--> Inactive --onActivate--> Active --onDeactivate--> Inactive
+//   Inactive --onCleanup--> Unconfigured
+//   Active: update() once per trigger; kFinished --> Finished (no more updates)
+//   a hook that throws, or update() returning kError --> Error (onError() is called)
+//
+// A component may stay Inactive for a whole run (a controller loaded for a later switch): its
+// inputs are still received, so onActivate() sees the live state and can start bumplessly.
+//
+// Hooks may throw (the runtime reports the message with the component's name and moves it to
+// Error). update() is noexcept and must follow the real-time discipline: no allocation, no lock,
+// no blocking call, no unthrottled printing; it reports trouble through its return code.
+#pragma once
+
+#include "singularis/framework/parameter.hpp"
+#include "singularis/framework/port.hpp"
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace singularis::framework {
+
+enum class UpdateCode {
+  kOk,        // outputs written as usual
+  kSkipped,   // nothing to do this cycle (no output written)
+  kError,     // the component cannot go on: it moves to Error
+  kFinished,  // the component has done its job (end of a scenario): no more updates
+};
+const char* toString(UpdateCode code);
+
+enum class LifecycleState { kUnconfigured, kInactive, kActive, kFinished, kError };
+const char* toString(LifecycleState state);  // "unconfigured", "inactive", "active", "finished", "error"
+
+// How the deployment's clock runs (see the deployment XML's time_mode).
+enum class TimeMode {
+  kLockstep,  // simulated time; the plant steps when the command of the cycle has arrived
+  kRealtime,  // wall-clock time with absolute deadlines
+};
+const char* toString(TimeMode mode);  // "lockstep", "realtime"
+
+// What the deployment tells a component about its place in it (set before onConfigure()).
+struct ComponentContext {
+  std::string name;     // instance name, unique in the deployment
+  std::string type;     // component type name
+  std::string process;  // process name
+  TimeMode time_mode = TimeMode::kLockstep;
+  double period = 0.0;   // trigger period, s; 0 for a data trigger
+  std::string base_dir;  // directory of the deployment file
+  // `path` if absolute, else relative to base_dir (for file parameters such as a URDF).
+  std::string resolvePath(const std::string& path) const;
+};
+
+namespace detail {
+struct ComponentAccess;
+template <class T>
+struct Identity {
+  using type = T;
+};
+}  // namespace detail
+
+class Component {
+ public:
+  virtual ~Component() = default;
+  Component(const Component&) = delete;
+  Component& operator=(const Component&) = delete;
+
+  // Lifecycle hooks. They may throw; see the header comment.
+  virtual void onConfigure() {}
+  virtual void onActivate() {}
+  virtual void onDeactivate() {}
+  virtual void onCleanup() {}
+  virtual void onError() noexcept {}
+
+  // One cycle. Real-time: never throws, never allocates.
+  virtual UpdateCode update(const CycleInfo& cycle) noexcept = 0;
+
+  // Declarations, in declaration order.
+  const std::vector<PortBase*>& ports() const noexcept { return ports_; }
+  const std::vector<ParameterBase*>& parameters() const noexcept { return parameters_; }
+  PortBase* findPort(std::string_view name) const noexcept;
+  ParameterBase* findParameter(std::string_view name) const noexcept;
+
+  const ComponentContext& context() const noexcept { return context_; }
+  const std::string& name() const noexcept { return context_.name; }
+  // The cycle of the running (or last) update.
+  const CycleInfo& currentCycle() const noexcept { return cycle_; }
+
+ protected:
+  Component() = default;
+
+  // Ports. A name is an identifier ([A-Za-z_][A-Za-z0-9_]*), unique among the component's ports;
+  // a bad or repeated name throws std::logic_error (a programming error, found by any test that
+  // constructs the component).
+  template <class T>
+  void declareInput(Input<T>& port, std::string name, std::string description, PortOptions options = {}) {
+    addPort(port, std::move(name), std::move(description), PortDirection::kInput, TopicTraits<T>::type(), options);
+  }
+  template <class T>
+  void declareOutput(Output<T>& port, std::string name, std::string description, PortOptions options = {}) {
+    addPort(port, std::move(name), std::move(description), PortDirection::kOutput, TopicTraits<T>::type(), options);
+  }
+
+  // Parameters of type double, int, bool or std::string with a default (which must satisfy the
+  // range, else std::logic_error), or required (no default: the deployment must set them).
+  template <class T>
+  void declareParameter(Parameter<T>& p, std::string name, typename detail::Identity<T>::type default_value,
+                        std::string description, Range<T> range = {});
+  template <class T>
+  void declareRequiredParameter(Parameter<T>& p, std::string name, std::string description, Range<T> range = {});
+  // An enum parameter: one of `choices`; the default must be one of them.
+  void declareParameter(EnumParameter& p, std::string name, std::string default_value, std::vector<std::string> choices,
+                        std::string description);
+
+ private:
+  friend struct detail::ComponentAccess;
+  void addPort(PortBase& port, std::string name, std::string description, PortDirection direction,
+               const TopicType& type, const PortOptions& options);
+  void addParameter(ParameterBase& p, std::string name, std::string description, ParameterKind kind, bool required);
+
+  std::vector<PortBase*> ports_;
+  std::vector<ParameterBase*> parameters_;
+  ComponentContext context_;
+  CycleInfo cycle_;
+};
+
+// Whether a name is an identifier: [A-Za-z_][A-Za-z0-9_]*.
+bool isIdentifier(std::string_view name);
+
+}  // namespace singularis::framework

@@ -1,0 +1,152 @@
+// Deployment files: which processes run which components, how their ports are bound to topics and
+// with which QoS profile, and how they are triggered. Parsed, checked against the schema
+// (deploy/schema/deployment.xsd, embedded in the library) and validated as a whole before anything
+// starts; every problem is reported with file:line:column, component and port.
+#pragma once
+
+#include "singularis/framework/component.hpp"
+#include "singularis/framework/diagnostics.hpp"
+#include "singularis/framework/qos.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace singularis::framework {
+
+class ComponentRegistry;
+
+struct ParamSetting {
+  std::string name, value;
+  SourceLocation where;        // the <param> element
+  SourceLocation value_where;  // its value attribute
+};
+
+struct PortBinding {
+  PortDirection direction = PortDirection::kInput;  // <input> or <output>
+  std::string port, topic, qos;
+  SourceLocation where, topic_where, qos_where;
+};
+
+struct TriggerSpec {
+  enum class Kind { kPeriodic, kData };
+  Kind kind = Kind::kPeriodic;
+  double period = 0.0;              // s (periodic)
+  std::vector<std::string> inputs;  // input ports whose samples of one cycle make it complete (data)
+  double deadline = 0.0;            // s; 0: none (a periodic trigger's deadline is its period)
+  SourceLocation where;
+};
+
+struct SchedulingSpec {
+  int priority = 0;             // 1..99 with policy fifo or rr; 0: the default scheduler
+  std::string policy = "fifo";  // "fifo", "rr" or "other"
+  std::vector<int> cpus;        // CPU affinity; empty: any
+  SourceLocation where;
+};
+
+struct ComponentSpec {
+  std::string type, name;
+  std::string group;         // switch group: several writers of one command topic may share it
+  bool start_active = true;  // state="inactive": configured and connected but not activated
+  TriggerSpec trigger;
+  std::optional<SchedulingSpec> scheduling;
+  std::vector<ParamSetting> params;
+  std::vector<PortBinding> bindings;
+  SourceLocation where;
+  SourceLocation type_where;
+};
+
+struct ProcessSpec {
+  std::string name;
+  std::string participant_profile;  // empty: Fast DDS defaults
+  std::vector<ComponentSpec> components;
+  SourceLocation where;
+  SourceLocation profile_where;  // its participant_profile attribute
+};
+
+struct TopicSpec {
+  std::string name, type;
+  bool command = false;   // a command path: one writer (or one switchable set)
+  bool external = false;  // also written or read by programs outside the deployment
+  SourceLocation where;
+};
+
+struct PluginSpec {
+  std::string library;  // as written
+  std::string path;     // resolved (empty if not found)
+  SourceLocation where;
+};
+
+struct ProfileFileSpec {
+  std::string file;  // as written
+  std::string path;  // resolved against the deployment's directory
+  SourceLocation where;
+};
+
+struct StatusSpec {
+  bool enabled = false;
+  std::string topic = "singularis/status";
+  double period = 1.0;  // s
+  std::string qos;      // writer profile; empty: Fast DDS defaults
+  SourceLocation where;
+};
+
+struct Deployment {
+  std::string file;      // as given
+  std::string base_dir;  // its directory (absolute)
+  std::string name;
+  int domain = 0;
+  TimeMode time_mode = TimeMode::kLockstep;
+  std::optional<double> duration;  // s
+  double match_timeout = 10.0;     // s to wait for every writer and reader to match
+  std::vector<ProfileFileSpec> profile_files;
+  std::vector<PluginSpec> plugins;
+  std::vector<TopicSpec> topics;
+  std::vector<ProcessSpec> processes;
+  StatusSpec status;
+
+  const TopicSpec* findTopic(const std::string& name) const;
+  const ProcessSpec* findProcess(const std::string& name) const;
+  // The component and the process that runs it.
+  const ComponentSpec* findComponent(const std::string& name, const ProcessSpec** process = nullptr) const;
+  // Every binding of a topic in the whole deployment, with its component.
+  struct Endpoint {
+    const ProcessSpec* process;
+    const ComponentSpec* component;
+    const PortBinding* binding;
+  };
+  std::vector<Endpoint> endpoints(const std::string& topic, PortDirection direction) const;
+};
+
+struct ValidateOptions {
+  // Searched for <plugin library="X"> before SINGULARIS_PLUGIN_PATH and the framework's directory.
+  std::vector<std::string> plugin_path;
+  // Overrides the file's domain.
+  std::optional<int> domain;
+};
+
+struct ValidationResult {
+  Deployment deployment;  // as far as it could be read
+  QosProfiles profiles;   // the profile files it names, loaded into Fast DDS
+  Diagnostics diagnostics;
+  bool ok() const { return !diagnostics.hasErrors(); }
+};
+
+// Reads and validates a deployment file: well-formed XML, the schema (unknown elements and
+// attributes, bad values), then the whole graph: plugins load; component types, parameters and
+// ports exist; parameter values parse and are in range; each binding's topic is declared with the
+// port's type; every required input is bound and has a writer; a command topic has one writer
+// (or one switchable set); QoS profiles exist with the right kind and every writer/reader pair on
+// a topic would match; triggers name inputs. The plugins named by the file are loaded into
+// `registry` (so that a runtime can use it afterwards).
+ValidationResult validateDeployment(const std::string& path, ComponentRegistry& registry,
+                                    const ValidateOptions& options = {});
+
+// The same for a text in memory; `path` is used in messages and as the base for relative paths.
+ValidationResult validateDeploymentText(const std::string& text, const std::string& path, ComponentRegistry& registry,
+                                        const ValidateOptions& options = {});
+
+// The deployment schema (XSD) text, as embedded at build time.
+const std::string& deploymentSchema();
+
+}  // namespace singularis::framework

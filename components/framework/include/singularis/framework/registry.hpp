@@ -1,0 +1,102 @@
+// Component types by name, and the plugins that provide them.
+//
+// A component library is a shared object that exports, by name, one registration function:
+//
+//   #include "singularis/framework/registry.hpp"
+//   SINGULARIS_PLUGIN(registry) {
+//     registry.add<Gain>("gain", "scales a joint state into a torque");
+//   }
+//
+// The deployment names the library (<plugin library="my_components"/>: libmy_components.so on
+// the plugin search path, or a path to the .so); the registry dlopens it, checks its ABI version
+// and calls the function. Nothing registers itself statically, so a type cannot silently vanish
+// at link time: a missing library or symbol is an error naming the library and dlerror().
+#pragma once
+
+#include "singularis/framework/component.hpp"
+
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace singularis::framework {
+
+// Bumped when the Component, port or registry layout changes incompatibly.
+inline constexpr int kPluginAbiVersion = 1;
+
+// A plugin that cannot be found or loaded, or a registration conflict; the message names the library.
+class PluginError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ComponentRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<Component>()>;
+  struct Entry {
+    std::string type;  // component type name, as in <component type=...>
+    std::string description;
+    std::string library;  // the plugin that registered it (empty: registered in-process)
+    Factory make;
+  };
+
+  // Starts with the built-in topic types and no component type.
+  ComponentRegistry();
+  ~ComponentRegistry();
+  ComponentRegistry(const ComponentRegistry&) = delete;
+  ComponentRegistry& operator=(const ComponentRegistry&) = delete;
+
+  template <class C>
+  void add(std::string type, std::string description) {
+    add(std::move(type), std::move(description), [] { return std::unique_ptr<Component>(new C()); });
+  }
+  // Throws PluginError if the type name is taken (naming both libraries) or not an identifier-like
+  // name ([A-Za-z_][A-Za-z0-9_.-]*).
+  void add(std::string type, std::string description, Factory make);
+  const Entry* find(std::string_view type) const;
+  std::vector<std::string> typeNames() const;  // sorted
+
+  // Topic types: the built-in ones and those plugins add. Throws PluginError if another type
+  // already has the name.
+  void addTopicType(const TopicType& type);
+  // By short name ("JointState") or DDS name ("singularis::msg::JointState").
+  const TopicType* findTopicType(std::string_view name) const;
+  std::vector<std::string> topicTypeNames() const;
+
+  // Loads a plugin library (a path to a .so); loading the same file again does nothing. Throws
+  // PluginError: "cannot load plugin 'PATH': <dlerror>", a missing registration symbol, an ABI
+  // version mismatch, or what the registration function threw.
+  void loadPlugin(const std::string& path);
+  // The libraries loaded so far (absolute paths).
+  const std::vector<std::string>& plugins() const { return plugins_; }
+
+  // Where a <plugin library="X"> is: X itself if it contains a '/' (relative to base_dir), else
+  // libX.so (or X if it ends in .so) in each of `search_dirs`, then in the directory of the
+  // framework library. Returns the path found, or empty; `tried` gets every candidate.
+  static std::string resolvePlugin(const std::string& library, const std::string& base_dir,
+                                   const std::vector<std::string>& search_dirs,
+                                   std::vector<std::string>* tried = nullptr);
+  // The plugin search directories from the environment variable SINGULARIS_PLUGIN_PATH (':'-separated).
+  static std::vector<std::string> pluginPathFromEnvironment();
+
+ private:
+  std::vector<Entry> entries_;
+  std::vector<TopicType> topic_types_;  // plugin-defined (copies)
+  std::vector<const TopicType*> builtin_types_;
+  std::vector<std::string> plugins_;
+  std::vector<void*> handles_;  // never closed: components and type information live in them
+  std::string loading_;         // the library whose registration function is running
+};
+
+}  // namespace singularis::framework
+
+#define SINGULARIS_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+// Defines the two symbols a component library exports: its ABI version and its registration
+// function, whose body follows the macro.
+#define SINGULARIS_PLUGIN(registry_var)                                                                               \
+  SINGULARIS_PLUGIN_EXPORT int singularis_plugin_abi_version() { return ::singularis::framework::kPluginAbiVersion; } \
+  SINGULARIS_PLUGIN_EXPORT void singularis_register_components(::singularis::framework::ComponentRegistry& registry_var)

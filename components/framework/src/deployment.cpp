@@ -1,0 +1,591 @@
+#include "singularis/framework/deployment.hpp"
+
+#include "singularis/framework/registry.hpp"
+#include "xml_document.hpp"
+
+#include <limits.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace singularis::framework {
+
+// deploy/schema/deployment.xsd, embedded at build time (schema_text.cpp).
+extern const char* const kDeploymentSchemaText;
+
+const std::string& deploymentSchema() {
+  static const std::string text(kDeploymentSchemaText);
+  return text;
+}
+
+const TopicSpec* Deployment::findTopic(const std::string& name) const {
+  for (const TopicSpec& t : topics)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+const ProcessSpec* Deployment::findProcess(const std::string& name) const {
+  for (const ProcessSpec& p : processes)
+    if (p.name == name) return &p;
+  return nullptr;
+}
+
+const ComponentSpec* Deployment::findComponent(const std::string& name, const ProcessSpec** process) const {
+  for (const ProcessSpec& p : processes)
+    for (const ComponentSpec& c : p.components)
+      if (c.name == name) {
+        if (process) *process = &p;
+        return &c;
+      }
+  return nullptr;
+}
+
+std::vector<Deployment::Endpoint> Deployment::endpoints(const std::string& topic, PortDirection direction) const {
+  std::vector<Endpoint> out;
+  for (const ProcessSpec& p : processes)
+    for (const ComponentSpec& c : p.components)
+      for (const PortBinding& b : c.bindings)
+        if (b.topic == topic && b.direction == direction) out.push_back({&p, &c, &b});
+  return out;
+}
+
+namespace {
+
+using detail::XmlDocument;
+
+std::string absolutePath(const std::string& path) {
+  char buf[PATH_MAX];
+  if (::realpath(path.c_str(), buf) != nullptr) return buf;
+  return path;
+}
+
+std::string directoryOf(const std::string& path) {
+  const std::string abs = absolutePath(path);
+  const std::size_t slash = abs.rfind('/');
+  if (slash == std::string::npos) return ".";
+  return slash == 0 ? "/" : abs.substr(0, slash);
+}
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  std::string w;
+  while (in >> w) out.push_back(w);
+  return out;
+}
+
+std::string joinNames(const std::vector<std::string>& names, const char* none = "(none)") {
+  if (names.empty()) return none;
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s;
+}
+
+double toDouble(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
+
+// The model of the file. The schema has been checked, so every value has the right form.
+void readModel(const XmlDocument& doc, Deployment& d) {
+  const xmlNode* root = doc.root();
+  d.name = detail::attribute(root, "name");
+  bool has = false;
+  const std::string domain = detail::attribute(root, "domain", &has);
+  d.domain = has ? std::atoi(domain.c_str()) : 0;
+  d.time_mode = detail::attribute(root, "time_mode") == "realtime" ? TimeMode::kRealtime : TimeMode::kLockstep;
+  const std::string duration = detail::attribute(root, "duration", &has);
+  if (has) d.duration = toDouble(duration);
+  const std::string match = detail::attribute(root, "match_timeout", &has);
+  if (has) d.match_timeout = toDouble(match);
+
+  for (const xmlNode* e : detail::children(root, "profiles")) {
+    ProfileFileSpec f;
+    f.file = detail::attribute(e, "file");
+    f.path = f.file[0] == '/' ? f.file : d.base_dir + "/" + f.file;
+    f.where = doc.where(e, "file");
+    d.profile_files.push_back(std::move(f));
+  }
+  for (const xmlNode* e : detail::children(root, "plugin")) {
+    PluginSpec p;
+    p.library = detail::attribute(e, "library");
+    p.where = doc.where(e, "library");
+    d.plugins.push_back(std::move(p));
+  }
+  for (const xmlNode* e : detail::children(root, "topic")) {
+    TopicSpec t;
+    t.name = detail::attribute(e, "name");
+    t.type = detail::attribute(e, "type");
+    const std::string command = detail::attribute(e, "command");
+    t.command = command == "true" || command == "1";
+    const std::string external = detail::attribute(e, "external");
+    t.external = external == "true" || external == "1";
+    t.where = doc.where(e);
+    d.topics.push_back(std::move(t));
+  }
+  for (const xmlNode* e : detail::children(root, "status")) {
+    d.status.enabled = true;
+    const std::string topic = detail::attribute(e, "topic", &has);
+    if (has) d.status.topic = topic;
+    const std::string period = detail::attribute(e, "period", &has);
+    if (has) d.status.period = toDouble(period);
+    d.status.qos = detail::attribute(e, "qos");
+    d.status.where = doc.where(e, "qos");
+  }
+  for (const xmlNode* pe : detail::children(root, "process")) {
+    ProcessSpec p;
+    p.name = detail::attribute(pe, "name");
+    p.participant_profile = detail::attribute(pe, "participant_profile");
+    p.where = doc.where(pe);
+    p.profile_where = doc.where(pe, "participant_profile");
+    for (const xmlNode* ce : detail::children(pe, "component")) {
+      ComponentSpec c;
+      c.type = detail::attribute(ce, "type");
+      c.name = detail::attribute(ce, "name");
+      c.group = detail::attribute(ce, "group");
+      c.start_active = detail::attribute(ce, "state") != "inactive";
+      c.where = doc.where(ce);
+      c.type_where = doc.where(ce, "type");
+      for (const xmlNode* te : detail::children(ce, "trigger")) {
+        TriggerSpec& t = c.trigger;
+        t.where = doc.where(te);
+        const std::string period = detail::attribute(te, "period", &has);
+        const bool has_period = has;
+        const std::string inputs = detail::attribute(te, "inputs", &has);
+        t.kind = has && !has_period ? TriggerSpec::Kind::kData : TriggerSpec::Kind::kPeriodic;
+        if (has_period) t.period = toDouble(period);
+        t.inputs = splitWords(inputs);
+        const std::string deadline = detail::attribute(te, "deadline", &has);
+        if (has) t.deadline = toDouble(deadline);
+      }
+      for (const xmlNode* se : detail::children(ce, "scheduling")) {
+        SchedulingSpec s;
+        s.where = doc.where(se);
+        const std::string prio = detail::attribute(se, "priority", &has);
+        if (has) s.priority = std::atoi(prio.c_str());
+        const std::string policy = detail::attribute(se, "policy", &has);
+        if (has) s.policy = policy;
+        for (const std::string& cpu : splitWords(detail::attribute(se, "cpus")))
+          s.cpus.push_back(std::atoi(cpu.c_str()));
+        c.scheduling = s;
+      }
+      for (const xmlNode* ke : detail::children(ce)) {
+        if (detail::isElement(ke, "param")) {
+          c.params.push_back(
+              {detail::attribute(ke, "name"), detail::attribute(ke, "value"), doc.where(ke), doc.where(ke, "value")});
+        } else if (detail::isElement(ke, "input") || detail::isElement(ke, "output")) {
+          PortBinding b;
+          b.direction = detail::isElement(ke, "input") ? PortDirection::kInput : PortDirection::kOutput;
+          b.port = detail::attribute(ke, "port");
+          b.topic = detail::attribute(ke, "topic");
+          b.qos = detail::attribute(ke, "qos");
+          b.where = doc.where(ke);
+          b.topic_where = doc.where(ke, "topic");
+          b.qos_where = doc.where(ke, "qos");
+          c.bindings.push_back(std::move(b));
+        }
+      }
+      p.components.push_back(std::move(c));
+    }
+    d.processes.push_back(std::move(p));
+  }
+}
+
+std::string describePort(const PortBase& p) {
+  return p.name() + " (" + toString(p.direction()) + " " + p.type().name + ")";
+}
+
+std::string describeParameter(const ParameterBase& p) {
+  std::string s = p.name() + " (" + toString(p.kind());
+  s += p.required() ? ", required" : ", default " + p.defaultText();
+  return s + ")";
+}
+
+class Checker {
+ public:
+  Checker(Deployment& d, QosProfiles& profiles, ComponentRegistry& registry, const ValidateOptions& options,
+          Diagnostics& diag)
+      : d_(d), profiles_(profiles), registry_(registry), options_(options), diag_(diag) {}
+
+  void run() {
+    loadProfiles();
+    loadPlugins();
+    checkTopics();
+    checkStatus();
+    checkProcesses();
+    for (ProcessSpec& p : d_.processes)
+      for (ComponentSpec& c : p.components) checkComponent(c);
+    for (const TopicSpec& t : d_.topics) checkTopicGraph(t);
+  }
+
+ private:
+  void loadProfiles() {
+    for (ProfileFileSpec& f : d_.profile_files) profiles_.load(f.path, f.file, f.where, diag_);
+  }
+
+  void loadPlugins() {
+    for (PluginSpec& p : d_.plugins) {
+      std::vector<std::string> tried;
+      p.path = ComponentRegistry::resolvePlugin(p.library, d_.base_dir, options_.plugin_path, &tried);
+      if (p.path.empty()) {
+        diag_.error(p.where, "", "",
+                    "plugin '" + p.library + "' not found; looked for: " + joinNames(tried) +
+                        " (set SINGULARIS_PLUGIN_PATH, or name the .so by its path)");
+        continue;
+      }
+      try {
+        registry_.loadPlugin(p.path);
+      } catch (const PluginError& e) {
+        diag_.error(p.where, "", "", e.what());
+      }
+    }
+  }
+
+  void checkTopics() {
+    std::map<std::string, const TopicSpec*> seen;
+    for (const TopicSpec& t : d_.topics) {
+      auto [it, fresh] = seen.emplace(t.name, &t);
+      if (!fresh)
+        diag_.error(t.where, "", "",
+                    "topic '" + t.name + "' declared twice (first at " + it->second->where.str() + ")");
+      if (t.name == "singularis/processes")
+        diag_.error(t.where, "", "", "topic name 'singularis/processes' is reserved for the framework");
+      if (registry_.findTopicType(t.type) == nullptr)
+        diag_.error(t.where, "", "",
+                    "topic '" + t.name + "': unknown type '" + t.type +
+                        "'; known types: " + joinNames(registry_.topicTypeNames()));
+    }
+  }
+
+  void checkStatus() {
+    if (!d_.status.enabled) return;
+    if (d_.status.topic == "singularis/processes")
+      diag_.error(d_.status.where, "", "", "topic name 'singularis/processes' is reserved for the framework");
+    if (d_.status.qos.empty()) return;
+    checkProfile(d_.status.qos, QosProfiles::Kind::kWriter, d_.status.where, "", "");
+    if (d_.findTopic(d_.status.topic) != nullptr)
+      diag_.error(d_.status.where, "", "",
+                  "status topic '" + d_.status.topic + "' is also declared as a component topic");
+  }
+
+  void checkProcesses() {
+    std::map<std::string, SourceLocation> processes, components;
+    for (const ProcessSpec& p : d_.processes) {
+      auto [it, fresh] = processes.emplace(p.name, p.where);
+      if (!fresh)
+        diag_.error(p.where, "", "", "process '" + p.name + "' declared twice (first at " + it->second.str() + ")");
+      if (!p.participant_profile.empty())
+        checkProfile(p.participant_profile, QosProfiles::Kind::kParticipant, p.profile_where, "", "");
+      for (const ComponentSpec& c : p.components) {
+        auto [ct, cfresh] = components.emplace(c.name, c.where);
+        if (!cfresh)
+          diag_.error(c.where, c.name, "",
+                      "component name used twice in the deployment (first at " + ct->second.str() + ")");
+      }
+    }
+  }
+
+  // Reports a missing profile; true if it exists.
+  bool checkProfile(const std::string& name, QosProfiles::Kind kind, const SourceLocation& where,
+                    const std::string& component, const std::string& port) {
+    if (profiles_.find(name, kind) != nullptr) return true;
+    // Known to Fast DDS from elsewhere (FASTRTPS_DEFAULT_PROFILES_FILE)?
+    EndpointQos q;
+    if ((kind == QosProfiles::Kind::kWriter && profiles_.writerQos(name, q)) ||
+        (kind == QosProfiles::Kind::kReader && profiles_.readerQos(name, q)) ||
+        (kind == QosProfiles::Kind::kParticipant && profiles_.hasParticipantProfile(name)))
+      return true;
+    std::string msg = std::string("QoS profile '") + name + "' not found among the " + toString(kind) +
+                      " profiles of " + joinNames(profiles_.files(), "(no profile file: add <profiles file=...>)");
+    const QosProfiles::Kind other =
+        kind == QosProfiles::Kind::kWriter ? QosProfiles::Kind::kReader : QosProfiles::Kind::kWriter;
+    if (kind != QosProfiles::Kind::kParticipant && profiles_.find(name, other) != nullptr)
+      msg += std::string(" (there is a ") + toString(other) + " profile of that name: an " +
+             (kind == QosProfiles::Kind::kWriter ? "output needs a data_writer" : "input needs a data_reader") +
+             " profile)";
+    else if (!profiles_.names(kind).empty())
+      msg += "; " + std::string(toString(kind)) + " profiles: " + joinNames(profiles_.names(kind));
+    diag_.error(where, component, port, msg);
+    return false;
+  }
+
+  void checkComponent(ComponentSpec& c) {
+    const ComponentRegistry::Entry* entry = registry_.find(c.type);
+    if (entry == nullptr) {
+      diag_.error(c.type_where, c.name, "",
+                  "unknown component type '" + c.type + "'; known types: " + joinNames(registry_.typeNames()) +
+                      (d_.plugins.empty() ? " (no <plugin> is named)" : ""));
+      return;
+    }
+    std::unique_ptr<Component> comp;
+    try {
+      comp = entry->make();
+    } catch (const std::exception& e) {
+      diag_.error(c.where, c.name, "", "constructing type '" + c.type + "' failed: " + e.what());
+      return;
+    }
+    if (!comp) {
+      diag_.error(c.where, c.name, "", "the factory of type '" + c.type + "' returned nothing");
+      return;
+    }
+    checkParameters(c, *comp);
+    checkBindings(c, *comp);
+    checkTrigger(c, *comp);
+    checkScheduling(c);
+  }
+
+  void checkParameters(const ComponentSpec& c, Component& comp) {
+    std::map<std::string, SourceLocation> seen;
+    for (const ParamSetting& s : c.params) {
+      ParameterBase* p = comp.findParameter(s.name);
+      if (p == nullptr) {
+        std::vector<std::string> names;
+        for (const ParameterBase* q : comp.parameters()) names.push_back(describeParameter(*q));
+        diag_.parameterError(s.where, c.name, s.name,
+                             "unknown parameter of type '" + c.type + "'; its parameters: " + joinNames(names));
+        continue;
+      }
+      auto [it, fresh] = seen.emplace(s.name, s.where);
+      if (!fresh) {
+        diag_.parameterError(s.where, c.name, s.name, "set twice (first at " + it->second.str() + ")");
+        continue;
+      }
+      std::string why;
+      if (!p->set(s.value, why))
+        diag_.parameterError(s.value_where, c.name, s.name, std::string(toString(p->kind())) + " value " + why);
+    }
+    for (const ParameterBase* p : comp.parameters())
+      if (p->required() && !p->isSet())
+        diag_.parameterError(
+            c.where, c.name, p->name(),
+            std::string("required ") + toString(p->kind()) + " parameter is not set (" + p->description() + ")");
+  }
+
+  void checkBindings(const ComponentSpec& c, Component& comp) {
+    std::vector<std::string> ports;
+    for (const PortBase* p : comp.ports()) ports.push_back(describePort(*p));
+    std::map<std::string, SourceLocation> bound;
+    for (const PortBinding& b : c.bindings) {
+      PortBase* port = comp.findPort(b.port);
+      const char* element = b.direction == PortDirection::kInput ? "<input>" : "<output>";
+      if (port == nullptr) {
+        diag_.error(b.where, c.name, b.port, "no such port in type '" + c.type + "'; its ports: " + joinNames(ports));
+        invalid_.insert(&b);
+        continue;
+      }
+      if (port->direction() != b.direction) {
+        diag_.error(b.where, c.name, b.port,
+                    std::string("is an ") + toString(port->direction()) + " port but is bound with " + element);
+        invalid_.insert(&b);
+        continue;
+      }
+      auto [it, fresh] = bound.emplace(b.port, b.where);
+      if (!fresh) {
+        diag_.error(b.where, c.name, b.port, "bound twice (first at " + it->second.str() + "); a port takes one topic");
+        invalid_.insert(&b);
+        continue;
+      }
+      const TopicSpec* topic = d_.findTopic(b.topic);
+      if (topic == nullptr) {
+        std::vector<std::string> names;
+        for (const TopicSpec& t : d_.topics) names.push_back(t.name);
+        diag_.error(b.topic_where, c.name, b.port,
+                    "topic '" + b.topic + "' is not declared; declared topics: " + joinNames(names));
+      } else if (const TopicType* tt = registry_.findTopicType(topic->type); tt != nullptr && tt != &port->type()) {
+        diag_.error(
+            b.topic_where, c.name, b.port,
+            "bound to topic '" + b.topic + "' of type " + tt->name + ", but the port's type is " + port->type().name);
+      }
+      const QosProfiles::Kind kind =
+          b.direction == PortDirection::kInput ? QosProfiles::Kind::kReader : QosProfiles::Kind::kWriter;
+      if (checkProfile(b.qos, kind, b.qos_where, c.name, b.port)) checkDataSharing(c, b, *port);
+      port_types_[&b] = &port->type();
+      if (port->options().command) command_ports_.insert(&b);
+    }
+    for (const PortBase* p : comp.ports()) {
+      if (p->direction() == PortDirection::kInput && !p->options().optional && bound.count(p->name()) == 0)
+        diag_.error(c.where, c.name, p->name(),
+                    "input of type " + p->type().name + " is not bound to a topic (add <input port=\"" + p->name() +
+                        "\" topic=... qos=.../>)");
+    }
+  }
+
+  void checkDataSharing(const ComponentSpec& c, const PortBinding& b, const PortBase& port) {
+    EndpointQos q;
+    const bool ok =
+        b.direction == PortDirection::kInput ? profiles_.readerQos(b.qos, q) : profiles_.writerQos(b.qos, q);
+    if (!ok || q.data_sharing != EndpointQos::DataSharing::kOn) return;
+    if (!port.type().bounded)
+      diag_.error(b.qos_where, c.name, b.port,
+                  "QoS profile '" + b.qos + "' forces data-sharing (ON), which needs a bounded type; " +
+                      port.type().name + " is not bounded");
+    if (!q.preallocated_memory)
+      diag_.error(b.qos_where, c.name, b.port,
+                  "QoS profile '" + b.qos +
+                      "' forces data-sharing (ON), which needs historyMemoryPolicy PREALLOCATED or "
+                      "PREALLOCATED_WITH_REALLOC");
+  }
+
+  void checkTrigger(const ComponentSpec& c, const Component& comp) {
+    const TriggerSpec& t = c.trigger;
+    if (t.period > 0.0 && !t.inputs.empty()) {
+      diag_.error(t.where, c.name, "", "a trigger has either a period or inputs, not both");
+      return;
+    }
+    if (t.period <= 0.0 && t.inputs.empty()) {
+      diag_.error(t.where, c.name, "", "the trigger needs a period (s) or the inputs that make a cycle complete");
+      return;
+    }
+    std::set<std::string> seen;
+    for (const std::string& name : t.inputs) {
+      const PortBase* p = comp.findPort(name);
+      if (!seen.insert(name).second) {
+        diag_.error(t.where, c.name, name, "named twice in the trigger's inputs");
+        continue;
+      }
+      if (p == nullptr || p->direction() != PortDirection::kInput) {
+        std::vector<std::string> inputs;
+        for (const PortBase* q : comp.ports())
+          if (q->direction() == PortDirection::kInput) inputs.push_back(q->name());
+        diag_.error(t.where, c.name, name,
+                    std::string("the trigger names ") + (p ? "an output" : "no such input") + "; inputs of type '" +
+                        c.type + "': " + joinNames(inputs));
+        continue;
+      }
+      bool bound = false;
+      for (const PortBinding& b : c.bindings) bound = bound || (b.port == name && b.direction == PortDirection::kInput);
+      // (a required input that is unbound is already reported by checkBindings)
+      if (!bound && p->options().optional)
+        diag_.error(t.where, c.name, name, "trigger input is not bound to a topic: the component would never run");
+    }
+  }
+
+  void checkScheduling(const ComponentSpec& c) {
+    if (!c.scheduling) return;
+    const SchedulingSpec& s = *c.scheduling;
+    if (s.policy == "other" && s.priority != 0)
+      diag_.warning(s.where, c.name, "", "priority is ignored with policy 'other'");
+    const unsigned n = std::thread::hardware_concurrency();
+    for (int cpu : s.cpus)
+      if (n > 0 && static_cast<unsigned>(cpu) >= n)
+        diag_.warning(
+            s.where, c.name, "",
+            "CPU " + std::to_string(cpu) + " does not exist on this machine (" + std::to_string(n) + " CPUs)");
+  }
+
+  std::vector<Deployment::Endpoint> validEndpoints(const std::string& topic, PortDirection direction) const {
+    std::vector<Deployment::Endpoint> v;
+    for (const auto& e : d_.endpoints(topic, direction))
+      if (invalid_.count(e.binding) == 0) v.push_back(e);
+    return v;
+  }
+
+  void checkTopicGraph(const TopicSpec& t) {
+    const auto writers = validEndpoints(t.name, PortDirection::kOutput);
+    const auto readers = validEndpoints(t.name, PortDirection::kInput);
+    // Any <output> element counts as a writer here: a misnamed port is reported on its own.
+    if (d_.endpoints(t.name, PortDirection::kOutput).empty() && !t.external) {
+      for (const auto& r : readers)
+        diag_.error(r.binding->topic_where, r.component->name, r.binding->port,
+                    "input bound to topic '" + t.name +
+                        "', which no output of the deployment writes (mark the topic "
+                        "external=\"true\" if a program outside the deployment writes it)");
+    }
+    bool command = t.command;
+    for (const auto& w : writers) command = command || command_ports_.count(w.binding) > 0;
+    if (command && writers.size() > 1) checkCommandWriters(t, writers);
+    checkQosPairs(t, writers, readers);
+  }
+
+  void checkCommandWriters(const TopicSpec& t, const std::vector<Deployment::Endpoint>& writers) {
+    const auto& first = writers.front();
+    bool same_group = !first.component->group.empty();
+    for (const auto& w : writers) same_group = same_group && w.component->group == first.component->group;
+    if (!same_group) {
+      const auto& second = writers[1];
+      diag_.error(second.binding->where, second.component->name, second.binding->port,
+                  "second writer on command topic '" + t.name + "' (the first is component '" + first.component->name +
+                      "' port '" + first.binding->port + "' at " + first.binding->where.str() +
+                      "); a command topic takes one writer, or a switchable set: components of one group=\"...\" "
+                      "with at most one state=\"active\"");
+      return;
+    }
+    const Deployment::Endpoint* active = nullptr;
+    for (const auto& w : writers) {
+      if (!w.component->start_active) continue;
+      if (active != nullptr) {
+        diag_.error(w.component->where, w.component->name, w.binding->port,
+                    "two active writers on command topic '" + t.name + "' in switch group '" + w.component->group +
+                        "' (component '" + active->component->name +
+                        "' is active too); declare all but one state=\"inactive\"");
+      } else {
+        active = &w;
+      }
+    }
+  }
+
+  void checkQosPairs(const TopicSpec& t, const std::vector<Deployment::Endpoint>& writers,
+                     const std::vector<Deployment::Endpoint>& readers) {
+    for (const auto& r : readers) {
+      EndpointQos rq;
+      if (!profiles_.readerQos(r.binding->qos, rq)) continue;
+      for (const auto& w : writers) {
+        EndpointQos wq;
+        if (!profiles_.writerQos(w.binding->qos, wq)) continue;
+        for (const QosIncompatibility& bad : checkCompatibility(wq, rq)) {
+          diag_.error(r.binding->qos_where, r.component->name, r.binding->port,
+                      "QoS would not match on topic '" + t.name + "': " + bad.policy + ": " + bad.detail +
+                          " (reader profile '" + r.binding->qos + "'; writer: component '" + w.component->name +
+                          "' port '" + w.binding->port + "' profile '" + w.binding->qos + "' at " +
+                          w.binding->qos_where.str() + ")");
+        }
+      }
+    }
+  }
+
+  Deployment& d_;
+  QosProfiles& profiles_;
+  ComponentRegistry& registry_;
+  const ValidateOptions& options_;
+  Diagnostics& diag_;
+  std::map<const PortBinding*, const TopicType*> port_types_;
+  std::set<const PortBinding*> command_ports_;
+  std::set<const PortBinding*> invalid_;  // reported already: left out of the topic graph
+};
+
+}  // namespace
+
+ValidationResult validateDeploymentText(const std::string& text, const std::string& path, ComponentRegistry& registry,
+                                        const ValidateOptions& options) {
+  ValidationResult r;
+  Deployment& d = r.deployment;
+  d.file = path;
+  d.base_dir = directoryOf(path);
+  XmlDocument doc;
+  if (!doc.parse(text, path, r.diagnostics)) return r;
+  if (!doc.validate(deploymentSchema(), r.diagnostics)) return r;
+  readModel(doc, d);
+  if (options.domain) d.domain = *options.domain;
+  Checker(d, r.profiles, registry, options, r.diagnostics).run();
+  return r;
+}
+
+ValidationResult validateDeployment(const std::string& path, ComponentRegistry& registry,
+                                    const ValidateOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ValidationResult r;
+    r.deployment.file = path;
+    r.diagnostics.error({path, 0, 0}, "", "", "cannot read the deployment file");
+    return r;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return validateDeploymentText(ss.str(), path, registry, options);
+}
+
+}  // namespace singularis::framework

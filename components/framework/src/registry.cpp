@@ -1,0 +1,176 @@
+#include "singularis/framework/registry.hpp"
+
+#include <dlfcn.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+
+namespace singularis::framework {
+namespace {
+
+bool isTypeName(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-')) return false;
+  return true;
+}
+
+bool isFile(const std::string& path) { return !path.empty() && ::access(path.c_str(), R_OK) == 0; }
+
+std::string absolute(const std::string& path) {
+  char buf[PATH_MAX];
+  if (::realpath(path.c_str(), buf) != nullptr) return buf;
+  return path;
+}
+
+std::string frameworkLibraryDir() {
+  Dl_info info{};
+  if (::dladdr(reinterpret_cast<void*>(&ComponentRegistry::pluginPathFromEnvironment), &info) == 0 ||
+      info.dli_fname == nullptr)
+    return {};
+  const std::string path = absolute(info.dli_fname);
+  const std::size_t slash = path.rfind('/');
+  return slash == std::string::npos ? std::string() : path.substr(0, slash);
+}
+
+}  // namespace
+
+ComponentRegistry::ComponentRegistry() : builtin_types_(builtinTopicTypes()) {}
+
+ComponentRegistry::~ComponentRegistry() = default;
+
+void ComponentRegistry::add(std::string type, std::string description, Factory make) {
+  if (!isTypeName(type)) throw PluginError("component type name '" + type + "' is not a valid name");
+  if (!make) throw PluginError("component type '" + type + "': no factory");
+  if (const Entry* e = find(type)) {
+    const std::string here = loading_.empty() ? std::string("this program") : "plugin '" + loading_ + "'";
+    const std::string there = e->library.empty() ? std::string("this program") : "plugin '" + e->library + "'";
+    throw PluginError("component type '" + type + "' registered twice: by " + there + " and by " + here);
+  }
+  entries_.push_back({std::move(type), std::move(description), loading_, std::move(make)});
+}
+
+const ComponentRegistry::Entry* ComponentRegistry::find(std::string_view type) const {
+  for (const Entry& e : entries_)
+    if (e.type == type) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> ComponentRegistry::typeNames() const {
+  std::vector<std::string> v;
+  for (const Entry& e : entries_) v.push_back(e.type);
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+void ComponentRegistry::addTopicType(const TopicType& type) {
+  if (const TopicType* t = findTopicType(type.name)) {
+    if (t->dds_name == type.dds_name) return;
+    throw PluginError("topic type name '" + type.name + "' is already " + t->dds_name);
+  }
+  topic_types_.push_back(type);
+}
+
+const TopicType* ComponentRegistry::findTopicType(std::string_view name) const {
+  for (const TopicType* t : builtin_types_)
+    if (t->name == name || t->dds_name == name) return t;
+  for (const TopicType& t : topic_types_)
+    if (t.name == name || t.dds_name == name) return &t;
+  return nullptr;
+}
+
+std::vector<std::string> ComponentRegistry::topicTypeNames() const {
+  std::vector<std::string> v;
+  for (const TopicType* t : builtin_types_) v.push_back(t->name);
+  for (const TopicType& t : topic_types_) v.push_back(t.name);
+  return v;
+}
+
+void ComponentRegistry::loadPlugin(const std::string& path_in) {
+  const std::string path = absolute(path_in);
+  if (std::find(plugins_.begin(), plugins_.end(), path) != plugins_.end()) return;
+  ::dlerror();
+  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* err = ::dlerror();
+    throw PluginError("cannot load plugin '" + path_in + "': " + (err ? err : "unknown dlopen error"));
+  }
+  using AbiFn = int (*)();
+  using RegisterFn = void (*)(ComponentRegistry&);
+  auto abi = reinterpret_cast<AbiFn>(::dlsym(handle, "singularis_plugin_abi_version"));
+  auto reg = reinterpret_cast<RegisterFn>(::dlsym(handle, "singularis_register_components"));
+  if (abi == nullptr || reg == nullptr) {
+    ::dlclose(handle);
+    throw PluginError("plugin '" + path_in + "' is not a Singularis component library: it does not export " +
+                      std::string(abi == nullptr ? "singularis_plugin_abi_version" : "singularis_register_components") +
+                      " (define its registration function with SINGULARIS_PLUGIN)");
+  }
+  if (abi() != kPluginAbiVersion) {
+    const int v = abi();
+    ::dlclose(handle);
+    throw PluginError("plugin '" + path_in + "' was built for plugin ABI version " + std::to_string(v) +
+                      ", this framework has version " + std::to_string(kPluginAbiVersion) + ": rebuild it");
+  }
+  // Registration is all or nothing: on failure, remove what this library registered.
+  const std::size_t before = entries_.size();
+  const std::size_t types_before = topic_types_.size();
+  loading_ = path;
+  try {
+    reg(*this);
+  } catch (const std::exception& e) {
+    loading_.clear();
+    entries_.resize(before);
+    topic_types_.resize(types_before);
+    throw PluginError("plugin '" + path_in + "': registration failed: " + e.what());
+  }
+  loading_.clear();
+  plugins_.push_back(path);
+  handles_.push_back(handle);
+}
+
+std::vector<std::string> ComponentRegistry::pluginPathFromEnvironment() {
+  std::vector<std::string> dirs;
+  const char* env = std::getenv("SINGULARIS_PLUGIN_PATH");
+  if (env == nullptr) return dirs;
+  std::string s(env);
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t colon = s.find(':', start);
+    const std::string dir = s.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    if (!dir.empty()) dirs.push_back(dir);
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  return dirs;
+}
+
+std::string ComponentRegistry::resolvePlugin(const std::string& library, const std::string& base_dir,
+                                             const std::vector<std::string>& search_dirs,
+                                             std::vector<std::string>* tried) {
+  auto attempt = [&](const std::string& candidate) {
+    if (tried) tried->push_back(candidate);
+    return isFile(candidate);
+  };
+  if (library.find('/') != std::string::npos) {
+    const std::string p = (library[0] == '/' || base_dir.empty()) ? library : base_dir + "/" + library;
+    return attempt(p) ? p : std::string();
+  }
+  const bool is_so = library.size() > 3 &&
+                     (library.compare(library.size() - 3, 3, ".so") == 0 || library.find(".so.") != std::string::npos);
+  const std::string file = is_so ? library : "lib" + library + ".so";
+  std::vector<std::string> dirs = search_dirs;
+  for (const std::string& d : pluginPathFromEnvironment()) dirs.push_back(d);
+  const std::string own = frameworkLibraryDir();
+  if (!own.empty()) dirs.push_back(own);
+  for (const std::string& d : dirs) {
+    const std::string p = d + "/" + file;
+    if (attempt(p)) return p;
+  }
+  return {};
+}
+
+}  // namespace singularis::framework

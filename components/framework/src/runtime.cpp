@@ -1,0 +1,974 @@
+#include "singularis/framework/runtime.hpp"
+
+#include "access.hpp"
+#include "singularis/framework/stats.hpp"
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <limits.h>
+#include <pthread.h>
+#include <sched.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <future>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace singularis::framework {
+
+namespace fdds = eprosima::fastdds::dds;
+using detail::ComponentAccess;
+using detail::PortAccess;
+
+namespace {
+
+std::int64_t monotonicNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+std::int64_t realtimeNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+void sleepUntil(std::int64_t target_ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(target_ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(target_ns % 1000000000LL);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+const char* policyName(fdds::QosPolicyId_t id) {
+  switch (id) {
+    case fdds::RELIABILITY_QOS_POLICY_ID:
+      return "reliability";
+    case fdds::DURABILITY_QOS_POLICY_ID:
+      return "durability";
+    case fdds::DEADLINE_QOS_POLICY_ID:
+      return "deadline";
+    case fdds::LIVELINESS_QOS_POLICY_ID:
+      return "liveliness";
+    case fdds::OWNERSHIP_QOS_POLICY_ID:
+      return "ownership";
+    case fdds::PARTITION_QOS_POLICY_ID:
+      return "partition";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID:
+      return "data representation";
+    case fdds::DESTINATIONORDER_QOS_POLICY_ID:
+      return "destination order";
+    case fdds::PRESENTATION_QOS_POLICY_ID:
+      return "presentation";
+    default:
+      return "another policy";
+  }
+}
+
+// The same file must always reach Fast DDS under the same name: it caches files by name and
+// refuses a second load of the same profiles under another name.
+std::string canonical(const std::string& path) {
+  char buf[PATH_MAX];
+  return ::realpath(path.c_str(), buf) ? std::string(buf) : path;
+}
+
+constexpr const char* kProcessTopic = "singularis/processes";
+
+enum Pending : int { kNone = 0, kActivate = 1, kDeactivate = 2 };
+
+// An output's DataWriter.
+class DdsWriter final : public detail::WriterHandle {
+ public:
+  bool write(void* sample) noexcept override {
+    return writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+  }
+  OutputBase* port = nullptr;
+  const PortBinding* binding = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  int expected_readers = 0;
+};
+
+struct DdsReader {
+  InputBase* port = nullptr;
+  const PortBinding* binding = nullptr;
+  fdds::DataReader* reader = nullptr;
+  int expected_writers = 0;
+};
+
+struct Instance {
+  const ComponentSpec* spec = nullptr;
+  std::unique_ptr<Component> comp;
+  std::atomic<LifecycleState> state{LifecycleState::kUnconfigured};
+  ComponentStats stats;
+  std::vector<DdsReader> readers;
+  std::vector<std::unique_ptr<DdsWriter>> writers;
+  std::vector<InputBase*> inputs;          // every input port
+  std::vector<InputBase*> trigger_inputs;  // data trigger
+  std::thread thread;
+  std::atomic<bool> stop{false};
+  fdds::GuardCondition wake;
+  fdds::WaitSet waitset;
+  bool attached = false;
+  std::atomic<int> pending{kNone};
+  std::atomic<std::uint64_t> pending_cycle{0};
+  bool has_last = false;
+  std::uint64_t last_cycle = 0;
+  std::int64_t period_ns = 0;
+  std::int64_t deadline_ns = 0;
+  mutable std::mutex error_mutex;
+  std::string error;  // written on the error path only
+
+  void setError(const std::string& e) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    error = e;
+  }
+  std::string lastError() const {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    return error;
+  }
+};
+
+}  // namespace
+
+struct Runtime::Impl {
+  const Deployment& d;
+  const ProcessSpec* process = nullptr;
+  ComponentRegistry& registry;
+  RuntimeOptions opt;
+  std::ostream& log;
+  int domain = 0;
+
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::map<std::string, fdds::Topic*> topics;
+  std::vector<std::unique_ptr<Instance>> instances;
+  std::int64_t epoch_ns = 0;
+  bool started = false;
+
+  // The processes' start barrier (deployments of more than one process).
+  fdds::DataWriter* process_writer = nullptr;
+  fdds::DataReader* process_reader = nullptr;
+
+  // Status publication.
+  fdds::DataWriter* status_writer = nullptr;
+  std::thread status_thread;
+  std::mutex status_mutex;
+  std::condition_variable status_cv;
+  bool status_stop = false;
+
+  Impl(const Deployment& dep, ComponentRegistry& reg, RuntimeOptions o)
+      : d(dep), registry(reg), opt(std::move(o)), log(opt.log ? *opt.log : std::cerr) {}
+
+  Instance* findInstance(const std::string& name) const {
+    for (const auto& in : instances)
+      if (in->spec->name == name) return in.get();
+    return nullptr;
+  }
+
+  std::string who(const Instance& in, const std::string& port = "") const {
+    std::string s = "process '" + process->name + "' component '" + in.spec->name + "'";
+    if (!port.empty()) s += " port '" + port + "'";
+    return s;
+  }
+
+  // ---- lifecycle helpers (never concurrent with update) ----
+
+  template <class F>
+  bool hook(Instance& in, const char* what, F&& f) {
+    try {
+      f();
+      return true;
+    } catch (const std::exception& e) {
+      enterError(in, std::string(what) + " failed: " + e.what());
+    } catch (...) {
+      enterError(in, std::string(what) + " failed with an unknown exception");
+    }
+    return false;
+  }
+
+  void enterError(Instance& in, const std::string& message) {
+    in.setError(message);
+    in.state.store(LifecycleState::kError);
+    in.stats.state_since_cycle.store(in.stats.last_cycle.load(std::memory_order_relaxed), std::memory_order_relaxed);
+    in.comp->onError();
+  }
+
+  bool activate(Instance& in, std::uint64_t cycle) {
+    if (!hook(in, "onActivate", [&] { in.comp->onActivate(); })) return false;
+    ComponentStats::bump(in.stats.activations);
+    in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+    in.state.store(LifecycleState::kActive);
+    return true;
+  }
+
+  bool deactivate(Instance& in, std::uint64_t cycle) {
+    if (!hook(in, "onDeactivate", [&] { in.comp->onDeactivate(); })) return false;
+    in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+    in.state.store(LifecycleState::kInactive);
+    return true;
+  }
+
+  // ---- start ----
+
+  void instantiate() {
+    for (const ComponentSpec& spec : process->components) {
+      auto in = std::make_unique<Instance>();
+      in->spec = &spec;
+      const ComponentRegistry::Entry* entry = registry.find(spec.type);
+      if (entry == nullptr)
+        throw RuntimeError(spec.where.str() + ": " + who(*in) + ": unknown component type '" + spec.type + "'");
+      try {
+        in->comp = entry->make();
+      } catch (const std::exception& e) {
+        throw RuntimeError(spec.where.str() + ": " + who(*in) + ": constructing type '" + spec.type +
+                           "' failed: " + e.what());
+      }
+      ComponentContext& ctx = ComponentAccess::context(*in->comp);
+      ctx.name = spec.name;
+      ctx.type = spec.type;
+      ctx.process = process->name;
+      ctx.time_mode = d.time_mode;
+      ctx.period = spec.trigger.kind == TriggerSpec::Kind::kPeriodic ? spec.trigger.period : 0.0;
+      ctx.base_dir = d.base_dir;
+      for (const ParamSetting& s : spec.params) {
+        ParameterBase* p = in->comp->findParameter(s.name);
+        std::string why;
+        if (p == nullptr || !p->set(s.value, why))
+          throw RuntimeError(s.where.str() + ": " + who(*in) + ": parameter '" + s.name +
+                             "': " + (p ? why : std::string("unknown parameter")));
+      }
+      for (PortBase* p : in->comp->ports()) {
+        if (p->direction() == PortDirection::kInput) {
+          auto* input = static_cast<InputBase*>(p);
+          PortAccess::allocate(*input);
+          in->inputs.push_back(input);
+        }
+      }
+      for (const PortBinding& b : spec.bindings) {
+        PortBase* p = in->comp->findPort(b.port);
+        if (p == nullptr || p->direction() != b.direction)
+          throw RuntimeError(b.where.str() + ": " + who(*in, b.port) + ": no such " + toString(b.direction) + " port");
+        PortAccess::bind(*p, b.topic);
+      }
+      if (spec.trigger.kind == TriggerSpec::Kind::kData) {
+        for (const std::string& name : spec.trigger.inputs) {
+          PortBase* p = in->comp->findPort(name);
+          if (p == nullptr || p->direction() != PortDirection::kInput)
+            throw RuntimeError(spec.trigger.where.str() + ": " + who(*in, name) + ": the trigger names no such input");
+          in->trigger_inputs.push_back(static_cast<InputBase*>(p));
+        }
+      }
+      in->period_ns = static_cast<std::int64_t>(spec.trigger.period * 1e9 + 0.5);
+      in->deadline_ns = static_cast<std::int64_t>(spec.trigger.deadline * 1e9 + 0.5);
+      instances.push_back(std::move(in));
+    }
+  }
+
+  void configure() {
+    for (auto& in : instances) {
+      if (!hook(*in, "onConfigure", [&] { in->comp->onConfigure(); }))
+        throw RuntimeError(in->spec->where.str() + ": " + who(*in) + " (type " + in->spec->type +
+                           "): " + in->lastError());
+      in->state.store(LifecycleState::kInactive);
+    }
+  }
+
+  fdds::Topic* topicFor(const std::string& name, const TopicType& type) {
+    auto it = topics.find(name);
+    if (it != topics.end()) return it->second;
+    if (participant->find_type(type.dds_name).empty()) {
+      fdds::TypeSupport support(type.make_support());
+      if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw RuntimeError("process '" + process->name + "': Fast DDS refused to register type " + type.dds_name);
+    }
+    fdds::Topic* t = participant->create_topic(name, type.dds_name, fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr)
+      throw RuntimeError("process '" + process->name + "': Fast DDS could not create topic '" + name + "' of type " +
+                         type.dds_name);
+    topics[name] = t;
+    return t;
+  }
+
+  void createEntities() {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    for (const ProfileFileSpec& f : d.profile_files)
+      if (factory->load_XML_profiles_file(canonical(f.path)) != ReturnCode_t::RETCODE_OK)
+        throw RuntimeError(f.where.str() + ": Fast DDS could not load the QoS profile file '" + f.file + "'");
+
+    fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
+    if (!process->participant_profile.empty() &&
+        factory->get_participant_qos_from_profile(process->participant_profile, pqos) != ReturnCode_t::RETCODE_OK)
+      throw RuntimeError(process->where.str() + ": process '" + process->name + "': participant profile '" +
+                         process->participant_profile + "' not found");
+    pqos.name(("singularis/" + (d.name.empty() ? std::string("deployment") : d.name) + "/" + process->name).c_str());
+    participant = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
+    if (participant == nullptr)
+      throw RuntimeError(process->where.str() + ": process '" + process->name +
+                         "': Fast DDS could not create a participant on domain " + std::to_string(domain));
+    publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher == nullptr || subscriber == nullptr)
+      throw RuntimeError("process '" + process->name + "': Fast DDS could not create a publisher or subscriber");
+
+    for (auto& in : instances) {
+      for (const PortBinding& b : in->spec->bindings) {
+        PortBase* p = in->comp->findPort(b.port);
+        fdds::Topic* topic = topicFor(b.topic, p->type());
+        if (b.direction == PortDirection::kOutput) {
+          auto w = std::make_unique<DdsWriter>();
+          w->port = static_cast<OutputBase*>(p);
+          w->binding = &b;
+          w->writer = publisher->create_datawriter_with_profile(topic, b.qos, nullptr, fdds::StatusMask::none());
+          if (w->writer == nullptr)
+            throw RuntimeError(b.where.str() + ": " + who(*in, b.port) +
+                               ": Fast DDS could not create a writer on topic '" + b.topic + "' with profile '" +
+                               b.qos + "'");
+          w->expected_readers = static_cast<int>(d.endpoints(b.topic, PortDirection::kInput).size());
+          PortAccess::setWriter(*w->port, w.get());
+          in->writers.push_back(std::move(w));
+        } else {
+          DdsReader r;
+          r.port = static_cast<InputBase*>(p);
+          r.binding = &b;
+          r.reader = subscriber->create_datareader_with_profile(topic, b.qos, nullptr, fdds::StatusMask::none());
+          if (r.reader == nullptr)
+            throw RuntimeError(b.where.str() + ": " + who(*in, b.port) +
+                               ": Fast DDS could not create a reader on topic '" + b.topic + "' with profile '" +
+                               b.qos + "'");
+          r.expected_writers = static_cast<int>(d.endpoints(b.topic, PortDirection::kOutput).size());
+          in->readers.push_back(r);
+        }
+      }
+      // The data trigger's thread waits on its readers' data-available conditions.
+      for (const DdsReader& r : in->readers) {
+        fdds::StatusCondition& c = r.reader->get_statuscondition();
+        c.set_enabled_statuses(fdds::StatusMask::data_available());
+        in->waitset.attach_condition(c);
+      }
+      in->waitset.attach_condition(in->wake);
+      in->attached = true;
+    }
+
+    if (d.status.enabled) {
+      const TopicType& type = TopicTraits<msg::ComponentStatus>::type();
+      fdds::Topic* topic = topicFor(d.status.topic, type);
+      status_writer = d.status.qos.empty() ? publisher->create_datawriter(topic, fdds::DATAWRITER_QOS_DEFAULT)
+                                           : publisher->create_datawriter_with_profile(topic, d.status.qos);
+      if (status_writer == nullptr)
+        throw RuntimeError(d.status.where.str() + ": process '" + process->name +
+                           "': Fast DDS could not create the status writer");
+    }
+  }
+
+  void createBarrier() {
+    if (d.processes.size() < 2) return;
+    fdds::Topic* topic = topicFor(kProcessTopic, TopicTraits<msg::ProcessState>::type());
+    // Framework-internal and not on the real-time path, so its QoS is fixed here: every process's
+    // latest state reaches every other process whenever it joins (reliable, transient-local).
+    fdds::DataWriterQos wq = publisher->get_default_datawriter_qos();
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 1;
+    wq.data_sharing().off();
+    fdds::DataReaderQos rq = subscriber->get_default_datareader_qos();
+    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 64;
+    rq.data_sharing().off();
+    process_writer = publisher->create_datawriter(topic, wq);
+    process_reader = subscriber->create_datareader(topic, rq);
+    if (process_writer == nullptr || process_reader == nullptr)
+      throw RuntimeError("process '" + process->name +
+                         "': Fast DDS could not create the process-state writer or reader");
+  }
+
+  void publishProcessState(std::uint16_t state, std::int64_t epoch, const std::string& reason) {
+    if (process_writer == nullptr) return;
+    msg::ProcessState s;
+    s.deployment(d.name.c_str());
+    s.process(process->name.c_str());
+    s.state(state);
+    s.epoch_ns(epoch);
+    s.reason(reason.c_str());
+    if (process_writer->write(&s, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+      log << "singularis: warning: process '" << process->name << "': its state could not be published\n";
+  }
+
+  // A reader that has matched a writer from the writer's side only may still drop its first
+  // samples: each process therefore says when all of its own endpoints have matched, and no
+  // process activates a component before every process of the deployment has said so. Returns
+  // the largest epoch proposed.
+  std::int64_t barrier(double timeout) {
+    const std::int64_t proposal = monotonicNs() + 200000000LL;
+    if (process_writer == nullptr) return proposal;
+    publishProcessState(msg::PROCESS_READY, proposal, "");
+    std::map<std::string, std::int64_t> ready;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    while (true) {
+      msg::ProcessState s;
+      fdds::SampleInfo info;
+      while (process_reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || s.deployment().to_string() != d.name) continue;
+        if (s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_RUNNING) {
+          std::int64_t& e = ready[s.process().to_string()];
+          e = std::max(e, s.epoch_ns());
+        }
+      }
+      std::string missing;
+      for (const ProcessSpec& p : d.processes)
+        if (ready.count(p.name) == 0) missing += (missing.empty() ? "" : ", ") + p.name;
+      if (missing.empty()) break;
+      if (std::chrono::steady_clock::now() > deadline)
+        throw RuntimeError("process '" + process->name + "': processes " + missing +
+                           " of the deployment did not become ready within " + std::to_string(timeout) +
+                           " s (started? on domain " + std::to_string(domain) + "?)");
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    std::int64_t epoch = 0;
+    for (const auto& r : ready) epoch = std::max(epoch, r.second);
+    return epoch;
+  }
+
+  void waitForMatches() {
+    const double timeout = opt.match_timeout >= 0.0 ? opt.match_timeout : d.match_timeout;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    while (true) {
+      bool all = true;
+      for (auto& in : instances) {
+        for (auto& w : in->writers) {
+          fdds::PublicationMatchedStatus st;
+          w->writer->get_publication_matched_status(st);
+          all = all && st.current_count >= w->expected_readers;
+        }
+        for (auto& r : in->readers) {
+          fdds::SubscriptionMatchedStatus st;
+          r.reader->get_subscription_matched_status(st);
+          all = all && st.current_count >= r.expected_writers;
+        }
+      }
+      if (all) return;
+      if (std::chrono::steady_clock::now() > deadline) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::string msg = "process '" + process->name + "': not every writer and reader matched within " +
+                      std::to_string(timeout) + " s (are the other processes running, on domain " +
+                      std::to_string(domain) + "?):";
+    for (auto& in : instances) {
+      for (auto& w : in->writers) {
+        fdds::PublicationMatchedStatus st;
+        w->writer->get_publication_matched_status(st);
+        if (st.current_count >= w->expected_readers) continue;
+        msg += "\n  " + w->binding->where.str() + ": " + who(*in, w->binding->port) + ": " +
+               std::to_string(st.current_count) + " of " + std::to_string(w->expected_readers) + " readers of topic '" +
+               w->binding->topic + "' matched";
+        fdds::OfferedIncompatibleQosStatus q;
+        if (w->writer->get_offered_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+          msg += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+      }
+      for (auto& r : in->readers) {
+        fdds::SubscriptionMatchedStatus st;
+        r.reader->get_subscription_matched_status(st);
+        if (st.current_count >= r.expected_writers) continue;
+        msg += "\n  " + r.binding->where.str() + ": " + who(*in, r.binding->port) + ": " +
+               std::to_string(st.current_count) + " of " + std::to_string(r.expected_writers) + " writers of topic '" +
+               r.binding->topic + "' matched";
+        fdds::RequestedIncompatibleQosStatus q;
+        if (r.reader->get_requested_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+          msg += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+      }
+    }
+    throw RuntimeError(msg);
+  }
+
+  // ---- the component threads ----
+
+  // Takes every sample each reader holds, until none remain, into the ports' rings.
+  void drain(Instance& in) noexcept {
+    fdds::SampleInfo info;
+    for (DdsReader& r : in.readers) {
+      while (true) {
+        void* slot = PortAccess::nextSlot(*r.port);
+        if (r.reader->take_next_sample(slot, &info) != ReturnCode_t::RETCODE_OK) break;
+        if (!info.valid_data) {  // a state change (no writer left): the slot's contents are no longer a sample
+          PortAccess::discardNext(*r.port);
+          continue;
+        }
+        const std::int64_t src = static_cast<std::int64_t>(info.source_timestamp.seconds()) * 1000000000LL +
+                                 static_cast<std::int64_t>(info.source_timestamp.nanosec());
+        PortAccess::commit(*r.port, src);
+      }
+    }
+  }
+
+  void applyPending(Instance& in, std::uint64_t cycle) {
+    const int p = in.pending.load(std::memory_order_acquire);
+    if (p == kNone || cycle < in.pending_cycle.load(std::memory_order_relaxed)) return;
+    const LifecycleState s = in.state.load();
+    if (p == kActivate && s == LifecycleState::kInactive) activate(in, cycle);
+    if (p == kDeactivate && (s == LifecycleState::kActive || s == LifecycleState::kFinished)) deactivate(in, cycle);
+    in.pending.store(kNone, std::memory_order_release);
+  }
+
+  // Runs one cycle (inputs already selected). Returns the update's end time.
+  std::int64_t runCycle(Instance& in, std::uint64_t cycle, double time, std::int64_t start_ns, std::int64_t jitter_ns) {
+    applyPending(in, cycle);
+    std::int64_t end_ns = start_ns;
+    if (in.state.load(std::memory_order_relaxed) == LifecycleState::kActive) {
+      const CycleInfo info{cycle, time, start_ns};
+      ComponentAccess::setCycle(*in.comp, info);
+      const UpdateCode code = in.comp->update(info);
+      end_ns = monotonicNs();
+      const std::int64_t exec = end_ns - start_ns;
+      in.stats.exec_time.record(exec);
+      in.stats.jitter.record(jitter_ns);
+      ComponentStats::bump(in.stats.cycles);
+      in.stats.last_cycle.store(cycle, std::memory_order_relaxed);
+      in.stats.last_time.store(time, std::memory_order_relaxed);
+      if (in.deadline_ns > 0 && exec > in.deadline_ns) ComponentStats::bump(in.stats.deadline_misses);
+      if (code == UpdateCode::kError) {
+        ComponentStats::bump(in.stats.update_errors);
+        enterError(in, "update() returned an error at cycle " + std::to_string(cycle));
+      } else if (code == UpdateCode::kFinished) {
+        in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+        in.state.store(LifecycleState::kFinished);
+      }
+    }
+    for (InputBase* p : in.inputs) PortAccess::consumed(*p);
+    return end_ns;
+  }
+
+  void runData(Instance& in) {
+    fdds::ConditionSeq active;
+    active.reserve(in.readers.size() + 1);
+    const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
+    while (!in.stop.load(std::memory_order_relaxed)) {
+      drain(in);
+      while (true) {
+        const auto c = PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
+                                                         in.has_last, in.last_cycle);
+        if (!c) break;
+        if (in.has_last && *c > in.last_cycle + 1) ComponentStats::bump(in.stats.missed_cycles, *c - in.last_cycle - 1);
+        std::int64_t source_ns = 0;
+        for (InputBase* p : in.inputs) {
+          bool trigger = false;
+          for (InputBase* t : in.trigger_inputs) trigger = trigger || t == p;
+          if (trigger) {
+            PortAccess::selectCycle(*p, *c);
+            source_ns = std::max(source_ns, PortAccess::selectedSourceNs(*p));
+          } else {
+            PortAccess::selectNewest(*p);
+          }
+        }
+        const std::int64_t start = monotonicNs();
+        const std::int64_t jitter = source_ns > 0 ? realtimeNs() - source_ns : 0;
+        runCycle(in, *c, in.trigger_inputs.front()->time(), start, jitter);
+        in.has_last = true;
+        in.last_cycle = *c;
+      }
+      if (in.stop.load(std::memory_order_relaxed)) break;
+      in.waitset.wait(active, timeout);
+    }
+  }
+
+  void runPeriodic(Instance& in) {
+    const std::int64_t period = in.period_ns;
+    std::int64_t now = monotonicNs();
+    std::uint64_t k = now <= epoch_ns ? 0 : static_cast<std::uint64_t>((now - epoch_ns + period - 1) / period);
+    while (!in.stop.load(std::memory_order_relaxed)) {
+      const std::int64_t target = epoch_ns + static_cast<std::int64_t>(k) * period;
+      // Sleep in slices so that stop() is honoured within 50 ms even for long periods.
+      while (!in.stop.load(std::memory_order_relaxed)) {
+        now = monotonicNs();
+        if (now >= target) break;
+        sleepUntil(std::min<std::int64_t>(target, now + 50000000LL));
+      }
+      if (in.stop.load(std::memory_order_relaxed)) break;
+      const std::int64_t start = monotonicNs();
+      drain(in);
+      for (InputBase* p : in.inputs) PortAccess::selectNewest(*p);
+      const double time = static_cast<double>(k) * static_cast<double>(period) * 1e-9;
+      const std::int64_t end = runCycle(in, k, time, start, start - target);
+      // Without an explicit deadline (checked in runCycle), the deadline is the next period's start.
+      if (in.deadline_ns == 0 && end > target + period) ComponentStats::bump(in.stats.deadline_misses);
+      // Skip the periods an overrun has made impossible; cycle k stays at time k * period.
+      std::uint64_t next = k + 1;
+      const std::int64_t late = monotonicNs() - (epoch_ns + static_cast<std::int64_t>(next) * period);
+      if (late >= period) {
+        const std::uint64_t skip = static_cast<std::uint64_t>(late / period);
+        ComponentStats::bump(in.stats.missed_cycles, skip);
+        next += skip;
+      }
+      k = next;
+    }
+  }
+
+  std::string applyScheduling(const Instance& in) {
+    if (!in.spec->scheduling) return {};
+    const SchedulingSpec& s = *in.spec->scheduling;
+    std::string problems;
+    if (s.priority > 0 && s.policy != "other") {
+      sched_param param{};
+      param.sched_priority = s.priority;
+      const int policy = s.policy == "rr" ? SCHED_RR : SCHED_FIFO;
+      const int rc = pthread_setschedparam(pthread_self(), policy, &param);
+      if (rc != 0)
+        problems += "cannot set " + s.policy + " priority " + std::to_string(s.priority) + ": " + std::strerror(rc) +
+                    " (needs CAP_SYS_NICE or an rtprio limit)";
+    }
+    if (!s.cpus.empty()) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      for (int cpu : s.cpus) CPU_SET(cpu, &set);
+      const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+      if (rc != 0)
+        problems += std::string(problems.empty() ? "" : "; ") + "cannot set the CPU affinity: " + std::strerror(rc);
+    }
+    return problems;
+  }
+
+  void startThreads() {
+    std::vector<std::future<std::string>> ready;
+    for (auto& inp : instances) {
+      Instance* in = inp.get();
+      auto promise = std::make_shared<std::promise<std::string>>();
+      ready.push_back(promise->get_future());
+      in->thread = std::thread([this, in, promise] {
+        promise->set_value(applyScheduling(*in));
+        if (in->spec->trigger.kind == TriggerSpec::Kind::kPeriodic)
+          runPeriodic(*in);
+        else
+          runData(*in);
+      });
+      const std::string name = in->spec->name.substr(0, 15);
+      pthread_setname_np(in->thread.native_handle(), name.c_str());
+    }
+    std::string problems;
+    for (std::size_t i = 0; i < ready.size(); ++i) {
+      const std::string p = ready[i].get();
+      if (!p.empty()) problems += "\n  " + instances[i]->spec->where.str() + ": " + who(*instances[i]) + ": " + p;
+    }
+    if (!problems.empty()) {
+      if (opt.strict_scheduling) throw RuntimeError("process '" + process->name + "': scheduling failed:" + problems);
+      log << "singularis: warning: process '" << process->name << "': scheduling not applied:" << problems << "\n";
+    }
+  }
+
+  // ---- status ----
+
+  void publishStatus() {
+    if (status_writer == nullptr) return;
+    msg::ComponentStatus s;
+    for (auto& in : instances) {
+      const ComponentReport r = reportOf(*in);
+      s.stamp().cycle(r.last_cycle);
+      s.stamp().time(in->stats.last_time.load(std::memory_order_relaxed));
+      s.name(r.name.c_str());
+      s.component_type(r.type.c_str());
+      s.process(r.process.c_str());
+      switch (r.state) {
+        case LifecycleState::kUnconfigured:
+          s.state(msg::COMPONENT_UNCONFIGURED);
+          break;
+        case LifecycleState::kInactive:
+          s.state(msg::COMPONENT_INACTIVE);
+          break;
+        case LifecycleState::kActive:
+          s.state(msg::COMPONENT_ACTIVE);
+          break;
+        case LifecycleState::kFinished:
+          s.state(msg::COMPONENT_FINISHED);
+          break;
+        case LifecycleState::kError:
+          s.state(msg::COMPONENT_ERROR);
+          break;
+      }
+      s.state_since_cycle(in->stats.state_since_cycle.load(std::memory_order_relaxed));
+      s.activations(static_cast<std::uint32_t>(r.activations));
+      s.cycles(r.cycles);
+      s.exec_time_median(r.exec_median);
+      s.exec_time_p99(r.exec_p99);
+      s.exec_time_max(r.exec_max);
+      s.jitter_median(r.jitter_median);
+      s.jitter_p99(r.jitter_p99);
+      s.jitter_max(r.jitter_max);
+      s.deadline_misses(r.deadline_misses);
+      s.missed_cycles(r.missed_cycles);
+      s.update_errors(r.update_errors);
+      s.write_failures(r.write_failures);
+      if (status_writer->write(&s, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+        log << "singularis: warning: process '" << process->name << "': the status of '" << r.name
+            << "' could not be written\n";
+    }
+  }
+
+  void startStatus() {
+    if (status_writer == nullptr) return;
+    status_thread = std::thread([this] {
+      std::unique_lock<std::mutex> lock(status_mutex);
+      const auto period = std::chrono::duration<double>(d.status.period);
+      while (!status_cv.wait_for(lock, period, [this] { return status_stop; })) {
+        lock.unlock();
+        publishStatus();
+        lock.lock();
+      }
+    });
+  }
+
+  ComponentReport reportOf(const Instance& in) const {
+    ComponentReport r;
+    r.name = in.spec->name;
+    r.type = in.spec->type;
+    r.process = process->name;
+    r.state = in.state.load();
+    r.cycles = in.stats.cycles.load(std::memory_order_relaxed);
+    r.exec_median = in.stats.exec_time.quantile(0.5) * 1e-9;
+    r.exec_p99 = in.stats.exec_time.quantile(0.99) * 1e-9;
+    r.exec_max = static_cast<double>(in.stats.exec_time.max()) * 1e-9;
+    r.jitter_median = in.stats.jitter.quantile(0.5) * 1e-9;
+    r.jitter_p99 = in.stats.jitter.quantile(0.99) * 1e-9;
+    r.jitter_max = static_cast<double>(in.stats.jitter.max()) * 1e-9;
+    r.deadline_misses = in.stats.deadline_misses.load(std::memory_order_relaxed);
+    r.missed_cycles = in.stats.missed_cycles.load(std::memory_order_relaxed);
+    r.update_errors = in.stats.update_errors.load(std::memory_order_relaxed);
+    r.last_cycle = in.stats.last_cycle.load(std::memory_order_relaxed);
+    r.activations = in.stats.activations.load(std::memory_order_relaxed);
+    if (in.comp) {
+      for (const PortBase* p : in.comp->ports()) {
+        if (p->direction() == PortDirection::kOutput) {
+          const auto* o = static_cast<const OutputBase*>(p);
+          r.writes += o->writes();
+          r.write_failures += o->failures();
+        } else {
+          const auto* i = static_cast<const InputBase*>(p);
+          r.samples_received += i->received();
+          r.samples_overwritten += i->overwritten();
+        }
+      }
+    }
+    r.error = in.lastError();
+    return r;
+  }
+
+  // ---- stop ----
+
+  void stopThreads() {
+    for (auto& in : instances) {
+      in->stop.store(true);
+      in->wake.set_trigger_value(true);
+    }
+    for (auto& in : instances)
+      if (in->thread.joinable()) in->thread.join();
+    if (status_thread.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(status_mutex);
+        status_stop = true;
+      }
+      status_cv.notify_all();
+      status_thread.join();
+    }
+  }
+
+  void shutdownComponents() {
+    for (auto& in : instances) {
+      if (!in->comp) continue;
+      const LifecycleState s = in->state.load();
+      if (s == LifecycleState::kActive || s == LifecycleState::kFinished) deactivate(*in, in->stats.last_cycle.load());
+      const LifecycleState t = in->state.load();
+      if (t == LifecycleState::kInactive || t == LifecycleState::kError) {
+        const bool was_error = t == LifecycleState::kError;
+        if (hook(*in, "onCleanup", [&] { in->comp->onCleanup(); }) && !was_error)
+          in->state.store(LifecycleState::kUnconfigured);
+      }
+    }
+  }
+
+  void deleteEntities() {
+    for (auto& in : instances) {
+      for (auto& w : in->writers) PortAccess::setWriter(*w->port, nullptr);
+      if (in->attached) {
+        for (const DdsReader& r : in->readers) in->waitset.detach_condition(r.reader->get_statuscondition());
+        in->waitset.detach_condition(in->wake);
+        in->attached = false;
+      }
+      for (auto& w : in->writers) w->writer = nullptr;
+      for (auto& r : in->readers) r.reader = nullptr;
+      in->writers.clear();
+      in->readers.clear();
+    }
+    status_writer = nullptr;
+    process_writer = nullptr;
+    process_reader = nullptr;
+    if (participant != nullptr) {
+      participant->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+      participant = nullptr;
+    }
+    publisher = nullptr;
+    subscriber = nullptr;
+    topics.clear();
+  }
+};
+
+Runtime::Runtime(const Deployment& deployment, const std::string& process, ComponentRegistry& registry,
+                 RuntimeOptions options)
+    : impl_(std::make_unique<Impl>(deployment, registry, std::move(options))) {
+  impl_->process = deployment.findProcess(process);
+  if (impl_->process == nullptr) {
+    std::string names;
+    for (const ProcessSpec& p : deployment.processes) names += (names.empty() ? "" : ", ") + p.name;
+    throw RuntimeError(deployment.file + ": no process '" + process + "' in the deployment; its processes: " + names);
+  }
+  impl_->domain = impl_->opt.domain ? *impl_->opt.domain : deployment.domain;
+}
+
+Runtime::~Runtime() { stop(); }
+
+void Runtime::start() {
+  Impl& m = *impl_;
+  if (m.started) return;
+  m.started = true;
+  try {
+    m.instantiate();
+    m.configure();
+    m.createEntities();
+    m.createBarrier();
+    m.waitForMatches();
+    const std::int64_t shared_epoch = m.barrier(m.opt.match_timeout >= 0.0 ? m.opt.match_timeout : m.d.match_timeout);
+    m.epoch_ns = m.opt.epoch_ns > 0 ? m.opt.epoch_ns : (m.process_writer != nullptr ? shared_epoch : monotonicNs());
+    for (auto& in : m.instances) {
+      if (!in->spec->start_active) continue;
+      if (!m.activate(*in, 0))
+        throw RuntimeError(in->spec->where.str() + ": " + m.who(*in) + " (type " + in->spec->type +
+                           "): " + in->lastError());
+    }
+    m.startThreads();
+    m.startStatus();
+    m.publishProcessState(msg::PROCESS_RUNNING, m.epoch_ns, "");
+  } catch (const std::exception& e) {
+    m.publishProcessState(msg::PROCESS_FAILED, 0, e.what());
+    stop();
+    throw;
+  }
+}
+
+void Runtime::stop() {
+  Impl& m = *impl_;
+  if (!m.started) return;
+  m.stopThreads();
+  m.publishProcessState(msg::PROCESS_STOPPING, m.epoch_ns, "");
+  m.publishStatus();
+  m.shutdownComponents();
+  m.deleteEntities();
+  m.started = false;
+}
+
+Runtime::WaitResult Runtime::wait(double timeout_s) {
+  const auto start = std::chrono::steady_clock::now();
+  while (true) {
+    bool any_finished = false;
+    for (const auto& in : impl_->instances) {
+      const LifecycleState s = in->state.load();
+      if (s == LifecycleState::kError) return WaitResult::kError;
+      any_finished = any_finished || s == LifecycleState::kFinished;
+    }
+    if (any_finished) return WaitResult::kFinished;
+    if (timeout_s >= 0.0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s))
+      return WaitResult::kTimeout;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+namespace {
+bool request(std::vector<std::unique_ptr<Instance>>& instances, const std::string& name, int kind,
+             std::uint64_t at_cycle) {
+  for (auto& in : instances) {
+    if (in->spec->name != name) continue;
+    const LifecycleState s = in->state.load();
+    if (kind == kActivate && s != LifecycleState::kInactive) return false;
+    if (kind == kDeactivate && s != LifecycleState::kActive && s != LifecycleState::kFinished) return false;
+    int expected = kNone;
+    in->pending_cycle.store(at_cycle, std::memory_order_relaxed);
+    return in->pending.compare_exchange_strong(expected, kind, std::memory_order_release);
+  }
+  return false;
+}
+}  // namespace
+
+bool Runtime::requestActivate(const std::string& component, std::uint64_t at_cycle) {
+  return request(impl_->instances, component, kActivate, at_cycle);
+}
+
+bool Runtime::requestDeactivate(const std::string& component, std::uint64_t at_cycle) {
+  return request(impl_->instances, component, kDeactivate, at_cycle);
+}
+
+LifecycleState Runtime::state(const std::string& component) const {
+  const Instance* in = impl_->findInstance(component);
+  return in ? in->state.load() : LifecycleState::kUnconfigured;
+}
+
+Component* Runtime::find(const std::string& component) const {
+  const Instance* in = impl_->findInstance(component);
+  return in ? in->comp.get() : nullptr;
+}
+
+std::vector<ComponentReport> Runtime::report() const {
+  std::vector<ComponentReport> v;
+  for (const auto& in : impl_->instances) v.push_back(impl_->reportOf(*in));
+  return v;
+}
+
+const std::string& Runtime::process() const { return impl_->process->name; }
+
+int Runtime::domain() const { return impl_->domain; }
+
+std::string formatReport(const std::vector<ComponentReport>& report) {
+  std::ostringstream o;
+  auto us = [](double s) {
+    std::ostringstream t;
+    t << std::fixed << std::setprecision(1) << s * 1e6;
+    return t.str();
+  };
+  o << std::left << std::setw(20) << "component" << std::setw(12) << "state" << std::right << std::setw(10) << "cycles"
+    << std::setw(10) << "exec p50" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(11) << "jitter p50"
+    << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(8) << "late" << std::setw(8) << "missed"
+    << std::setw(8) << "errors" << std::setw(10) << "w-fail"
+    << "\n";
+  for (const ComponentReport& r : report) {
+    o << std::left << std::setw(20) << r.name << std::setw(12) << toString(r.state) << std::right << std::setw(10)
+      << r.cycles << std::setw(10) << us(r.exec_median) << std::setw(10) << us(r.exec_p99) << std::setw(10)
+      << us(r.exec_max) << std::setw(11) << us(r.jitter_median) << std::setw(10) << us(r.jitter_p99) << std::setw(10)
+      << us(r.jitter_max) << std::setw(8) << r.deadline_misses << std::setw(8) << r.missed_cycles << std::setw(8)
+      << r.update_errors << std::setw(10) << r.write_failures << "\n";
+    if (!r.error.empty()) o << "  " << r.name << ": " << r.error << "\n";
+  }
+  o << "(times in microseconds; late = deadline misses)\n";
+  return o.str();
+}
+
+}  // namespace singularis::framework
