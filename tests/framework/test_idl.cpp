@@ -57,7 +57,8 @@ TEST(Idl, EveryTopicTypeHasItsText) {
 // Each self-contained text, alone in a file, compiles with fastddsgen's preprocessor disabled.
 TEST(Idl, FastddsgenAcceptsEachSelfContainedText) {
   const std::string gen = FWTEST_FASTDDSGEN;
-  if (gen.empty()) GTEST_SKIP() << "fastddsgen not found";
+  // The build itself needs fastddsgen (the types are generated at build time), so it is there.
+  ASSERT_FALSE(gen.empty()) << "fastddsgen not found at configure time";
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(FWTEST_WORK_DIR) / "idl_self_contained";
   fs::remove_all(dir);
