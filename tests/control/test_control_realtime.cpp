@@ -6,20 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <new>
-
-namespace {
-long g_new_calls = 0;
-}
-
-void* operator new(std::size_t size) {
-  ++g_new_calls;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "new_counter.hpp"
 
 namespace singularis {
 namespace {
@@ -50,7 +37,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
     mv.orientation = Eigen::Quaterniond(ms.X_WE.R);
     mv.duration = 1.0;
     gen.start(0.0, ms.X_WE, {mv});
-    const long before = g_new_calls;
+    const long before = testing::newCalls();
     Eigen::internal::set_is_malloc_allowed(false);
     for (int k = 0; k < 200; ++k) {
       q[4] = 0.05 + 0.001 * k;  // leaves the region on the way: exit handling runs too
@@ -60,7 +47,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
       ctl.update(k * 1e-3, ms, rs, ref, tau, cs);
     }
     Eigen::internal::set_is_malloc_allowed(true);
-    EXPECT_EQ(g_new_calls - before, 0) << name;
+    EXPECT_EQ(testing::newCalls() - before, 0) << name;
     EXPECT_TRUE(tau.allFinite()) << name;
   }
 }

@@ -5,6 +5,8 @@
 #include "singularis/model/sensors.hpp"
 #include "singularis/model/singularity.hpp"
 
+#include "new_counter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -469,20 +471,6 @@ TEST(Dynamics, PassiveArmConservesEnergyUnderRk4) {
 }
 
 // ---- Real-time discipline: nothing touches the heap after construction ----
-static long g_new_calls = 0;
-}  // namespace
-}  // namespace singularis
-
-void* operator new(std::size_t size) {
-  ++singularis::g_new_calls;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-namespace singularis {
-namespace {
 
 TEST(RealTime, NoAlgorithmAllocatesAfterConstruction) {
   const Model& m = puma();
@@ -492,7 +480,7 @@ TEST(RealTime, NoAlgorithmAllocatesAfterConstruction) {
   VectorX tau(6), qdd_out(6), tau_f(6);
   Matrix6X J(6, 6);
   const int flange = m.frameIndex("flange");
-  const long before = g_new_calls;
+  const long before = testing::newCalls();
   Eigen::internal::set_is_malloc_allowed(false);
   for (int k = 0; k < 3; ++k) {
     VectorX qk = q;
@@ -506,7 +494,7 @@ TEST(RealTime, NoAlgorithmAllocatesAfterConstruction) {
     (void)detJacobian(J);
   }
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(g_new_calls - before, 0);
+  EXPECT_EQ(testing::newCalls() - before, 0);
 }
 
 // ---- Sensors and payloads ----
