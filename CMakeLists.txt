@@ -34,6 +34,7 @@ add_subdirectory(plant)
 add_subdirectory(components/sim)
 add_subdirectory(idl)
 add_subdirectory(components/framework)
+add_subdirectory(components/robot)
 add_subdirectory(tools/singularis)
 
 if(SINGULARIS_BUILD_TESTS)

@@ -1,0 +1,18 @@
+# The shipped robot components (kinematics, region_detector, osc_controller, trajectory, ode_plant):
+# thin adapters over the pure libraries, in one plugin that the framework loads by name
+# (<plugin library="singularis_components"/>).
+add_library(singularis_components MODULE
+  src/kinematics.cpp
+  src/region_detector.cpp
+  src/osc_controller.cpp
+  src/trajectory.cpp
+  src/ode_plant.cpp
+  src/plugin.cpp
+)
+target_include_directories(singularis_components PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant)
+target_compile_definitions(singularis_components PRIVATE
+  SINGULARIS_DEFAULT_URDF="${SINGULARIS_DATA_DIR}/deploy/robots/puma560.urdf")
+set_target_properties(singularis_components PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -1,0 +1,133 @@
+// ode_plant: JointTorqueCommand in -> JointState out (the ODE Plant).
+//
+// Lockstep (trigger on `cmd`): the state of cycle 0 is written in onActivate; the command of cycle
+// k steps the plant from t_k to t_(k+1) and the state of cycle k + 1 is written. Realtime (periodic
+// trigger): each period steps once with the command received since the previous one, or without
+// one (the plant repeats the last command and holds past `command_timeout`).
+// The published q is what the encoders measure (quantised at `encoder_counts` per motor
+// revolution; 0: exact); q̇ and the applied torque are exact.
+#include "common.hpp"
+#include "conversions.hpp"
+
+#include "singularis/control/scenario.hpp"
+#include "singularis/model/sensors.hpp"
+#include "singularis/plant/plant.hpp"
+
+#include <cmath>
+#include <memory>
+#include <optional>
+
+namespace singularis::robot {
+namespace {
+using namespace framework;
+
+class OdePlant final : public Component {
+ public:
+  OdePlant() {
+    const PlantConfig d;
+    declareInput(cmd_in_, "cmd", "joint torque command, N m");
+    declareOutput(state_out_, "state", "joint state (measured q, exact q̇ and applied torque)");
+    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
+    declareParameter(scenario_, "scenario", std::string(),
+                     "scenario (name or path) giving the initial state, the payload and the duration (empty: none)");
+    declareParameter(q0_, "q0", std::string(), "initial joint angles, rad, space-separated (without scenario; empty: 0)");
+    declareParameter(dt_, "dt", d.dt, "step, s", Range<double>::above(0.0));
+    declareParameter(friction_, "friction", d.friction, "viscous and Coulomb joint friction");
+    declareParameter(limits_, "limits", d.limits, "joint position stops");
+    declareParameter(encoder_counts_, "encoder_counts", 0.0, "encoder counts per motor revolution (0: exact q)",
+                     Range<double>::atLeast(0.0));
+    declareParameter(command_timeout_, "command_timeout", d.command_timeout,
+                     "s without a command before the plant holds (realtime)", Range<double>::atLeast(0.0));
+    declareParameter(duration_, "duration", 0.0, "s of simulated time, then finished (0: the scenario's, or forever)",
+                     Range<double>::atLeast(0.0));
+  }
+
+  void onConfigure() override {
+    Model model = loadModel(context(), *urdf_);
+    const int n = model.dof();
+    VectorX q0 = VectorX::Zero(n), qd0 = VectorX::Zero(n);
+    double duration = *duration_;
+    if (!scenario_->empty()) {
+      const Scenario sc = loadScenario(context().resolvePath(*scenario_));
+      q0 = sc.q0;
+      qd0 = sc.qd0;
+      if (sc.payload_mass > 0.0) addPointMass(model, model.frameIndex(sc.frame), sc.payload_mass, sc.payload_com);
+      if (duration == 0.0) duration = sc.runDuration();
+    } else if (!q0_->empty()) {
+      std::istringstream in(*q0_);
+      for (int i = 0; i < n; ++i)
+        if (!(in >> q0[i])) throw std::invalid_argument("parameter 'q0': expected " + std::to_string(n) + " numbers");
+    }
+    PlantConfig cfg;
+    cfg.dt = *dt_;
+    cfg.friction = *friction_;
+    cfg.limits = *limits_;
+    cfg.command_timeout = *command_timeout_;
+    plant_ = std::make_unique<Plant>(model, cfg);
+    plant_->reset(q0, qd0);
+    q0_value_ = q0;
+    qd0_value_ = qd0;
+    cycles_ = duration > 0.0 ? static_cast<std::uint64_t>(std::lround(duration / cfg.dt)) : 0;
+    tau_ = VectorX::Zero(n);
+    q_measured_ = VectorX::Zero(n);
+    bad_size_.resize(0);
+  }
+
+  void onActivate() override {
+    plant_->reset(q0_value_, qd0_value_);
+    publish();
+  }
+
+  UpdateCode update(const CycleInfo& cycle) noexcept override {
+    const std::uint64_t step = plant_->output().step;
+    StepCode code;
+    if (context().time_mode == TimeMode::kLockstep) {
+      if (cycle.cycle != step) return UpdateCode::kSkipped;  // not the command of the current step
+      code = stepWith(cmd_in_.get());
+    } else {
+      code = cmd_in_.fresh() ? stepWith(cmd_in_.get()) : plant_->stepNoCommand();
+    }
+    if (!publish()) return UpdateCode::kError;
+    if (code == StepCode::kFault) return UpdateCode::kError;
+    return cycles_ > 0 && plant_->output().step >= cycles_ ? UpdateCode::kFinished : UpdateCode::kOk;
+  }
+
+ private:
+  StepCode stepWith(const msg::JointTorqueCommand& c) noexcept {
+    if (c.dof() != tau_.size()) return plant_->step(bad_size_);
+    fromArray(c.tau(), tau_);
+    return plant_->step(tau_);
+  }
+
+  bool publish() noexcept {
+    const PlantOutput& out = plant_->output();
+    msg::JointState& s = state_out_.sample();
+    quantizeEncoders(plant_->model(), *encoder_counts_, out.q, q_measured_);
+    s.dof(static_cast<std::uint16_t>(out.q.size()));
+    toArray(q_measured_, s.q());
+    toArray(out.qd, s.qd());
+    toArray(out.tau_applied, s.tau_applied());
+    s.status(static_cast<std::uint16_t>(out.code));  // StepCode and PLANT_* share their values
+    s.saturated(static_cast<std::uint16_t>(out.saturated));
+    return state_out_.write(out.step, static_cast<double>(out.step) * plant_->config().dt);
+  }
+
+  Input<msg::JointTorqueCommand> cmd_in_;
+  Output<msg::JointState> state_out_;
+  Parameter<std::string> urdf_, scenario_, q0_;
+  Parameter<double> dt_, encoder_counts_, command_timeout_, duration_;
+  Parameter<bool> friction_, limits_;
+  std::unique_ptr<Plant> plant_;
+  VectorX q0_value_, qd0_value_, tau_, q_measured_, bad_size_;
+  std::uint64_t cycles_ = 0;
+};
+
+static_assert(static_cast<int>(StepCode::kFault) == msg::PLANT_FAULT, "StepCode and PLANT_* differ");
+
+}  // namespace
+
+void registerOdePlant(ComponentRegistry& registry) {
+  registry.add<OdePlant>("ode_plant", "ODE rigid-body plant: torque command -> joint state");
+}
+
+}  // namespace singularis::robot

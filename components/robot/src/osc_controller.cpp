@@ -1,0 +1,94 @@
+// osc_controller: ModelState + RegionState + TaskReference in -> JointTorqueCommand out
+// (OperationalSpaceController with the law named by the `law` parameter).
+#include "common.hpp"
+#include "conversions.hpp"
+
+#include <memory>
+#include <optional>
+
+namespace singularis::robot {
+namespace {
+using namespace framework;
+
+class OscController final : public Component {
+ public:
+  OscController() {
+    const ControllerConfig d;
+    declareInput(model_in_, "model", "model state");
+    declareInput(regions_in_, "regions", "singular regions");
+    declareInput(ref_in_, "ref", "task reference");
+    declareOutput(cmd_out_, "cmd", "joint torque command, N m", PortOptions::commandOutput());
+    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
+    declareParameter(law_, "law", controlLawName(d.law), controlLawNames(), "control law");
+    declareParameter(kp_position_, "kp_position", d.kp_position.x(), "position stiffness, 1/s^2", Range<double>::atLeast(0.0));
+    declareParameter(kv_position_, "kv_position", d.kv_position.x(), "position damping, 1/s", Range<double>::atLeast(0.0));
+    declareParameter(kp_orientation_, "kp_orientation", d.kp_orientation.x(), "orientation stiffness, 1/s^2",
+                     Range<double>::atLeast(0.0));
+    declareParameter(kv_orientation_, "kv_orientation", d.kv_orientation.x(), "orientation damping, 1/s",
+                     Range<double>::atLeast(0.0));
+    declareParameter(null_damping_, "null_damping", d.null_damping, "null-space joint damping, 1/s",
+                     Range<double>::atLeast(0.0));
+    declareParameter(friction_compensation_, "friction_compensation", d.friction_compensation,
+                     "compensate the modelled joint friction");
+    declareParameter(torque_limit_fraction_, "torque_limit_fraction", d.torque_limit_fraction,
+                     "clamp at this fraction of the effort limits (0: off)", Range<double>::between(0.0, 1.0));
+  }
+
+  void onConfigure() override {
+    model_.emplace(loadModel(context(), *urdf_));
+    ControllerConfig cfg;
+    if (!parseControlLaw(law_.value(), cfg.law)) throw std::invalid_argument("unknown law '" + law_.value() + "'");
+    cfg.kp_position = Vector3d::Constant(*kp_position_);
+    cfg.kv_position = Vector3d::Constant(*kv_position_);
+    cfg.kp_orientation = Vector3d::Constant(*kp_orientation_);
+    cfg.kv_orientation = Vector3d::Constant(*kv_orientation_);
+    cfg.null_damping = *null_damping_;
+    cfg.friction_compensation = *friction_compensation_;
+    cfg.torque_limit_fraction = *torque_limit_fraction_;
+    controller_.emplace(*model_, cfg);
+    dof_ = model_->dof();
+    ms_ = ModelState(dof_);
+    rs_ = RegionState();
+    sizeRegionState(rs_, dof_);
+    tau_ = VectorX::Zero(dof_);
+    cmd_out_.sample().source(name());
+  }
+  void onActivate() override { controller_->reset(); }
+
+  UpdateCode update(const CycleInfo& cycle) noexcept override {
+    const msg::ModelState& m = model_in_.get();
+    if (m.dof() != dof_ || regions_in_.get().dof() != dof_) return UpdateCode::kError;
+    fromMsg(m, ms_);
+    fromMsg(regions_in_.get(), rs_);
+    fromMsg(ref_in_.get(), ref_);
+    controller_->update(cycle.time, ms_, rs_, ref_, tau_, cs_);
+    toMsg(tau_, cs_, cmd_out_.sample());
+    return cmd_out_.write() ? UpdateCode::kOk : UpdateCode::kError;
+  }
+
+ private:
+  Input<msg::ModelState> model_in_;
+  Input<msg::RegionState> regions_in_;
+  Input<msg::TaskReference> ref_in_;
+  Output<msg::JointTorqueCommand> cmd_out_;
+  Parameter<std::string> urdf_;
+  EnumParameter law_;
+  Parameter<double> kp_position_, kv_position_, kp_orientation_, kv_orientation_, null_damping_, torque_limit_fraction_;
+  Parameter<bool> friction_compensation_;
+  std::optional<Model> model_;
+  std::optional<OperationalSpaceController> controller_;
+  int dof_ = 0;
+  ModelState ms_;
+  RegionState rs_;
+  TaskReference ref_;
+  ControllerStatus cs_;
+  VectorX tau_;
+};
+
+}  // namespace
+
+void registerOscController(ComponentRegistry& registry) {
+  registry.add<OscController>("osc_controller", "operational-space controller (law chosen by parameter)");
+}
+
+}  // namespace singularis::robot

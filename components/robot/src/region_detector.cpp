@@ -1,0 +1,72 @@
+// region_detector: ModelState in -> RegionState out (makeRegionDetector's detector).
+#include "common.hpp"
+#include "conversions.hpp"
+
+#include "singularis/control/regions.hpp"
+
+#include <memory>
+#include <optional>
+
+namespace singularis::robot {
+namespace {
+using namespace framework;
+
+class RegionDetectorComponent final : public Component {
+ public:
+  RegionDetectorComponent() {
+    const RegionDetectorConfig d;
+    declareInput(model_in_, "model", "model state");
+    declareOutput(regions_out_, "regions", "singular regions: factors, activity, directions");
+    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
+    declareParameter(wrist_, "wrist", d.wrist, "wrist threshold on |sin q5|", Range<double>::above(0.0));
+    declareParameter(elbow_, "elbow", d.elbow, "elbow threshold, m", Range<double>::above(0.0));
+    declareParameter(shoulder_, "shoulder", d.shoulder, "shoulder threshold, m", Range<double>::above(0.0));
+    declareParameter(hysteresis_, "hysteresis", d.hysteresis, "exit at s0 (1 + hysteresis)",
+                     Range<double>::between(0.0, 1.0));
+    declareParameter(svd_threshold_, "svd_threshold", d.svd_threshold, "generic robots: sigma_min/sigma_max threshold",
+                     Range<double>::above(0.0));
+  }
+
+  void onConfigure() override {
+    const Model model = loadModel(context(), *urdf_);
+    RegionDetectorConfig cfg;
+    cfg.wrist = *wrist_;
+    cfg.elbow = *elbow_;
+    cfg.shoulder = *shoulder_;
+    cfg.hysteresis = *hysteresis_;
+    cfg.svd_threshold = *svd_threshold_;
+    detector_ = makeRegionDetector(model, cfg);
+    dof_ = model.dof();
+    ms_ = ModelState(dof_);
+    rs_ = RegionState();
+    sizeRegionState(rs_, dof_);
+  }
+  void onActivate() override { detector_->reset(); }
+
+  UpdateCode update(const CycleInfo&) noexcept override {
+    const msg::ModelState& m = model_in_.get();
+    if (m.dof() != dof_) return UpdateCode::kError;
+    fromMsg(m, ms_);
+    detector_->update(ms_, rs_);
+    toMsg(rs_, dof_, regions_out_.sample());
+    return regions_out_.write() ? UpdateCode::kOk : UpdateCode::kError;
+  }
+
+ private:
+  Input<msg::ModelState> model_in_;
+  Output<msg::RegionState> regions_out_;
+  Parameter<std::string> urdf_;
+  Parameter<double> wrist_, elbow_, shoulder_, hysteresis_, svd_threshold_;
+  std::unique_ptr<RegionDetector> detector_;
+  int dof_ = 0;
+  ModelState ms_;
+  RegionState rs_;
+};
+
+}  // namespace
+
+void registerRegionDetector(ComponentRegistry& registry) {
+  registry.add<RegionDetectorComponent>("region_detector", "model state -> singular regions");
+}
+
+}  // namespace singularis::robot

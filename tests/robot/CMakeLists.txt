@@ -1,0 +1,10 @@
+# The shipped robot components: loaded by name from the plugin, checked against the pure
+# libraries through ComponentHarness, and run as a lockstep deployment against `singularis sim`.
+add_executable(test_robot_components test_components.cpp test_deployment.cpp)
+target_link_libraries(test_robot_components PRIVATE
+  singularis::framework singularis::control singularis::plant singularis::sim GTest::gtest_main)
+target_compile_definitions(test_robot_components PRIVATE
+  SINGULARIS_TEST_PLUGIN_DIR="${CMAKE_LIBRARY_OUTPUT_DIRECTORY}"
+  SINGULARIS_TEST_DATA_DIR="${SINGULARIS_DATA_DIR}")
+add_dependencies(test_robot_components singularis_components)
+gtest_discover_tests(test_robot_components DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

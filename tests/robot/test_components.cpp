@@ -1,0 +1,273 @@
+// The shipped robot components: every type loads by name from the plugin, and each component run
+// through ComponentHarness computes what its pure library computes on the same inputs.
+#include "singularis/control/controller.hpp"
+#include "singularis/control/generator.hpp"
+#include "singularis/control/regions.hpp"
+#include "singularis/control/scenario.hpp"
+#include "singularis/framework/registry.hpp"
+#include "singularis/framework/testing.hpp"
+#include "singularis/model/sensors.hpp"
+#include "singularis/msg/JointState.h"
+#include "singularis/msg/JointTorqueCommand.h"
+#include "singularis/msg/ModelState.h"
+#include "singularis/msg/RegionState.h"
+#include "singularis/msg/TaskReference.h"
+#include "singularis/plant/plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace singularis {
+namespace {
+using framework::ComponentHarness;
+using framework::ComponentRegistry;
+using framework::UpdateCode;
+
+const char* const kTypes[] = {"kinematics", "region_detector", "osc_controller", "trajectory", "ode_plant"};
+
+void loadComponents(ComponentRegistry& registry) {
+  std::vector<std::string> tried;
+  const std::string path =
+      ComponentRegistry::resolvePlugin("singularis_components", ".", {SINGULARIS_TEST_PLUGIN_DIR}, &tried);
+  ASSERT_FALSE(path.empty()) << "libsingularis_components.so not found in " << SINGULARIS_TEST_PLUGIN_DIR;
+  registry.loadPlugin(path);
+}
+
+TEST(RobotPlugin, EveryShippedComponentLoadsByName) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  for (const char* type : kTypes) {
+    SCOPED_TRACE(type);
+    const ComponentRegistry::Entry* e = registry.find(type);
+    ASSERT_NE(e, nullptr);
+    EXPECT_NE(e->library.find("singularis_components"), std::string::npos);
+    auto c = e->make();
+    ASSERT_NE(c, nullptr);
+    EXPECT_FALSE(c->ports().empty());
+  }
+  EXPECT_EQ(registry.typeNames().size(), std::size(kTypes));
+}
+
+constexpr double kTol = 1e-12;
+
+// Runs the direct loop of `singularis sim` (pure libraries) for the wrist crossing with one control
+// law, and beside it each component in a harness fed with the same inputs as messages; compares
+// every output, every cycle.
+class RobotComponentsWithLaw : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
+  const std::string law = GetParam();
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  const Scenario sc = loadScenario("wrist-crossing");
+  const Model model = buildModelFromUrdfFile(sc.urdf);
+  const int n = model.dof();
+  const int frame = model.frameIndex(sc.frame);
+
+  // The library side.
+  PlantConfig pcfg;
+  pcfg.dt = sc.dt;
+  pcfg.friction = sc.friction;
+  pcfg.limits = sc.limits;
+  Plant plant(model, pcfg);
+  plant.reset(sc.q0, sc.qd0);
+  Data data(model);
+  auto detector = makeRegionDetector(model, sc.regions);
+  ControllerConfig ccfg;
+  ASSERT_TRUE(parseControlLaw(law, ccfg.law));
+  ccfg.friction_compensation = sc.friction;
+  OperationalSpaceController controller(model, ccfg);
+  ReplanConfig rcfg;
+  rcfg.enabled = lawReplans(ccfg.law);
+  if (ccfg.law == ControlLaw::Blend) rcfg.anchor = ReplanConfig::Anchor::SingularDirection;
+  TrajectoryGenerator generator(rcfg);
+  ModelState ms(n);
+  RegionState rs;
+  TaskReference ref;
+  GeneratorStatus gs;
+  ControllerStatus cs;
+  VectorX tau(n), q_meas(n);
+  computeModelState(model, data, plant.output().q, plant.output().qd, frame, sc.offset, ms);
+  generator.start(0.0, ms.X_WE, sc.moves);
+
+  // The component side.
+  ComponentHarness kin(registry, "kinematics"), det(registry, "region_detector"), osc(registry, "osc_controller"),
+      trj(registry, "trajectory"), plt(registry, "ode_plant");
+  kin.set("frame", sc.frame);
+  osc.set("law", law);
+  osc.set("friction_compensation", sc.friction ? "true" : "false");
+  trj.set("scenario", "wrist-crossing");
+  trj.set("law", law);
+  plt.set("scenario", "wrist-crossing");
+  plt.set("friction", sc.friction ? "true" : "false");
+  plt.set("encoder_counts", std::to_string(sc.encoder_counts));
+  for (ComponentHarness* h : {&kin, &det, &osc, &trj, &plt}) {
+    h->configure();
+    h->activate();
+  }
+  // The plant writes the state of cycle 0 when activated.
+  ASSERT_EQ(plt.written<msg::JointState>("state").size(), 1u);
+
+  const int cycles = static_cast<int>(std::lround(sc.runDuration() / sc.dt));  // the whole run
+  int active_cycles = 0;
+  for (int k = 0; k < cycles; ++k) {
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    const double t = static_cast<double>(k) * sc.dt;
+    const PlantOutput& out = plant.output();
+    quantizeEncoders(model, sc.encoder_counts, out.q, q_meas);
+    computeModelState(model, data, q_meas, out.qd, frame, sc.offset, ms);
+    detector->update(ms, rs);
+    generator.update(t, ms, rs, ref, gs);
+    controller.update(t, ms, rs, ref, tau, cs);
+    if (rs.anyActive()) ++active_cycles;
+
+    // ode_plant's state of cycle k: the measured q, exact q̇.
+    const msg::JointState js = plt.written<msg::JointState>("state").back();
+    ASSERT_EQ(js.stamp().cycle(), static_cast<std::uint64_t>(k));
+    ASSERT_EQ(js.stamp().time(), t);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_NEAR(js.q()[i], q_meas[i], kTol);
+      ASSERT_NEAR(js.qd()[i], out.qd[i], kTol);
+    }
+    // kinematics
+    kin.push("state", js);
+    ASSERT_EQ(kin.update(k, t), UpdateCode::kOk);
+    const msg::ModelState mm = kin.written<msg::ModelState>("model").back();
+    kin.clearWritten();
+    ASSERT_EQ(mm.stamp().cycle(), static_cast<std::uint64_t>(k));
+    for (int r = 0; r < 3; ++r) {
+      ASSERT_NEAR(mm.p_WE_W()[r], ms.X_WE.p[r], kTol);
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(mm.R_WE()[r][c], ms.X_WE.R(r, c), kTol);
+    }
+    for (int r = 0; r < 6; ++r) {
+      ASSERT_NEAR(mm.twist()[r], ms.twist[r], kTol);
+      ASSERT_NEAR(mm.Jdot_qd()[r], ms.Jdot_qd[r], kTol);
+      for (int c = 0; c < n; ++c) ASSERT_NEAR(mm.J()[r][c], ms.J(r, c), kTol);
+    }
+    for (int r = 0; r < n; ++r) {
+      ASSERT_NEAR(mm.b()[r], ms.b[r], kTol);
+      ASSERT_NEAR(mm.g()[r], ms.g[r], kTol);
+      for (int c = 0; c < n; ++c) ASSERT_NEAR(mm.A()[r][c], ms.A(r, c), kTol);
+    }
+    // region_detector
+    det.push("model", mm);
+    ASSERT_EQ(det.update(k, t), UpdateCode::kOk);
+    const msg::RegionState mr = det.written<msg::RegionState>("regions").back();
+    det.clearWritten();
+    ASSERT_EQ(mr.count(), rs.count);
+    for (int i = 0; i < rs.count; ++i) {
+      const Region& r = rs.regions[static_cast<std::size_t>(i)];
+      const msg::Region& m = mr.regions()[static_cast<std::size_t>(i)];
+      ASSERT_EQ(m.active(), r.active);
+      ASSERT_EQ(m.type(), r.type);
+      ASSERT_EQ(m.kind(), static_cast<int>(r.kind));
+      ASSERT_NEAR(m.factor(), r.factor, kTol);
+      ASSERT_EQ(m.threshold(), r.threshold);
+      for (int j = 0; j < 6; ++j) ASSERT_NEAR(m.direction()[j], r.direction[j], kTol);
+      for (int j = 0; j < n && j < r.grad.size(); ++j) ASSERT_NEAR(m.grad()[j], r.grad[j], kTol);
+    }
+    // trajectory
+    trj.push("model", mm);
+    trj.push("regions", mr);
+    ASSERT_EQ(trj.update(k, t), UpdateCode::kOk);
+    const msg::TaskReference mt = trj.written<msg::TaskReference>("ref").back();
+    trj.clearWritten();
+    for (int j = 0; j < 3; ++j) {
+      ASSERT_NEAR(mt.p()[j], ref.p[j], kTol);
+      ASSERT_NEAR(mt.v()[j], ref.v[j], kTol);
+      ASSERT_NEAR(mt.a()[j], ref.a[j], kTol);
+      ASSERT_NEAR(mt.w()[j], ref.w[j], kTol);
+    }
+    ASSERT_NEAR(mt.orientation()[0], ref.R.w(), kTol);
+    ASSERT_NEAR(mt.orientation()[1], ref.R.x(), kTol);
+    ASSERT_EQ(mt.replans(), static_cast<std::uint32_t>(gs.replans));
+    // osc_controller
+    osc.push("model", mm);
+    osc.push("regions", mr);
+    osc.push("ref", mt);
+    ASSERT_EQ(osc.update(k, t), UpdateCode::kOk);
+    const msg::JointTorqueCommand mc = osc.written<msg::JointTorqueCommand>("cmd").back();
+    osc.clearWritten();
+    ASSERT_EQ(mc.dof(), n);
+    for (int i = 0; i < n; ++i) ASSERT_NEAR(mc.tau()[i], tau[i], kTol);
+    ASSERT_EQ(mc.removed_directions(), cs.removed_directions);
+    ASSERT_EQ(std::string(mc.source()), "under_test");
+    // ode_plant steps on the command of cycle k
+    plt.push("cmd", mc);
+    // ... and says it is done after the scenario's last step.
+    ASSERT_EQ(plt.update(k, t), k + 1 == cycles ? UpdateCode::kFinished : UpdateCode::kOk);
+    plant.step(tau);
+  }
+  EXPECT_GT(active_cycles, 0) << "the run did not reach the wrist region: the test covers too little";
+}
+
+INSTANTIATE_TEST_SUITE_P(AllLaws, RobotComponentsWithLaw, ::testing::ValuesIn(controlLawNames()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string id = info.param;
+                           for (char& c : id)
+                             if (c == '-') c = '_';
+                           return id;
+                         });
+
+// Realtime mode: without a fresh command the plant repeats the last one, then holds, as
+// Plant::stepNoCommand does.
+TEST(RobotComponents, RealtimePlantStepsWithoutCommandAsThePlantDoes) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  const Scenario sc = loadScenario("wrist-crossing");
+  const Model model = buildModelFromUrdfFile(sc.urdf);
+  PlantConfig pcfg;
+  pcfg.dt = sc.dt;
+  pcfg.friction = sc.friction;
+  pcfg.command_timeout = 0.005;
+  Plant plant(model, pcfg);
+  plant.reset(sc.q0, sc.qd0);
+  ComponentHarness plt(registry, "ode_plant");
+  plt.context().time_mode = framework::TimeMode::kRealtime;
+  plt.context().period = sc.dt;
+  plt.set("scenario", "wrist-crossing");
+  plt.set("friction", "false");
+  plt.set("command_timeout", "0.005");
+  plt.configure();
+  plt.activate();
+  VectorX tau = VectorX::Constant(model.dof(), 0.5);
+  msg::JointTorqueCommand cmd;
+  cmd.dof(static_cast<std::uint16_t>(model.dof()));
+  for (int i = 0; i < model.dof(); ++i) cmd.tau()[i] = tau[i];
+  bool held = false;
+  for (int k = 0; k < 20; ++k) {
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    StepCode code;
+    if (k == 0) {
+      cmd.stamp().cycle(0);
+      plt.push("cmd", cmd);
+      code = plant.step(tau);
+    } else {
+      code = plant.stepNoCommand();
+    }
+    ASSERT_EQ(plt.update(k, k * sc.dt), UpdateCode::kOk);
+    const msg::JointState js = plt.written<msg::JointState>("state").back();
+    ASSERT_EQ(js.status(), static_cast<int>(code));
+    for (int i = 0; i < model.dof(); ++i) ASSERT_NEAR(js.qd()[i], plant.output().qd[i], kTol);
+    held = held || code == StepCode::kHoldTimeout;
+  }
+  EXPECT_TRUE(held);
+}
+
+TEST(RobotComponents, BadParametersAreRejected) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  ComponentHarness osc(registry, "osc_controller");
+  EXPECT_THROW(osc.set("law", "nonsense"), std::invalid_argument);
+  ComponentHarness kin(registry, "kinematics");
+  kin.set("offset", "1 2");
+  EXPECT_ANY_THROW(kin.configure());
+  ComponentHarness plt(registry, "ode_plant");
+  plt.set("urdf", "/nonexistent.urdf");
+  EXPECT_ANY_THROW(plt.configure());
+}
+
+}  // namespace
+}  // namespace singularis
