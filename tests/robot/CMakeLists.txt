@@ -8,3 +8,5 @@ target_compile_definitions(test_robot_components PRIVATE
   SINGULARIS_TEST_DATA_DIR="${SINGULARIS_DATA_DIR}")
 add_dependencies(test_robot_components singularis_components)
 gtest_discover_tests(test_robot_components DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
+add_test(NAME cli.validate COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_validate_cli.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}/deploy)

@@ -6,5 +6,6 @@ namespace singularis::cli {
 int runModelCommand(int argc, char** argv);
 int runPlantCommand(int argc, char** argv);
 int runSimCommand(int argc, char** argv);
+int runValidateCommand(int argc, char** argv);
 
 }  // namespace singularis::cli

@@ -14,7 +14,8 @@ void usage(std::ostream& out) {
          "verbs:\n"
          "  model   kinematics and dynamics at one state (--q ... [--qd] [--qdd] [--urdf] [--json])\n"
          "  plant   run the ODE plant alone and write a CSV (--q0 ... --duration S --csv FILE ...)\n"
-         "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n";
+         "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n"
+         "  validate  check a deployment file as a whole (FILE.xml [--domain N])\n";
 }
 
 }  // namespace
@@ -30,7 +31,8 @@ int main(int argc, char** argv) {
     if (verb == "model") return runModelCommand(argc, argv);
     if (verb == "plant") return runPlantCommand(argc, argv);
     if (verb == "sim") return runSimCommand(argc, argv);
-    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim)\n";
+    if (verb == "validate") return runValidateCommand(argc, argv);
+    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim, validate)\n";
     return kUsageExit;
   } catch (const std::exception& e) {
     // Usage errors, bad files (ModelError, PlantError) and bad values all end here: one line, exit 2.
