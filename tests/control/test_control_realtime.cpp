@@ -20,9 +20,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
     ASSERT_TRUE(parseControlLaw(name, cfg.law));
     OperationalSpaceController ctl(model, cfg);
     auto detector = makeRegionDetector(model, RegionDetectorConfig{});
-    ReplanConfig rc;
-    rc.enabled = lawReplans(cfg.law);
-    TrajectoryGenerator gen(rc);
+    TrajectoryGenerator gen(replanConfigFor(cfg.law));
     ModelState ms(model.dof());
     RegionState rs;
     TaskReference ref;

@@ -79,10 +79,7 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
   ASSERT_TRUE(parseControlLaw(law, ccfg.law));
   ccfg.friction_compensation = sc.friction;
   OperationalSpaceController controller(model, ccfg);
-  ReplanConfig rcfg;
-  rcfg.enabled = lawReplans(ccfg.law);
-  if (ccfg.law == ControlLaw::Blend) rcfg.anchor = ReplanConfig::Anchor::SingularDirection;
-  TrajectoryGenerator generator(rcfg);
+  TrajectoryGenerator generator(replanConfigFor(ccfg.law));
   ModelState ms(n);
   RegionState rs;
   TaskReference ref;

@@ -59,7 +59,6 @@ const std::vector<std::string>& controlLawNames() {
   return names;
 }
 
-bool lawReplans(ControlLaw law) { return law == ControlLaw::Paper || law == ControlLaw::Blend; }
 
 void reducedTask(const ModelState& ms, const TaskDirections& removed, ReducedTask& out) {
   const Eigen::Index k = removed.cols();

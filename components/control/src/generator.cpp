@@ -5,6 +5,13 @@
 
 namespace singularis {
 
+ReplanConfig replanConfigFor(ControlLaw law) {
+  ReplanConfig cfg;
+  cfg.enabled = law == ControlLaw::Paper || law == ControlLaw::Blend;
+  if (law == ControlLaw::Blend) cfg.anchor = ReplanConfig::Anchor::SingularDirection;
+  return cfg;
+}
+
 void TrajectoryGenerator::start(double t0, const Pose& X_WE0, const std::vector<Move>& moves) {
   moves_ = moves;
   move_ = 0;

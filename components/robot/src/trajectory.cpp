@@ -31,9 +31,8 @@ class Trajectory final : public Component {
     const Scenario sc = loadScenario(context().resolvePath(*scenario_));
     ControlLaw law = ControlLaw::Paper;
     parseControlLaw(law_.value(), law);
-    ReplanConfig rcfg;
-    rcfg.enabled = replan_.value() == "auto" ? lawReplans(law) : replan_.value() == "on";
-    if (law == ControlLaw::Blend) rcfg.anchor = ReplanConfig::Anchor::SingularDirection;
+    ReplanConfig rcfg = replanConfigFor(law);
+    if (replan_.value() != "auto") rcfg.enabled = replan_.value() == "on";
     generator_.emplace(rcfg);
     const Model model = buildModelFromUrdfFile(sc.urdf);
     Data data(model);

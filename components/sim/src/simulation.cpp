@@ -57,10 +57,7 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name) {
   const int frame = model.frameIndex(sc.frame);
   auto detector = makeRegionDetector(model, sc.regions);
   OperationalSpaceController controller(model, cfg);
-  ReplanConfig rcfg;
-  rcfg.enabled = lawReplans(cfg.law);
-  if (cfg.law == ControlLaw::Blend) rcfg.anchor = ReplanConfig::Anchor::SingularDirection;
-  TrajectoryGenerator generator(rcfg);
+  TrajectoryGenerator generator(replanConfigFor(cfg.law));
   ModelState ms(model.dof());
   RegionState rs;
   TaskReference ref;
@@ -91,9 +88,10 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name) {
     s.q = out.q;
     s.qd = out.qd;
     s.tau = tau;
-    s.p = framePose(model, truth, out.q, frame) * sc.offset;
+    const Pose X_WF_true = framePose(model, truth, out.q, frame);
+    s.p = X_WF_true * sc.offset;
     s.p_d = ref.p;
-    s.R = Eigen::Quaterniond(framePose(model, truth, out.q, frame).R);
+    s.R = Eigen::Quaterniond(X_WF_true.R);
     s.R_d = ref.R;
     {
       Matrix6X Jt;

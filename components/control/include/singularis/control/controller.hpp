@@ -9,7 +9,7 @@
 //   reduced-null  plus null-space motion (§2.3): type 1 drives |s| to s0, type 2 turns joint 4 so
 //                 that the singular direction is orthogonal to the desired motion.
 //   paper         plus exit handling (§3.2): re-planning at a type-1 exit (done by the trajectory
-//                 generator, see lawReplans) and damping of the disturbance at a type-2 exit.
+//                 generator, see replanConfigFor) and damping of the disturbance at a type-2 exit.
 //   blend         ours: as paper, but the degenerate direction is faded out continuously over a
 //                 band s0 (1 − w) ≤ |s| ≤ s0 inside the region (as Stanford's SAI blends full and
 //                 reduced laws between singular-value thresholds), so no torque step at entry or
@@ -55,8 +55,6 @@ const char* controlLawName(ControlLaw law);
 // Parses a name; false if unknown.
 bool parseControlLaw(const std::string& name, ControlLaw& law);
 const std::vector<std::string>& controlLawNames();
-// Whether the trajectory generator re-plans at a type-1 exit for this law.
-bool lawReplans(ControlLaw law);
 
 struct ControllerConfig {
   ControlLaw law = ControlLaw::Paper;

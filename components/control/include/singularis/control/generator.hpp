@@ -10,6 +10,7 @@
 // over d), so a late exit does not ask for more than max_speed.
 #pragma once
 
+#include "singularis/control/controller.hpp"
 #include "singularis/control/state.hpp"
 #include "singularis/control/trajectory.hpp"
 
@@ -34,6 +35,10 @@ struct ReplanConfig {
   double min_duration = 0.3;  // s
   double max_speed = 0.5;     // m/s
 };
+
+// The re-planning each law uses, defined once: paper re-plans from the measured state, blend
+// (ours) from the desired state moved along the singular direction; the others do not re-plan.
+ReplanConfig replanConfigFor(ControlLaw law);
 
 struct GeneratorStatus {
   int move = 0;          // index of the move in progress (== moves.size() when all are done)
