@@ -3,21 +3,15 @@
 import csv
 import json
 import os
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
 import tempfile
 
 exe = sys.argv[1]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def run(*args):
-    return subprocess.run([exe, "sim", *args], capture_output=True, text=True)
+cli = CliCheck(exe, "sim", "cli.sim")
+check, run = cli.check, cli.run
 
 
 KEYS = ["scenario", "controller", "nominal_duration_s", "time_to_goal_s", "final_position_error_mm",
@@ -71,7 +65,4 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run("--scenario", bad, "--controller", "paper")
     check(r.returncode == 2 and (bad + ":3: <move>: missing attribute 'duration'") in r.stderr, "bad file: %r" % r.stderr)
 
-if failures:
-    print("\n".join("FAIL: " + f for f in failures))
-    sys.exit(1)
-print("cli.sim: all checks passed")
+cli.finish()

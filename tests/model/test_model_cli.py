@@ -2,21 +2,16 @@
 """`singularis model` end to end: JSON keys and values at qn (reference sheet), and bad input."""
 import json
 import math
-import subprocess
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
 import tempfile
 
 exe = sys.argv[1]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def run(*args):
-    return subprocess.run([exe, "model", *args], capture_output=True, text=True)
+cli = CliCheck(exe, "model", "cli.model")
+check, run = cli.check, cli.run
 
 
 qn = "0,%r,%r,0,%r,0" % (math.pi / 4, math.pi, math.pi / 4)
@@ -68,7 +63,4 @@ for args, needle in [
     check(r.stdout == "", "%s: printed partial output" % args)
     check(len(lines) == 1 and needle in lines[0], "%s: stderr %r lacks %r" % (args, r.stderr, needle))
 
-if failures:
-    print("\n".join("FAIL: " + f for f in failures))
-    sys.exit(1)
-print("cli.model: all checks passed")
+cli.finish()

@@ -4,21 +4,15 @@ no output file)."""
 import csv
 import math
 import os
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
 import tempfile
 
 exe = sys.argv[1]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def run(*args):
-    return subprocess.run([exe, "plant", *args], capture_output=True, text=True)
+cli = CliCheck(exe, "plant", "cli.plant")
+check, run = cli.check, cli.run
 
 
 def read(path):
@@ -92,7 +86,4 @@ r = run("--q0", "0", "--duration", "0.1", "--urdf", urdf, "--csv", bad_out)
 check(r.returncode == 2 and "link 'arm'" in r.stderr and r.stderr.count("\n") == 1, "no-inertia URDF: %r" % r.stderr)
 check(not os.path.exists(bad_out), "no-inertia URDF left an output file")
 
-for f in failures:
-    print("FAIL:", f)
-print("%d failures" % len(failures))
-sys.exit(1 if failures else 0)
+cli.finish()

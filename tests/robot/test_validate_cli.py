@@ -1,21 +1,15 @@
 #!/usr/bin/env python3
 """`singularis validate` on the shipped deployment and on broken copies of it."""
 import os
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
 import tempfile
 
 exe, deploy_dir = sys.argv[1], sys.argv[2]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-
-
-def run(*args):
-    return subprocess.run([exe, "validate", *args], capture_output=True, text=True)
+cli = CliCheck(exe, "validate", "cli.validate")
+check, run = cli.check, cli.run
 
 
 good = os.path.join(deploy_dir, "wrist-crossing.xml")
@@ -48,7 +42,4 @@ with tempfile.TemporaryDirectory() as tmp:
         check(any(needle in l and l.startswith(bad + ":") for l in lines), "%s: stderr %r" % (needle, r.stderr))
         check(r.stdout == "", "%s: printed %r" % (needle, r.stdout))
 
-if failures:
-    print("\n".join("FAIL: " + f for f in failures))
-    sys.exit(1)
-print("cli.validate: all checks passed")
+cli.finish()
