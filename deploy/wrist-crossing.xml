@@ -1,17 +1,21 @@
 <?xml version="1.0"?>
-<!-- The wrist crossing (deploy/scenarios/wrist-crossing.xml) with the paper's controller, the whole
-     graph in one process, lockstep at 1 kHz: the plant publishes the state of cycle 0 when
-     activated and the state of cycle k + 1 when the command of cycle k arrives; every other
-     component runs when its inputs for a cycle are complete. Computes the same cycles as
-     singularis sim with scenario wrist-crossing and controller paper. -->
-<deployment name="wrist-crossing" domain="0" time_mode="lockstep" duration="6.5" match_timeout="10">
+<!-- Scenario wrist-crossing (deploy/scenarios/wrist-crossing.xml) with the paper's controller,
+     the whole graph in one process;
+     lockstep at 1 kHz: the plant publishes the state of cycle 0 when activated and the state of
+     cycle k + 1 when the command of cycle k arrives; every other component runs when its inputs
+     for a cycle are complete. Computes the same cycles as singularis sim with scenario wrist-crossing
+     and controller paper (tests/robot checks that the metrics JSON is identical).
+     Written by tools/make_deployments.py. -->
+<deployment name="wrist-crossing" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
   <topic name="joint_state" type="JointState"/>
+  <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>
   <topic name="region_state" type="RegionState"/>
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <status topic="singularis/status" period="1.0" qos="status"/>
   <process name="main" participant_profile="singularis_participant">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
@@ -22,6 +26,7 @@
       <param name="encoder_counts" value="4000"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
+      <output port="truth" topic="joint_state_truth" qos="lockstep"/>
     </component>
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
@@ -54,6 +59,15 @@
       <input port="regions" topic="region_state" qos="lockstep"/>
       <input port="ref" topic="task_reference" qos="lockstep"/>
       <output port="cmd" topic="torque" qos="lockstep_command"/>
+    </component>
+    <component type="metrics" name="metrics">
+      <trigger inputs="truth cmd ref regions"/>
+      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
+      <param name="law" value="paper"/>
+      <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
+      <input port="cmd" topic="torque" qos="lockstep_observer"/>
+      <input port="ref" topic="task_reference" qos="lockstep_observer"/>
+      <input port="regions" topic="region_state" qos="lockstep_observer"/>
     </component>
   </process>
 </deployment>

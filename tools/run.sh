@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The main job on a new machine: installs dependencies, builds, and runs the default job.
-# For now (before the DDS deployments): the PUMA 560 model at the nominal pose, then every
-# controller on every scenario against the ODE plant, printed as the comparison table.
+# The main job on a new machine: installs dependencies, builds, and runs the default deployment:
+# the wrist crossing (deploy/wrist-crossing.xml), the whole component graph over DDS in one
+# process, lockstep at 1 kHz. It prints the monitoring table of every component and the run's
+# metrics table; the metrics JSON is left in build/wrist-crossing.metrics.json.
+# SINGULARIS_DOMAIN picks the DDS domain (default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 bash tools/build.sh
-echo "== singularis model at qn = [0, pi/4, pi, 0, pi/4, 0]"
-build/bin/singularis model --q 0,0.7853981633974483,3.141592653589793,0,0.7853981633974483,0
-echo "== singularis sim --compare (every controller on every scenario, ODE plant at 1 kHz)"
-build/bin/singularis sim --compare
+echo "== singularis deploy deploy/wrist-crossing.xml"
+build/bin/singularis deploy deploy/wrist-crossing.xml --domain "${SINGULARIS_DOMAIN:-0}" \
+  --metrics build/wrist-crossing.metrics.json

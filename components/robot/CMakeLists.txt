@@ -1,4 +1,4 @@
-# The shipped robot components (kinematics, region_detector, osc_controller, trajectory, ode_plant):
+# The shipped robot components (kinematics, region_detector, osc_controller, trajectory, ode_plant, metrics):
 # thin adapters over the pure libraries, in one plugin that the framework loads by name
 # (<plugin library="singularis_components"/>).
 add_library(singularis_components MODULE
@@ -7,10 +7,11 @@ add_library(singularis_components MODULE
   src/osc_controller.cpp
   src/trajectory.cpp
   src/ode_plant.cpp
+  src/metrics.cpp
   src/plugin.cpp
 )
 target_include_directories(singularis_components PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant)
+target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant singularis::sim)
 target_compile_definitions(singularis_components PRIVATE
   SINGULARIS_DEFAULT_URDF="${SINGULARIS_DATA_DIR}/deploy/robots/puma560.urdf")
 set_target_properties(singularis_components PROPERTIES

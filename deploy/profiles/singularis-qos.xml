@@ -150,22 +150,26 @@
 
     <!-- lockstep: every 1 kHz topic of a lockstep (simulated-time) deployment. Here each sample
          of each cycle must arrive, because the next cycle only starts when the previous one has
-         been consumed: RELIABLE. Keep-last-1 is still enough (the writer of cycle k+1 waits for
-         the graph to consume cycle k), and a writer never blocks on a slow reader. The 50 ms
-         heartbeat period (3 s by default) bounds the repair of a sample lost between hosts;
-         on one host data-sharing and intra-process delivery do not lose samples. -->
+         been consumed: RELIABLE. The readers on the loop keep the last sample (the writer of
+         cycle k+1 waits for the loop to consume cycle k). The writers keep ALL samples, up to 256,
+         until every reliable reader has them: an observer that is not on the loop (the metrics
+         component, a recorder; reader profile lockstep_observer) then slows the loop down instead
+         of losing samples, which is what a deterministic simulated-time run wants. The 50 ms
+         heartbeat period (3 s by default) bounds the repair of a sample lost between hosts, or
+         refused by a full observer; on one host data-sharing and intra-process delivery do not
+         lose samples. -->
     <data_writer profile_name="lockstep">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>8</max_samples>
+          <max_samples>256</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
@@ -199,16 +203,16 @@
          machine needs, so a wall-clock deadline would only raise false alarms. -->
     <data_writer profile_name="lockstep_command">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>8</max_samples>
+          <max_samples>256</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness>
           <kind>AUTOMATIC</kind>
@@ -240,6 +244,51 @@
           <kind>AUTOMATIC</kind>
           <lease_duration><sec>1</sec></lease_duration>
         </liveliness>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- lockstep_observer: a reader that watches a lockstep loop without being on it (the
+         metrics component, a recorder): RELIABLE and KEEP_ALL up to 256 samples, with the
+         writers' KEEP_ALL history (profiles lockstep, lockstep_command), so it receives every
+         sample of every cycle even when it falls behind; compatible with both writer profiles
+         (no deadline, the default infinite liveliness lease). -->
+    <data_reader profile_name="lockstep_observer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- rt_observer: a reader that watches a realtime loop (metrics, recorder): BEST_EFFORT,
+         so it never slows a writer down, with a history of 64 so that a burst of samples
+         between two of its wake-ups is kept; no deadline and the default infinite lease, so it
+         matches every rt_* writer. Samples it loses anyway show as gaps in cycle numbers. -->
+    <data_reader profile_name="rt_observer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>

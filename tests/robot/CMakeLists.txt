@@ -10,3 +10,19 @@ add_dependencies(test_robot_components singularis_components)
 gtest_discover_tests(test_robot_components DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
 add_test(NAME cli.validate COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_validate_cli.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}/deploy)
+
+# singularis deploy: every shipped lockstep deployment against singularis sim (one process and split),
+# and the failure cases. Each test has its own DDS domain.
+set(_domain 100)
+foreach(_scenario wrist-crossing elbow-retraction shoulder-crossing wrist-hold boundary-graze)
+  foreach(_layout one split)
+    add_test(NAME deploy.equivalence.${_scenario}.${_layout}
+             COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_deploy_cli.py $<TARGET_FILE:singularis>
+                     ${PROJECT_SOURCE_DIR}/deploy equivalence ${_scenario} ${_layout} ${_domain})
+    set_tests_properties(deploy.equivalence.${_scenario}.${_layout} PROPERTIES TIMEOUT 120)
+    math(EXPR _domain "${_domain} + 1")
+  endforeach()
+endforeach()
+add_test(NAME deploy.failures COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_deploy_cli.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy failures 120)
+set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)

@@ -14,7 +14,7 @@ check, run = cli.check, cli.run
 
 good = os.path.join(deploy_dir, "wrist-crossing.xml")
 r = run(good)
-check(r.returncode == 0 and "ok (1 process, 5 components)" in r.stdout, "shipped deployment: %r %r" % (r.stdout, r.stderr))
+check(r.returncode == 0 and "ok (1 process, 6 components)" in r.stdout, "shipped deployment: %r %r" % (r.stdout, r.stderr))
 
 text = open(good).read()
 # The copies live in a temporary directory: make the file's relative paths absolute.

@@ -11,7 +11,8 @@ class CliCheck:
 
     def check(self, cond, what):
         if not cond:
-            self.failures.append(what)
+            # Long outputs (a whole stderr) are cut to their end, where the reason usually is.
+            self.failures.append(what if len(what) <= 1500 else "..." + what[-1500:])
 
     def run(self, *args):
         return subprocess.run([self.exe, self.verb, *args], capture_output=True, text=True)

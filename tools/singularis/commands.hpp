@@ -7,5 +7,6 @@ int runModelCommand(int argc, char** argv);
 int runPlantCommand(int argc, char** argv);
 int runSimCommand(int argc, char** argv);
 int runValidateCommand(int argc, char** argv);
+int runDeployCommand(int argc, char** argv);
 
 }  // namespace singularis::cli

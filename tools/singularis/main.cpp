@@ -15,7 +15,9 @@ void usage(std::ostream& out) {
          "  model   kinematics and dynamics at one state (--q ... [--qd] [--qdd] [--urdf] [--json])\n"
          "  plant   run the ODE plant alone and write a CSV (--q0 ... --duration S --csv FILE ...)\n"
          "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n"
-         "  validate  check a deployment file as a whole (FILE.xml [--domain N])\n";
+         "  validate  check a deployment file as a whole (FILE.xml [--domain N])\n"
+         "  deploy  run a deployment: every process, or one (FILE.xml [--process NAME] [--domain N]\n"
+         "          [--duration S] [--metrics FILE] [--quiet])\n";
 }
 
 }  // namespace
@@ -32,7 +34,8 @@ int main(int argc, char** argv) {
     if (verb == "plant") return runPlantCommand(argc, argv);
     if (verb == "sim") return runSimCommand(argc, argv);
     if (verb == "validate") return runValidateCommand(argc, argv);
-    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim, validate)\n";
+    if (verb == "deploy") return runDeployCommand(argc, argv);
+    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim, validate, deploy)\n";
     return kUsageExit;
   } catch (const std::exception& e) {
     // Usage errors, bad files (ModelError, PlantError) and bad values all end here: one line, exit 2.

@@ -1,6 +1,7 @@
 // singularis sim: a scenario against the ODE plant in a direct-call loop (no DDS).
 #include "args.hpp"
 #include "commands.hpp"
+#include "report.hpp"
 
 #include "singularis/sim/simulation.hpp"
 
@@ -32,39 +33,6 @@ std::vector<std::string> regionNames(const Scenario& sc) {
   return metricsInputFor(sc, model, "osc", {}).region_names;
 }
 
-// `precision` significant digits, no exponent for ordinary magnitudes.
-std::string fmt(const std::optional<double>& v, int precision) {
-  if (!v) return "–";
-  std::ostringstream s;
-  s << std::setprecision(precision) << *v;
-  return s.str();
-}
-std::string fmt(double v, int precision) { return fmt(std::optional<double>(v), precision); }
-
-std::string crossings(const Metrics& m) {
-  std::string s;
-  for (const auto& [k, v] : m.boundary_crossings)
-    if (v > 0) s += (s.empty() ? "" : " ") + k + ":" + std::to_string(v);
-  return s.empty() ? "0" : s;
-}
-
-std::string markdownTable(const std::vector<Metrics>& all) {
-  std::ostringstream o;
-  o << "| scenario | controller | time to goal s | final mm | max err mm | rms err mm | max ori deg | rms inside mm "
-       "| max Δτ N·m | max Δτ exit N·m | crossings | inside s | jerk | peak τ/lim | sat cycles | peak q̇ rad/s |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& m : all) {
-    o << "| " << m.scenario << " | " << m.controller << " | " << fmt(m.time_to_goal_s, 4) << " | "
-      << fmt(m.final_position_error_mm, 3) << " | " << fmt(m.max_position_error_mm, 3) << " | "
-      << fmt(m.rms_position_error_mm, 3) << " | " << fmt(m.max_orientation_error_deg, 3) << " | "
-      << fmt(m.rms_error_inside_mm, 3) << " | " << fmt(m.max_torque_jump, 3) << " | " << fmt(m.max_torque_jump_at_exit, 3)
-      << " | " << crossings(m) << " | " << fmt(m.time_inside_s, 3) << " | " << std::setprecision(3)
-      << m.jerk_integral << " | " << fmt(m.peak_torque_ratio, 3) << " | "
-      << m.saturated_cycles << " | " << fmt(m.peak_joint_speed, 3) << " |\n";
-  }
-  return o.str();
-}
-
 }  // namespace
 
 int runSimCommand(int argc, char** argv) {
@@ -85,17 +53,17 @@ int runSimCommand(int argc, char** argv) {
     std::vector<Scenario> loaded;
     for (const auto& s : scenarios) loaded.push_back(loadScenario(s));
     for (const auto& c : controllers) controllerConfigFor(c, loaded.front());  // validates names up front
-    std::vector<Metrics> all;
+    std::vector<nlohmann::ordered_json> all;
     nlohmann::ordered_json j = nlohmann::ordered_json::array();
     for (const auto& sc : loaded)
       for (const auto& c : controllers) {
         const SimResult r = runSimulation(sc, c);
-        all.push_back(r.metrics);
-        j.push_back(nlohmann::ordered_json::parse(metricsToJson(r.metrics)));
+        all.push_back(nlohmann::ordered_json::parse(metricsToJson(r.metrics)));
+        j.push_back(all.back());
         std::cerr << "  " << sc.name << " / " << c << ": " << r.cycles.size() << " cycles in " << std::fixed
                   << std::setprecision(2) << r.wall_seconds << " s\n";
       }
-    const std::string table = markdownTable(all);
+    const std::string table = metricsMarkdownTable(all);
     std::cout << table;
     if (args.has("markdown")) writeFileAtomically(args.get("markdown"), table);
     if (args.has("json")) writeFileAtomically(args.get("json"), j.dump(2) + "\n");

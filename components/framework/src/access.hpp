@@ -31,6 +31,12 @@ struct PortAccess {
   static void* nextSlot(InputBase& in) noexcept {
     return in.slotData(in.slotOf(in.arrivals_.load(std::memory_order_relaxed) + 1));
   }
+  // Whether nextSlot() holds a sample of a cycle after `last` (or any, before the first cycle)
+  // that has not been run yet: overwriting it would lose it.
+  static bool nextSlotPending(const InputBase& in, bool has_last, std::uint64_t last) noexcept {
+    const InputBase::Slot& s = in.slots_[in.slotOf(in.arrivals_.load(std::memory_order_relaxed) + 1)];
+    return s.arrival != 0 && (!has_last || s.cycle > last);
+  }
   // The sample written at nextSlot() is complete.
   static void commit(InputBase& in, std::int64_t source_ns) noexcept {
     const std::uint64_t a = in.arrivals_.load(std::memory_order_relaxed) + 1;

@@ -121,6 +121,8 @@ struct Instance {
   const ComponentSpec* spec = nullptr;
   std::unique_ptr<Component> comp;
   std::atomic<LifecycleState> state{LifecycleState::kUnconfigured};
+  // The state when the runtime stopped it (the report shows it rather than the state after cleanup).
+  std::optional<LifecycleState> end_state;
   ComponentStats stats;
   std::vector<DdsReader> readers;
   std::vector<std::unique_ptr<DdsWriter>> writers;
@@ -166,11 +168,46 @@ struct Runtime::Impl {
   std::map<std::string, fdds::Topic*> topics;
   std::vector<std::unique_ptr<Instance>> instances;
   std::int64_t epoch_ns = 0;
+  double stop_time = 0.0;  // s of deployment time; 0: no limit
   bool started = false;
 
   // The processes' start barrier (deployments of more than one process).
   fdds::DataWriter* process_writer = nullptr;
   fdds::DataReader* process_reader = nullptr;
+  std::map<fdds::InstanceHandle_t, std::string> peers;  // process-state writer -> process name
+  std::map<std::string, std::int64_t> ready;            // processes ready, with their epoch proposal
+  std::string wait_reason;
+
+  // Whether another process of the deployment has stopped (kPeerStopped) or failed or died
+  // (kPeerFailed) since the last call; the reason names it.
+  std::optional<WaitResult> pollPeers() {
+    if (process_reader == nullptr) return std::nullopt;
+    std::optional<WaitResult> result;
+    msg::ProcessState s;
+    fdds::SampleInfo info;
+    while (process_reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || s.deployment().to_string() != d.name) continue;
+      const std::string name = s.process().to_string();
+      if (name == process->name) continue;
+      peers[info.publication_handle] = name;
+      if (s.state() == msg::PROCESS_FAILED) {
+        wait_reason = "process '" + name + "' failed: " + s.reason().to_string();
+        result = WaitResult::kPeerFailed;
+      } else if (s.state() == msg::PROCESS_STOPPING && !result) {
+        wait_reason = "process '" + name + "' stopped";
+        result = WaitResult::kPeerStopped;
+      }
+    }
+    if (result) return result;
+    fdds::LivelinessChangedStatus live;
+    if (process_reader->get_liveliness_changed_status(live) == ReturnCode_t::RETCODE_OK && live.not_alive_count_change > 0) {
+      const auto it = peers.find(live.last_publication_handle);
+      wait_reason = "process '" + (it != peers.end() ? it->second : std::string("?")) +
+                    "' is no longer alive (it died or its host is unreachable)";
+      return WaitResult::kPeerFailed;
+    }
+    return std::nullopt;
+  }
 
   // Status publication.
   fdds::DataWriter* status_writer = nullptr;
@@ -394,12 +431,18 @@ struct Runtime::Impl {
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = 1;
     wq.data_sharing().off();
+    // A peer that dies without saying so (kill -9, a lost host) is noticed within a second.
+    wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    wq.liveliness().lease_duration = eprosima::fastrtps::Duration_t(1, 0);
+    wq.liveliness().announcement_period = eprosima::fastrtps::Duration_t(0, 250000000u);
     fdds::DataReaderQos rq = subscriber->get_default_datareader_qos();
     rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = 64;
     rq.data_sharing().off();
+    rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    rq.liveliness().lease_duration = eprosima::fastrtps::Duration_t(1, 0);
     process_writer = publisher->create_datawriter(topic, wq);
     process_reader = subscriber->create_datareader(topic, rq);
     if (process_writer == nullptr || process_reader == nullptr)
@@ -427,18 +470,9 @@ struct Runtime::Impl {
     const std::int64_t proposal = monotonicNs() + 200000000LL;
     if (process_writer == nullptr) return proposal;
     publishProcessState(msg::PROCESS_READY, proposal, "");
-    std::map<std::string, std::int64_t> ready;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
     while (true) {
-      msg::ProcessState s;
-      fdds::SampleInfo info;
-      while (process_reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-        if (!info.valid_data || s.deployment().to_string() != d.name) continue;
-        if (s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_RUNNING) {
-          std::int64_t& e = ready[s.process().to_string()];
-          e = std::max(e, s.epoch_ns());
-        }
-      }
+      pollStartingPeers();
       std::string missing;
       for (const ProcessSpec& p : d.processes)
         if (ready.count(p.name) == 0) missing += (missing.empty() ? "" : ", ") + p.name;
@@ -452,6 +486,28 @@ struct Runtime::Impl {
     std::int64_t epoch = 0;
     for (const auto& r : ready) epoch = std::max(epoch, r.second);
     return epoch;
+  }
+
+  // While starting: records which processes are ready (and their epoch proposals); throws if
+  // another process failed to start, or if the start was cancelled (a signal).
+  void pollStartingPeers() {
+    if (opt.cancelled && opt.cancelled())
+      throw RuntimeError("process '" + process->name + "': start cancelled");
+    if (process_reader == nullptr) return;
+    msg::ProcessState s;
+    fdds::SampleInfo info;
+    while (process_reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || s.deployment().to_string() != d.name) continue;
+      const std::string name = s.process().to_string();
+      peers[info.publication_handle] = name;
+      if (s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_RUNNING) {
+        std::int64_t& e = ready[name];
+        e = std::max(e, s.epoch_ns());
+      } else if (name != process->name && s.state() == msg::PROCESS_FAILED) {
+        throw RuntimeError("process '" + process->name + "': process '" + name +
+                           "' of the deployment failed to start: " + s.reason().to_string());
+      }
+    }
   }
 
   void waitForMatches() {
@@ -472,6 +528,7 @@ struct Runtime::Impl {
         }
       }
       if (all) return;
+      pollStartingPeers();
       if (std::chrono::steady_clock::now() > deadline) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -507,11 +564,18 @@ struct Runtime::Impl {
 
   // ---- the component threads ----
 
-  // Takes every sample each reader holds, until none remain, into the ports' rings.
-  void drain(Instance& in) noexcept {
+  // Takes every sample each reader holds, until none remain, into the ports' rings. Returns true if
+  // a lossless input left samples in its reader (its ring is full of cycles not yet run).
+  bool drain(Instance& in) noexcept {
+    bool left = false;
     fdds::SampleInfo info;
     for (DdsReader& r : in.readers) {
+      const bool hold_back = r.port->options().lossless && in.spec->trigger.kind == TriggerSpec::Kind::kData;
       while (true) {
+        if (hold_back && PortAccess::nextSlotPending(*r.port, in.has_last, in.last_cycle)) {
+          left = true;
+          break;
+        }
         void* slot = PortAccess::nextSlot(*r.port);
         if (r.reader->take_next_sample(slot, &info) != ReturnCode_t::RETCODE_OK) break;
         if (!info.valid_data) {  // a state change (no writer left): the slot's contents are no longer a sample
@@ -523,6 +587,7 @@ struct Runtime::Impl {
         PortAccess::commit(*r.port, src);
       }
     }
+    return left;
   }
 
   void applyPending(Instance& in, std::uint64_t cycle) {
@@ -538,6 +603,12 @@ struct Runtime::Impl {
   std::int64_t runCycle(Instance& in, std::uint64_t cycle, double time, std::int64_t start_ns, std::int64_t jitter_ns) {
     applyPending(in, cycle);
     std::int64_t end_ns = start_ns;
+    if (stop_time > 0.0 && time >= stop_time - 1e-9 &&
+        in.state.load(std::memory_order_relaxed) == LifecycleState::kActive) {
+      // The deployment's duration is over: cycles at or after it are not run.
+      in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+      in.state.store(LifecycleState::kFinished);
+    }
     if (in.state.load(std::memory_order_relaxed) == LifecycleState::kActive) {
       const CycleInfo info{cycle, time, start_ns};
       ComponentAccess::setCycle(*in.comp, info);
@@ -567,7 +638,8 @@ struct Runtime::Impl {
     active.reserve(in.readers.size() + 1);
     const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
     while (!in.stop.load(std::memory_order_relaxed)) {
-      drain(in);
+      const bool left = drain(in);
+      bool ran = false;
       while (true) {
         const auto c = PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
                                                          in.has_last, in.last_cycle);
@@ -589,8 +661,15 @@ struct Runtime::Impl {
         runCycle(in, *c, in.trigger_inputs.front()->time(), start, jitter);
         in.has_last = true;
         in.last_cycle = *c;
+        ran = true;
       }
       if (in.stop.load(std::memory_order_relaxed)) break;
+      // Samples left in a reader are taken at once, without waiting for a new arrival.
+      if (left && ran) continue;
+      if (left) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
       in.waitset.wait(active, timeout);
     }
   }
@@ -745,6 +824,7 @@ struct Runtime::Impl {
     r.type = in.spec->type;
     r.process = process->name;
     r.state = in.state.load();
+    if (in.end_state && r.state != LifecycleState::kError) r.state = *in.end_state;
     r.cycles = in.stats.cycles.load(std::memory_order_relaxed);
     r.exec_median = in.stats.exec_time.quantile(0.5) * 1e-9;
     r.exec_p99 = in.stats.exec_time.quantile(0.99) * 1e-9;
@@ -771,6 +851,7 @@ struct Runtime::Impl {
       }
     }
     r.error = in.lastError();
+    if (in.comp && !in.thread.joinable()) r.counters = in.comp->counters();
     return r;
   }
 
@@ -844,6 +925,8 @@ Runtime::Runtime(const Deployment& deployment, const std::string& process, Compo
     throw RuntimeError(deployment.file + ": no process '" + process + "' in the deployment; its processes: " + names);
   }
   impl_->domain = impl_->opt.domain ? *impl_->opt.domain : deployment.domain;
+  const std::optional<double> duration = impl_->opt.duration ? impl_->opt.duration : deployment.duration;
+  impl_->stop_time = duration ? *duration : 0.0;
 }
 
 Runtime::~Runtime() { stop(); }
@@ -880,6 +963,7 @@ void Runtime::stop() {
   Impl& m = *impl_;
   if (!m.started) return;
   m.stopThreads();
+  for (auto& in : m.instances) in->end_state = in->state.load();
   m.publishProcessState(msg::PROCESS_STOPPING, m.epoch_ns, "");
   m.publishStatus();
   m.shutdownComponents();
@@ -893,13 +977,51 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
     bool any_finished = false;
     for (const auto& in : impl_->instances) {
       const LifecycleState s = in->state.load();
-      if (s == LifecycleState::kError) return WaitResult::kError;
-      any_finished = any_finished || s == LifecycleState::kFinished;
+      if (s == LifecycleState::kError) {
+        impl_->wait_reason = impl_->who(*in) + " is in error: " + in->lastError();
+        return WaitResult::kError;
+      }
+      if (s == LifecycleState::kFinished && !any_finished) {
+        any_finished = true;
+        impl_->wait_reason = impl_->who(*in) + " has finished";
+      }
     }
     if (any_finished) return WaitResult::kFinished;
-    if (timeout_s >= 0.0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s))
+    if (const auto peer = impl_->pollPeers()) return *peer;
+    if (timeout_s >= 0.0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s)) {
+      impl_->wait_reason = "timeout";
       return WaitResult::kTimeout;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+const std::string& Runtime::waitReason() const { return impl_->wait_reason; }
+
+void Runtime::settle(double quiet_s, double max_s) {
+  auto activity = [this] {
+    std::uint64_t n = 0;
+    for (const auto& in : impl_->instances) {
+      n += in->stats.cycles.load(std::memory_order_relaxed);
+      if (in->comp)
+        for (const PortBase* p : in->comp->ports())
+          if (p->direction() == PortDirection::kInput) n += static_cast<const InputBase*>(p)->received();
+    }
+    return n;
+  };
+  const auto start = std::chrono::steady_clock::now();
+  auto last_change = start;
+  std::uint64_t last = activity();
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const auto now = std::chrono::steady_clock::now();
+    const std::uint64_t a = activity();
+    if (a != last) {
+      last = a;
+      last_change = now;
+    }
+    if (now - last_change >= std::chrono::duration<double>(quiet_s)) return;
+    if (now - start >= std::chrono::duration<double>(max_s)) return;
   }
 }
 
@@ -954,18 +1076,28 @@ std::string formatReport(const std::vector<ComponentReport>& report) {
     t << std::fixed << std::setprecision(1) << s * 1e6;
     return t.str();
   };
+  bool several = false;
+  for (const ComponentReport& r : report) several = several || r.process != report.front().process;
+  if (several) o << std::left << std::setw(12) << "process";
   o << std::left << std::setw(20) << "component" << std::setw(12) << "state" << std::right << std::setw(10) << "cycles"
     << std::setw(10) << "exec p50" << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(11) << "jitter p50"
     << std::setw(10) << "p99" << std::setw(10) << "max" << std::setw(8) << "late" << std::setw(8) << "missed"
     << std::setw(8) << "errors" << std::setw(10) << "w-fail"
     << "\n";
   for (const ComponentReport& r : report) {
+    if (several) o << std::left << std::setw(12) << r.process;
     o << std::left << std::setw(20) << r.name << std::setw(12) << toString(r.state) << std::right << std::setw(10)
       << r.cycles << std::setw(10) << us(r.exec_median) << std::setw(10) << us(r.exec_p99) << std::setw(10)
       << us(r.exec_max) << std::setw(11) << us(r.jitter_median) << std::setw(10) << us(r.jitter_p99) << std::setw(10)
       << us(r.jitter_max) << std::setw(8) << r.deadline_misses << std::setw(8) << r.missed_cycles << std::setw(8)
       << r.update_errors << std::setw(10) << r.write_failures << "\n";
     if (!r.error.empty()) o << "  " << r.name << ": " << r.error << "\n";
+    if (!r.counters.empty()) {
+      o << "  " << r.name << ":";
+      for (std::size_t i = 0; i < r.counters.size(); ++i)
+        o << (i ? ", " : " ") << r.counters[i].first << " " << r.counters[i].second;
+      o << "\n";
+    }
   }
   o << "(times in microseconds; late = deadline misses)\n";
   return o.str();

@@ -15,6 +15,7 @@ void registerRegionDetector(framework::ComponentRegistry& registry);
 void registerOscController(framework::ComponentRegistry& registry);
 void registerTrajectory(framework::ComponentRegistry& registry);
 void registerOdePlant(framework::ComponentRegistry& registry);
+void registerMetrics(framework::ComponentRegistry& registry);
 
 // The robot description shipped with the repository.
 inline const char* defaultUrdf() { return SINGULARIS_DEFAULT_URDF; }

@@ -5,7 +5,8 @@
 // trigger): each period steps once with the command received since the previous one, or without
 // one (the plant repeats the last command and holds past `command_timeout`).
 // The published q is what the encoders measure (quantised at `encoder_counts` per motor
-// revolution; 0: exact); q̇ and the applied torque are exact.
+// revolution; 0: exact); q̇ and the applied torque are exact. The optional `truth` output carries
+// the exact q, as a simulator's ground truth does, for the metrics component.
 #include "common.hpp"
 #include "conversions.hpp"
 
@@ -27,6 +28,8 @@ class OdePlant final : public Component {
     const PlantConfig d;
     declareInput(cmd_in_, "cmd", "joint torque command, N m");
     declareOutput(state_out_, "state", "joint state (measured q, exact q̇ and applied torque)");
+    declareOutput(truth_out_, "truth", "ground truth: the same joint state with the exact q (for metrics and tests; "
+                  "no controller should read it)");
     declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
     declareParameter(scenario_, "scenario", std::string(),
                      "scenario (name or path) giving the initial state, the payload and the duration (empty: none)");
@@ -74,6 +77,7 @@ class OdePlant final : public Component {
   }
 
   void onActivate() override {
+    missing_ = late_ = 0;
     plant_->reset(q0_value_, qd0_value_);
     publish();
   }
@@ -85,7 +89,14 @@ class OdePlant final : public Component {
       if (cycle.cycle != step) return UpdateCode::kSkipped;  // not the command of the current step
       code = stepWith(cmd_in_.get());
     } else {
-      code = cmd_in_.fresh() ? stepWith(cmd_in_.get()) : plant_->stepNoCommand();
+      // The command for this step is the one computed from the state of the previous cycle.
+      if (!cmd_in_.fresh()) {
+        ++missing_;
+        code = plant_->stepNoCommand();
+      } else {
+        if (cmd_in_.get().stamp().cycle() < step) ++late_;  // computed from an older state
+        code = stepWith(cmd_in_.get());
+      }
     }
     if (!publish()) return UpdateCode::kError;
     if (code == StepCode::kFault) return UpdateCode::kError;
@@ -109,17 +120,37 @@ class OdePlant final : public Component {
     toArray(out.tau_applied, s.tau_applied());
     s.status(static_cast<std::uint16_t>(out.code));  // StepCode and PLANT_* share their values
     s.saturated(static_cast<std::uint16_t>(out.saturated));
-    return state_out_.write(out.step, static_cast<double>(out.step) * plant_->config().dt);
+    const double t = static_cast<double>(out.step) * plant_->config().dt;
+    if (truth_out_.bound()) {
+      msg::JointState& g = truth_out_.sample();
+      g = s;
+      toArray(out.q, g.q());
+      if (!truth_out_.write(out.step, t)) return false;
+    }
+    return state_out_.write(out.step, t);
   }
 
   Input<msg::JointTorqueCommand> cmd_in_;
-  Output<msg::JointState> state_out_;
+  Output<msg::JointState> state_out_, truth_out_;
   Parameter<std::string> urdf_, scenario_, q0_;
   Parameter<double> dt_, encoder_counts_, command_timeout_, duration_;
   Parameter<bool> friction_, limits_;
   std::unique_ptr<Plant> plant_;
   VectorX q0_value_, qd0_value_, tau_, q_measured_, bad_size_;
   std::uint64_t cycles_ = 0;
+  std::uint64_t missing_ = 0, late_ = 0;
+
+ public:
+  std::vector<std::pair<std::string, double>> counters() const override {
+    const PlantCounters& c = plant_->counters();
+    return {{"steps", static_cast<double>(c.steps)},
+            {"commands_missing", static_cast<double>(missing_)},
+            {"commands_late", static_cast<double>(late_)},
+            {"hold_steps", static_cast<double>(c.hold_steps)},
+            {"timeout_hold_steps", static_cast<double>(c.timeout_hold_steps)},
+            {"nonfinite_commands", static_cast<double>(c.nonfinite_commands)},
+            {"saturated_steps", static_cast<double>(c.saturated_steps)}};
+  }
 };
 
 static_assert(static_cast<int>(StepCode::kFault) == msg::PLANT_FAULT, "StepCode and PLANT_* differ");

@@ -6,4 +6,5 @@ SINGULARIS_PLUGIN(registry) {
   singularis::robot::registerOscController(registry);
   singularis::robot::registerTrajectory(registry);
   singularis::robot::registerOdePlant(registry);
+  singularis::robot::registerMetrics(registry);
 }

@@ -42,6 +42,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace singularis::framework {
@@ -99,6 +100,10 @@ class Component {
 
   // One cycle. Real-time: never throws, never allocates.
   virtual UpdateCode update(const CycleInfo& cycle) noexcept = 0;
+
+  // The component's own counters (name, value) for the end-of-run report, e.g. a plant's late and
+  // missing commands. Called only while update() cannot run (after the component's thread stopped).
+  virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
 
   // Declarations, in declaration order.
   const std::vector<PortBase*>& ports() const noexcept { return ports_; }

@@ -38,10 +38,20 @@ struct PortOptions {
   // Input only: slots of the receive ring (0: kDefaultInputDepth). Enough for the samples that
   // can arrive between two updates; older ones are overwritten (and counted).
   int depth = 0;
+  // Input of a data trigger only: never overwrite a sample of a cycle not yet run; leave it in the
+  // DDS reader until the ring has room. With a KEEP_ALL reader (profile lockstep_observer) and a
+  // KEEP_ALL writer, the writer then waits for this component: nothing is lost, the graph slows.
+  bool lossless = false;
 
   static PortOptions optionalInput() {
     PortOptions o;
     o.optional = true;
+    return o;
+  }
+  static PortOptions losslessInput(int depth) {
+    PortOptions o;
+    o.lossless = true;
+    o.depth = depth;
     return o;
   }
   static PortOptions commandOutput() {

@@ -24,11 +24,13 @@
 #include "singularis/framework/registry.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace singularis::framework {
@@ -47,6 +49,11 @@ struct RuntimeOptions {
   std::int64_t epoch_ns = 0;
   // Fail start() when a priority or CPU affinity cannot be applied (default: warn and go on).
   bool strict_scheduling = false;
+  // Seconds of deployment time (cycle time: simulated in lockstep, since the epoch in realtime)
+  // after which no component runs a cycle; overrides the deployment's `duration`. 0: no limit.
+  std::optional<double> duration;
+  // Polled while start() waits for the other processes: true stops the start (a signal arrived).
+  std::function<bool()> cancelled;
   // Where warnings are written (default std::cerr).
   std::ostream* log = nullptr;
 };
@@ -64,6 +71,7 @@ struct ComponentReport {
   std::uint64_t last_cycle = 0;
   std::uint64_t activations = 0;
   std::string error;  // the last error message, if any
+  std::vector<std::pair<std::string, double>> counters;  // Component::counters(), once stopped
 };
 
 class Runtime {
@@ -85,11 +93,23 @@ class Runtime {
   // Idempotent; called by the destructor.
   void stop();
 
-  enum class WaitResult { kFinished, kError, kTimeout };
+  enum class WaitResult {
+    kFinished,     // a component of this process has finished (or the duration is over)
+    kError,        // a component of this process is in error
+    kTimeout,      // timeout_s passed
+    kPeerStopped,  // another process of the deployment has stopped (cleanly)
+    kPeerFailed,   // another process of the deployment has failed or died
+  };
   // Blocks until a component has finished (its update() returned kFinished: the plant at the end
-  // of its run, a trajectory at its goal), or one is in error, or timeout_s passes (< 0: no
-  // timeout). The other components keep running until stop().
+  // of its run, a trajectory at its goal; or the deployment's duration is over), or one is in
+  // error, or another process of the deployment stops, fails or dies, or timeout_s passes (< 0:
+  // no timeout). The other components keep running until stop(). waitReason() says what happened.
   WaitResult wait(double timeout_s);
+  const std::string& waitReason() const;
+  // Lets the components finish the cycles in flight: returns once no component has run a cycle or
+  // received a sample for quiet_s (or after max_s). Call before stop() at the end of a run, so
+  // that, for instance, a metrics component sees the last cycle whose inputs were already sent.
+  void settle(double quiet_s, double max_s);
 
   // Lifecycle transitions at a cycle boundary: the component's thread applies it before running
   // the first cycle >= at_cycle (0: the next cycle). Thread-safe; false if the component is

@@ -1,0 +1,79 @@
+<?xml version="1.0"?>
+<!-- Scenario wrist-crossing (deploy/scenarios/wrist-crossing.xml) with the paper's controller,
+     split over three processes (plant; kinematics and detector; controller, trajectory and
+     metrics), which exchange samples through shared memory (data-sharing) on one host, or UDP
+     when the processes are started on different hosts one by one (deploy option process);
+     realtime at 1 kHz: the plant steps on the wall clock every 1 ms (absolute deadlines) with the
+     newest command; a command that is late or missing is counted, and after 5 ms without one the
+     plant holds. The other components run as soon as their inputs for a cycle are complete.
+     Written by tools/make_deployments.py. -->
+<deployment name="wrist-crossing-split-realtime" domain="0" time_mode="realtime" match_timeout="10">
+  <profiles file="profiles/singularis-qos.xml"/>
+  <plugin library="singularis_components"/>
+  <topic name="joint_state" type="JointState"/>
+  <topic name="joint_state_truth" type="JointState"/>
+  <topic name="model_state" type="ModelState"/>
+  <topic name="region_state" type="RegionState"/>
+  <topic name="task_reference" type="TaskReference"/>
+  <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <status topic="singularis/status" period="1.0" qos="status"/>
+  <process name="plant" participant_profile="singularis_participant">
+    <component type="ode_plant" name="plant">
+      <trigger period="0.001"/>
+      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
+      <param name="dt" value="0.001"/>
+      <param name="friction" value="false"/>
+      <param name="limits" value="true"/>
+      <param name="encoder_counts" value="4000"/>
+      <param name="command_timeout" value="0.005"/>
+      <input port="cmd" topic="torque" qos="rt_command"/>
+      <output port="state" topic="joint_state" qos="rt_state"/>
+      <output port="truth" topic="joint_state_truth" qos="rt_state"/>
+    </component>
+  </process>
+  <process name="estimation" participant_profile="singularis_participant">
+    <component type="kinematics" name="kinematics">
+      <trigger inputs="state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="frame" value="flange"/>
+      <param name="offset" value="0 0 0"/>
+      <input port="state" topic="joint_state" qos="rt_state"/>
+      <output port="model" topic="model_state" qos="rt_state"/>
+    </component>
+    <component type="region_detector" name="regions">
+      <trigger inputs="model"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <input port="model" topic="model_state" qos="rt_state"/>
+      <output port="regions" topic="region_state" qos="rt_state"/>
+    </component>
+  </process>
+  <process name="control" participant_profile="singularis_participant">
+    <component type="trajectory" name="trajectory">
+      <trigger inputs="model regions"/>
+      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
+      <param name="law" value="paper"/>
+      <param name="replan" value="auto"/>
+      <input port="model" topic="model_state" qos="rt_state"/>
+      <input port="regions" topic="region_state" qos="rt_state"/>
+      <output port="ref" topic="task_reference" qos="rt_state"/>
+    </component>
+    <component type="osc_controller" name="controller">
+      <trigger inputs="model regions ref"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="paper"/>
+      <input port="model" topic="model_state" qos="rt_state"/>
+      <input port="regions" topic="region_state" qos="rt_state"/>
+      <input port="ref" topic="task_reference" qos="rt_state"/>
+      <output port="cmd" topic="torque" qos="rt_command"/>
+    </component>
+    <component type="metrics" name="metrics">
+      <trigger inputs="truth cmd ref regions"/>
+      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
+      <param name="law" value="paper"/>
+      <input port="truth" topic="joint_state_truth" qos="rt_observer"/>
+      <input port="cmd" topic="torque" qos="rt_observer"/>
+      <input port="ref" topic="task_reference" qos="rt_observer"/>
+      <input port="regions" topic="region_state" qos="rt_observer"/>
+    </component>
+  </process>
+</deployment>

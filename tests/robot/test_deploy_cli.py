@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""`singularis deploy` end to end.
+
+  test_deploy_cli.py EXE DEPLOY_DIR equivalence SCENARIO one|split DOMAIN
+      the lockstep deployment's metrics JSON equals `singularis sim`'s for the same scenario and
+      controller (every number to 1e-9 relative; they are in fact computed from the same doubles);
+  test_deploy_cli.py EXE DEPLOY_DIR failures DOMAIN
+      bad command lines, a component that fails to configure, a process killed with SIGKILL,
+      Ctrl-C, --duration: each gives the promised exit status and names what failed.
+"""
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
+
+exe, deploy_dir, mode = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+
+
+def close(a, b, path=""):
+    """Differences between two JSON values (numbers to 1e-9 relative)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = []
+        if set(a) != set(b):
+            out.append("%s: keys %s vs %s" % (path, sorted(a), sorted(b)))
+        for k in set(a) & set(b):
+            out += close(a[k], b[k], path + "." + k)
+        return out
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return [] if abs(a - b) <= 1e-9 * max(1.0, abs(b)) else ["%s: %r vs %r" % (path, a, b)]
+    return [] if a == b else ["%s: %r vs %r" % (path, a, b)]
+
+
+def absolutise(text):
+    for attr in ('file="', 'value="'):
+        for sub in ("profiles/", "scenarios/", "robots/"):
+            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    return text
+
+
+if mode == "equivalence":
+    scenario, layout, domain = sys.argv[4], sys.argv[5], sys.argv[6]
+    cli = CliCheck(exe, "deploy", "deploy.equivalence.%s.%s" % (scenario, layout))
+    check = cli.check
+    with tempfile.TemporaryDirectory() as tmp:
+        sim_json, dep_json = os.path.join(tmp, "sim.json"), os.path.join(tmp, "deploy.json")
+        r = subprocess.run([exe, "sim", "--scenario", scenario, "--controller", "paper", "--json", sim_json],
+                           capture_output=True, text=True)
+        check(r.returncode == 0, "sim failed: %s" % r.stderr)
+        f = os.path.join(deploy_dir, scenario + ("-split" if layout == "split" else "") + ".xml")
+        r = cli.run(f, "--domain", domain, "--metrics", dep_json)
+        check(r.returncode == 0, "deploy exit %d: %s" % (r.returncode, r.stderr))
+        if r.returncode == 0:
+            sim, dep = json.load(open(sim_json)), json.load(open(dep_json))
+            diffs = close(dep, sim)
+            check(not diffs, "metrics differ from singularis sim: %s" % diffs)
+            # The run crossed or entered a region: not a trivial comparison.
+            check(sim["time_inside_s"] > 0.0, "the scenario never entered a region")
+            # The metrics table is printed, the monitoring table too, and nothing was lost.
+            check("| %s | paper |" % scenario in r.stdout, "no metrics table: %r" % r.stdout)
+            check("gaps filled" not in r.stderr, "the metrics component missed cycles: %s" % r.stderr)
+            for comp in ("plant", "kinematics", "regions", "trajectory", "controller", "metrics"):
+                check(re.search(r"\b%s\s+(finished|active)\s+[1-9]\d*" % comp, r.stderr) is not None,
+                      "no monitoring row for %s: %s" % (comp, r.stderr))
+            check("commands_missing 0" in r.stderr, "the plant reports missing commands: %s" % r.stderr)
+    cli.finish()
+
+elif mode == "failures":
+    domain = int(sys.argv[4])
+    cli = CliCheck(exe, "deploy", "deploy.failures")
+    check, run = cli.check, cli.run
+    good = os.path.join(deploy_dir, "wrist-crossing.xml")
+    text = absolutise(open(good).read())
+    split_text = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")).read())
+
+    # Bad command lines: exit 2, one line, nothing started.
+    for args, needle in [([good, "--process", "nope", "--domain", str(domain)], "no process 'nope'"),
+                         ([good, "--duration", "-1"], "--duration"),
+                         ([good, "--domain", "300"], "--domain"),
+                         ([good, "--bogus"], "bogus"),
+                         ([], "expected one deployment file")]:
+        r = run(*args)
+        check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        # A deployment without a metrics component cannot give --metrics.
+        no_metrics = os.path.join(tmp, "no-metrics.xml")
+        t = re.sub(r'    <component type="metrics".*?</component>\n', "", text, flags=re.S)
+        check(t != text, "could not remove the metrics component")
+        open(no_metrics, "w").write(t)
+        r = run(no_metrics, "--metrics", os.path.join(tmp, "m.json"), "--domain", str(domain))
+        check(r.returncode == 2 and "no component of type 'metrics'" in r.stderr,
+              "no metrics component: exit %d, %r" % (r.returncode, r.stderr))
+
+        # A component whose configure throws (the scenario file does not exist: the value parses, so
+        # validation passes): exit 1, the message names the process and the component, no metrics file.
+        bad = os.path.join(tmp, "bad-configure.xml")
+        t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>\n      <param name="dt"'
+                         % deploy_dir, '<param name="scenario" value="/no/such/scenario.xml"/>\n      <param name="dt"', 1)
+        check(t != text, "bad-configure case does not apply")
+        open(bad, "w").write(t)
+        m = os.path.join(tmp, "bad.json")
+        r = run(bad, "--domain", str(domain), "--metrics", m)
+        check(r.returncode == 1, "configure failure: exit %d" % r.returncode)
+        check("component 'plant'" in r.stderr and "/no/such/scenario.xml" in r.stderr,
+              "configure failure not named: %r" % r.stderr)
+        check("process 'main' failed" in r.stderr, "the failed process is not named: %r" % r.stderr)
+        check(not os.path.exists(m), "a metrics file was written by a failed run")
+
+        # --duration: the lockstep run stops at 1 s of simulated time.
+        m = os.path.join(tmp, "short.json")
+        r = run(good, "--domain", str(domain), "--duration", "1", "--metrics", m)
+        check(r.returncode == 0, "duration: exit %d %r" % (r.returncode, r.stderr))
+        check("steps 1000," in r.stderr, "duration: the plant did not stop at 1000 steps: %r" % r.stderr)
+
+        # A process killed with SIGKILL: the others stop cleanly, the exit status is 1 and says which.
+        split = os.path.join(tmp, "split.xml")
+        open(split, "w").write(split_text)
+        p = subprocess.Popen([exe, "deploy", split, "--domain", str(domain + 1)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        victim = None
+        deadline = time.time() + 20
+        while victim is None and time.time() < deadline:
+            time.sleep(0.2)
+            out = subprocess.run(["pgrep", "-f", "--", "--process estimation --domain %d" % (domain + 1)],
+                                 capture_output=True, text=True).stdout.split()
+            if out:
+                victim = int(out[0])
+        check(victim is not None, "the estimation process never appeared")
+        if victim is not None:
+            time.sleep(2.0)  # running by now
+            os.kill(victim, signal.SIGKILL)
+        t0 = time.time()
+        try:
+            out, err = p.communicate(timeout=40)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+            check(False, "the deployment did not stop after a process was killed")
+        check(p.returncode == 1, "killed process: exit %s" % p.returncode)
+        check("process 'estimation' failed (killed by signal 9" in err, "killed process not named: %r" % err)
+        check(time.time() - t0 < 15, "stopping took %.1f s" % (time.time() - t0))
+        left = subprocess.run(["pgrep", "-f", "--", "--domain %d" % (domain + 1)], capture_output=True, text=True)
+        check(left.stdout.strip() == "", "processes left running: %r" % left.stdout)
+
+        # Ctrl-C (SIGINT to the supervisor): every process stops cleanly, exit status 0, report printed.
+        p = subprocess.Popen([exe, "deploy", split, "--domain", str(domain + 2)], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        time.sleep(4.0)
+        p.send_signal(signal.SIGINT)
+        try:
+            out, err = p.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+            check(False, "the deployment did not stop on SIGINT")
+        check(p.returncode == 0, "SIGINT: exit %s %r" % (p.returncode, err))
+        check(err.count("stopped by SIGTERM") + err.count("stopped by SIGINT") >= 1, "SIGINT: no reason: %r" % err)
+        check(re.search(r"plant\s+plant\s+(active|finished)\s+[1-9]\d*", err) is not None,
+              "SIGINT: no monitoring report: %r" % err)
+        left = subprocess.run(["pgrep", "-f", "--", "--domain %d" % (domain + 2)], capture_output=True, text=True)
+        check(left.stdout.strip() == "", "processes left running after SIGINT: %r" % left.stdout)
+    cli.finish()
+else:
+    sys.exit("unknown mode " + mode)

@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Writes the shipped deployments of every scenario (deploy/<scenario>.xml, one process, and
+deploy/<scenario>-split.xml, three processes) and the realtime wrist crossing, so that they stay
+one design: change the graph here and run `python3 tools/make_deployments.py`.
+
+The graph (what `singularis sim` computes in one loop):
+  plant --joint_state--> kinematics --model_state--> regions --region_state--> trajectory, controller
+  trajectory --task_reference--> controller --torque--> plant
+  plant --joint_state_truth--> metrics <-- torque, task_reference, region_state (observer)
+"""
+import os
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCENARIOS = ["wrist-crossing", "elbow-retraction", "shoulder-crossing", "wrist-hold", "boundary-graze"]
+LAW = "paper"
+
+
+def components(scenario, mode):
+    lock = mode == "lockstep"
+    st = "lockstep" if lock else "rt_state"
+    cmd = "lockstep_command" if lock else "rt_command"
+    obs = "lockstep_observer" if lock else "rt_observer"
+    sc = f"scenarios/{scenario}.xml"
+    plant_trigger = '<trigger inputs="cmd"/>' if lock else '<trigger period="0.001"/>'
+    plant_extra = "" if lock else '\n      <param name="command_timeout" value="0.005"/>'
+    return {
+        "plant": f"""    <component type="ode_plant" name="plant">
+      {plant_trigger}
+      <param name="scenario" value="{sc}"/>
+      <param name="dt" value="0.001"/>
+      <param name="friction" value="false"/>
+      <param name="limits" value="true"/>
+      <param name="encoder_counts" value="4000"/>{plant_extra}
+      <input port="cmd" topic="torque" qos="{cmd}"/>
+      <output port="state" topic="joint_state" qos="{st}"/>
+      <output port="truth" topic="joint_state_truth" qos="{st}"/>
+    </component>""",
+        "kinematics": f"""    <component type="kinematics" name="kinematics">
+      <trigger inputs="state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="frame" value="flange"/>
+      <param name="offset" value="0 0 0"/>
+      <input port="state" topic="joint_state" qos="{st}"/>
+      <output port="model" topic="model_state" qos="{st}"/>
+    </component>""",
+        "regions": f"""    <component type="region_detector" name="regions">
+      <trigger inputs="model"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <input port="model" topic="model_state" qos="{st}"/>
+      <output port="regions" topic="region_state" qos="{st}"/>
+    </component>""",
+        "trajectory": f"""    <component type="trajectory" name="trajectory">
+      <trigger inputs="model regions"/>
+      <param name="scenario" value="{sc}"/>
+      <param name="law" value="{LAW}"/>
+      <param name="replan" value="auto"/>
+      <input port="model" topic="model_state" qos="{st}"/>
+      <input port="regions" topic="region_state" qos="{st}"/>
+      <output port="ref" topic="task_reference" qos="{st}"/>
+    </component>""",
+        "controller": f"""    <component type="osc_controller" name="controller">
+      <trigger inputs="model regions ref"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="{LAW}"/>
+      <input port="model" topic="model_state" qos="{st}"/>
+      <input port="regions" topic="region_state" qos="{st}"/>
+      <input port="ref" topic="task_reference" qos="{st}"/>
+      <output port="cmd" topic="torque" qos="{cmd}"/>
+    </component>""",
+        "metrics": f"""    <component type="metrics" name="metrics">
+      <trigger inputs="truth cmd ref regions"/>
+      <param name="scenario" value="{sc}"/>
+      <param name="law" value="{LAW}"/>
+      <input port="truth" topic="joint_state_truth" qos="{obs}"/>
+      <input port="cmd" topic="torque" qos="{obs}"/>
+      <input port="ref" topic="task_reference" qos="{obs}"/>
+      <input port="regions" topic="region_state" qos="{obs}"/>
+    </component>""",
+    }
+
+
+def deployment(scenario, split, mode="lockstep", name=None):
+    c = components(scenario, mode)
+    name = name or scenario + ("-split" if split else "") + ("" if mode == "lockstep" else "-realtime")
+    if split:
+        groups = [("plant", ["plant"]), ("estimation", ["kinematics", "regions"]),
+                  ("control", ["trajectory", "controller", "metrics"])]
+    else:
+        groups = [("main", ["plant", "kinematics", "regions", "trajectory", "controller", "metrics"])]
+    if mode == "lockstep":
+        what = ("lockstep at 1 kHz: the plant publishes the state of cycle 0 when activated and the state of\n"
+                "     cycle k + 1 when the command of cycle k arrives; every other component runs when its inputs\n"
+                "     for a cycle are complete. Computes the same cycles as singularis sim with scenario " + scenario +
+                "\n     and controller " + LAW + " (tests/robot checks that the metrics JSON is identical).")
+    else:
+        what = ("realtime at 1 kHz: the plant steps on the wall clock every 1 ms (absolute deadlines) with the\n"
+                "     newest command; a command that is late or missing is counted, and after 5 ms without one the\n"
+                "     plant holds. The other components run as soon as their inputs for a cycle are complete.")
+    where = ("split over three processes (plant; kinematics and detector; controller, trajectory and\n"
+             "     metrics), which exchange samples through shared memory (data-sharing) on one host, or UDP\n"
+             "     when the processes are started on different hosts one by one (deploy option process)"
+             if split else "the whole graph in one process")
+    profiles = '  <profiles file="profiles/singularis-qos.xml"/>\n'
+    if mode != "lockstep" and not split:
+        profiles = '  <profiles file="profiles/no-intraprocess.xml"/>\n' + profiles
+    out = [f"""<?xml version="1.0"?>
+<!-- Scenario {scenario} (deploy/scenarios/{scenario}.xml) with the paper's controller,
+     {where};
+     {what}
+     Written by tools/make_deployments.py. -->
+<deployment name="{name}" domain="0" time_mode="{mode}" match_timeout="10">
+{profiles}  <plugin library="singularis_components"/>
+  <topic name="joint_state" type="JointState"/>
+  <topic name="joint_state_truth" type="JointState"/>
+  <topic name="model_state" type="ModelState"/>
+  <topic name="region_state" type="RegionState"/>
+  <topic name="task_reference" type="TaskReference"/>
+  <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <status topic="singularis/status" period="1.0" qos="status"/>"""]
+    for pname, comps in groups:
+        out.append(f'  <process name="{pname}" participant_profile="singularis_participant">')
+        out.extend(c[x] for x in comps)
+        out.append("  </process>")
+    out.append("</deployment>\n")
+    return "\n".join(out)
+
+
+def main():
+    written = []
+    for sc in SCENARIOS:
+        for split in (False, True):
+            path = os.path.join(ROOT, "deploy", sc + ("-split" if split else "") + ".xml")
+            with open(path, "w") as f:
+                f.write(deployment(sc, split))
+            written.append(path)
+    for split in (False, True):
+        path = os.path.join(ROOT, "deploy", "wrist-crossing-realtime" + ("-split" if split else "") + ".xml")
+        with open(path, "w") as f:
+            f.write(deployment("wrist-crossing", split, mode="realtime"))
+        written.append(path)
+    for p in written:
+        print(os.path.relpath(p, ROOT))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
