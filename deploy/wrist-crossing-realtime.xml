@@ -16,7 +16,7 @@
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
-  <process name="main" participant_profile="singularis_participant">
+  <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger period="0.001"/>
       <param name="scenario" value="scenarios/wrist-crossing.xml"/>

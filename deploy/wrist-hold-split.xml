@@ -18,7 +18,7 @@
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
-  <process name="plant" participant_profile="singularis_participant">
+  <process name="plant" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
       <param name="scenario" value="scenarios/wrist-hold.xml"/>
@@ -31,7 +31,7 @@
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
     </component>
   </process>
-  <process name="estimation" participant_profile="singularis_participant">
+  <process name="estimation" participant_profile="singularis_participant" executor="shared">
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
       <param name="urdf" value="robots/puma560.urdf"/>
@@ -47,7 +47,7 @@
       <output port="regions" topic="region_state" qos="lockstep"/>
     </component>
   </process>
-  <process name="control" participant_profile="singularis_participant">
+  <process name="control" participant_profile="singularis_participant" executor="shared">
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
       <param name="scenario" value="scenarios/wrist-hold.xml"/>

@@ -119,7 +119,7 @@ def deployment(scenario, split, mode="lockstep", name=None):
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <status topic="singularis/status" period="1.0" qos="status"/>"""]
     for pname, comps in groups:
-        out.append(f'  <process name="{pname}" participant_profile="singularis_participant">')
+        out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
         out.extend(c[x] for x in comps)
         out.append("  </process>")
     out.append("</deployment>\n")

@@ -98,7 +98,9 @@ TEST(Runtime, LockstepLoopInOneProcess) {
     EXPECT_EQ(r.missed_cycles, 0u) << r.name;
     EXPECT_GE(r.cycles, 500u) << r.name;
     EXPECT_GT(r.exec_max, 0.0) << r.name;
-    EXPECT_EQ(r.state, LifecycleState::kUnconfigured) << r.name;  // stop() deactivates and cleans up
+    // The report gives the state the run ended in; stop() then deactivated and cleaned up.
+    EXPECT_EQ(r.state, r.name == "plant" ? LifecycleState::kFinished : LifecycleState::kActive) << r.name;
+    EXPECT_EQ(rt.state(r.name), LifecycleState::kUnconfigured) << r.name;
   }
   EXPECT_NE(formatReport(rt.report()).find("controller"), std::string::npos);
 }

@@ -25,7 +25,7 @@ using framework::ComponentHarness;
 using framework::ComponentRegistry;
 using framework::UpdateCode;
 
-const char* const kTypes[] = {"kinematics", "region_detector", "osc_controller", "trajectory", "ode_plant"};
+const char* const kTypes[] = {"kinematics", "region_detector", "osc_controller", "trajectory", "ode_plant", "metrics"};
 
 void loadComponents(ComponentRegistry& registry) {
   std::vector<std::string> tried;

@@ -140,6 +140,11 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     ProcessSpec p;
     p.name = detail::attribute(pe, "name");
     p.participant_profile = detail::attribute(pe, "participant_profile");
+    {
+      bool has_executor = false;
+      const std::string e = detail::attribute(pe, "executor", &has_executor);
+      if (has_executor) p.executor = e;
+    }
     p.where = doc.where(pe);
     p.profile_where = doc.where(pe, "participant_profile");
     for (const xmlNode* ce : detail::children(pe, "component")) {
@@ -285,6 +290,11 @@ class Checker {
         if (!cfresh)
           diag_.error(c.where, c.name, "",
                       "component name used twice in the deployment (first at " + ct->second.str() + ")");
+        if (p.executor == "shared" && c.scheduling && c.trigger.period <= 0.0)
+          diag_.error(c.scheduling->where, c.name, "",
+                      "a data-triggered component of process '" + p.name +
+                          "' runs on the process's shared executor, so it cannot have a scheduling of its own "
+                          "(use executor=\"dedicated\" on the process)");
       }
     }
   }

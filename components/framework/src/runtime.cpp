@@ -102,8 +102,15 @@ enum Pending : int { kNone = 0, kActivate = 1, kDeactivate = 2 };
 class DdsWriter final : public detail::WriterHandle {
  public:
   bool write(void* sample) noexcept override {
-    return writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+    const bool ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+    // Readers on the same executor thread get the sample directly (see Impl::bindLocalReaders).
+    for (InputBase* in : local) {
+      port->type().copy(PortAccess::nextSlot(*in), sample);
+      PortAccess::commit(*in, realtimeNs());
+    }
+    return ok;
   }
+  std::vector<InputBase*> local;  // input ports fed directly by this writer
   OutputBase* port = nullptr;
   const PortBinding* binding = nullptr;
   fdds::DataWriter* writer = nullptr;
@@ -169,6 +176,8 @@ struct Runtime::Impl {
   std::vector<std::unique_ptr<Instance>> instances;
   std::int64_t epoch_ns = 0;
   double stop_time = 0.0;  // s of deployment time; 0: no limit
+  std::thread shared_thread;
+  std::atomic<bool> threads_running{false};
   bool started = false;
 
   // The processes' start barrier (deployments of more than one process).
@@ -349,6 +358,35 @@ struct Runtime::Impl {
     return t;
   }
 
+  // Whether the executor is shared and both ends of a binding run on it: `in` is data-triggered and
+  // every writer of the topic is a data-triggered component of this process. Then the sample goes
+  // from the writer's port into the reader's ring in the writer's update (the thread that will run
+  // the reader next), as well as to DDS for every other reader (other processes, recorders): a
+  // lockstep cycle in one process costs no DDS delivery, and nothing is lost or reordered.
+  bool isLocal(const Instance& in, const PortBinding& b) const {
+    if (process->executor != "shared" || in.spec->trigger.kind != TriggerSpec::Kind::kData) return false;
+    if (b.direction != PortDirection::kInput) return false;
+    const auto writers = d.endpoints(b.topic, PortDirection::kOutput);
+    if (writers.empty()) return false;
+    for (const Deployment::Endpoint& e : writers)
+      if (e.process != process || e.component->trigger.kind != TriggerSpec::Kind::kData) return false;
+    return true;
+  }
+
+  void bindLocalReaders() {
+    for (auto& in : instances)
+      for (const PortBinding& b : in->spec->bindings) {
+        if (!isLocal(*in, b)) continue;
+        auto* port = static_cast<InputBase*>(in->comp->findPort(b.port));
+        for (auto& out : instances)
+          for (auto& w : out->writers)
+            if (w->binding->topic == b.topic) {
+              w->local.push_back(port);
+              --w->expected_readers;  // no DDS reader to match
+            }
+      }
+  }
+
   void createEntities() {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     for (const ProfileFileSpec& f : d.profile_files)
@@ -386,6 +424,8 @@ struct Runtime::Impl {
           w->expected_readers = static_cast<int>(d.endpoints(b.topic, PortDirection::kInput).size());
           PortAccess::setWriter(*w->port, w.get());
           in->writers.push_back(std::move(w));
+        } else if (isLocal(*in, b)) {
+          continue;  // fed by its writers directly: bindLocalReaders()
         } else {
           DdsReader r;
           r.port = static_cast<InputBase*>(p);
@@ -633,44 +673,83 @@ struct Runtime::Impl {
     return end_ns;
   }
 
+  // One pass of a data-triggered component: takes what its readers hold and runs every cycle that
+  // is complete, in order. `ran`: a cycle ran; `left`: a lossless input left samples in a reader.
+  struct Pass {
+    bool ran = false, left = false;
+  };
+  Pass pass(Instance& in) noexcept {
+    Pass p;
+    p.left = drain(in);
+    while (true) {
+      const auto c = PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
+                                                       in.has_last, in.last_cycle);
+      if (!c) break;
+      if (in.has_last && *c > in.last_cycle + 1) ComponentStats::bump(in.stats.missed_cycles, *c - in.last_cycle - 1);
+      std::int64_t source_ns = 0;
+      for (InputBase* port : in.inputs) {
+        bool trigger = false;
+        for (InputBase* t : in.trigger_inputs) trigger = trigger || t == port;
+        if (trigger) {
+          PortAccess::selectCycle(*port, *c);
+          source_ns = std::max(source_ns, PortAccess::selectedSourceNs(*port));
+        } else {
+          PortAccess::selectNewest(*port);
+        }
+      }
+      const std::int64_t start = monotonicNs();
+      const std::int64_t jitter = source_ns > 0 ? realtimeNs() - source_ns : 0;
+      runCycle(in, *c, in.trigger_inputs.front()->time(), start, jitter);
+      in.has_last = true;
+      in.last_cycle = *c;
+      p.ran = true;
+    }
+    return p;
+  }
+
   void runData(Instance& in) {
     fdds::ConditionSeq active;
     active.reserve(in.readers.size() + 1);
     const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
     while (!in.stop.load(std::memory_order_relaxed)) {
-      const bool left = drain(in);
-      bool ran = false;
-      while (true) {
-        const auto c = PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
-                                                         in.has_last, in.last_cycle);
-        if (!c) break;
-        if (in.has_last && *c > in.last_cycle + 1) ComponentStats::bump(in.stats.missed_cycles, *c - in.last_cycle - 1);
-        std::int64_t source_ns = 0;
-        for (InputBase* p : in.inputs) {
-          bool trigger = false;
-          for (InputBase* t : in.trigger_inputs) trigger = trigger || t == p;
-          if (trigger) {
-            PortAccess::selectCycle(*p, *c);
-            source_ns = std::max(source_ns, PortAccess::selectedSourceNs(*p));
-          } else {
-            PortAccess::selectNewest(*p);
-          }
-        }
-        const std::int64_t start = monotonicNs();
-        const std::int64_t jitter = source_ns > 0 ? realtimeNs() - source_ns : 0;
-        runCycle(in, *c, in.trigger_inputs.front()->time(), start, jitter);
-        in.has_last = true;
-        in.last_cycle = *c;
-        ran = true;
-      }
+      const Pass p = pass(in);
       if (in.stop.load(std::memory_order_relaxed)) break;
       // Samples left in a reader are taken at once, without waiting for a new arrival.
-      if (left && ran) continue;
-      if (left) {
+      if (p.left && p.ran) continue;
+      if (p.left) {
         std::this_thread::sleep_for(std::chrono::microseconds(200));
         continue;
       }
       in.waitset.wait(active, timeout);
+    }
+  }
+
+  // The process's shared executor: one thread runs every data-triggered component of the process,
+  // in declaration order, pass after pass while any of them made progress (what one writes within
+  // the process is in the next one's reader at once: a whole lockstep cycle runs without a single
+  // thread switch), then waits on all of their readers at once.
+  std::vector<Instance*> shared;
+  fdds::WaitSet shared_waitset;
+  fdds::GuardCondition shared_wake;
+  bool shared_attached = false;
+
+  void runShared() {
+    fdds::ConditionSeq active;
+    const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
+    while (!shared.front()->stop.load(std::memory_order_relaxed)) {
+      bool ran = false, left = false;
+      for (Instance* in : shared) {
+        const Pass p = pass(*in);
+        ran = ran || p.ran;
+        left = left || p.left;
+      }
+      if (shared.front()->stop.load(std::memory_order_relaxed)) break;
+      if (ran) continue;
+      if (left) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      shared_waitset.wait(active, timeout);
     }
   }
 
@@ -732,10 +811,17 @@ struct Runtime::Impl {
 
   void startThreads() {
     std::vector<std::future<std::string>> ready;
+    std::vector<Instance*> ready_of;
+    const bool use_shared = process->executor == "shared";
     for (auto& inp : instances) {
       Instance* in = inp.get();
+      if (use_shared && in->spec->trigger.kind == TriggerSpec::Kind::kData) {
+        shared.push_back(in);
+        continue;
+      }
       auto promise = std::make_shared<std::promise<std::string>>();
       ready.push_back(promise->get_future());
+      ready_of.push_back(in);
       in->thread = std::thread([this, in, promise] {
         promise->set_value(applyScheduling(*in));
         if (in->spec->trigger.kind == TriggerSpec::Kind::kPeriodic)
@@ -746,10 +832,19 @@ struct Runtime::Impl {
       const std::string name = in->spec->name.substr(0, 15);
       pthread_setname_np(in->thread.native_handle(), name.c_str());
     }
+    if (!shared.empty()) {
+      for (Instance* in : shared)
+        for (const DdsReader& r : in->readers) shared_waitset.attach_condition(r.reader->get_statuscondition());
+      shared_waitset.attach_condition(shared_wake);
+      shared_attached = true;
+      shared_thread = std::thread([this] { runShared(); });
+      pthread_setname_np(shared_thread.native_handle(), "executor");
+    }
+    threads_running = true;
     std::string problems;
     for (std::size_t i = 0; i < ready.size(); ++i) {
       const std::string p = ready[i].get();
-      if (!p.empty()) problems += "\n  " + instances[i]->spec->where.str() + ": " + who(*instances[i]) + ": " + p;
+      if (!p.empty()) problems += "\n  " + ready_of[i]->spec->where.str() + ": " + who(*ready_of[i]) + ": " + p;
     }
     if (!problems.empty()) {
       if (opt.strict_scheduling) throw RuntimeError("process '" + process->name + "': scheduling failed:" + problems);
@@ -851,7 +946,7 @@ struct Runtime::Impl {
       }
     }
     r.error = in.lastError();
-    if (in.comp && !in.thread.joinable()) r.counters = in.comp->counters();
+    if (in.comp && !threads_running) r.counters = in.comp->counters();
     return r;
   }
 
@@ -862,8 +957,19 @@ struct Runtime::Impl {
       in->stop.store(true);
       in->wake.set_trigger_value(true);
     }
+    shared_wake.set_trigger_value(true);
     for (auto& in : instances)
       if (in->thread.joinable()) in->thread.join();
+    if (shared_thread.joinable()) shared_thread.join();
+    threads_running = false;
+    if (shared_attached) {
+      for (Instance* in : shared)
+        for (const DdsReader& r : in->readers) shared_waitset.detach_condition(r.reader->get_statuscondition());
+      shared_waitset.detach_condition(shared_wake);
+      shared_attached = false;
+    }
+    shared.clear();
+    shared_wake.set_trigger_value(false);
     if (status_thread.joinable()) {
       {
         std::lock_guard<std::mutex> lock(status_mutex);
@@ -939,6 +1045,7 @@ void Runtime::start() {
     m.instantiate();
     m.configure();
     m.createEntities();
+    m.bindLocalReaders();
     m.createBarrier();
     m.waitForMatches();
     const std::int64_t shared_epoch = m.barrier(m.opt.match_timeout >= 0.0 ? m.opt.match_timeout : m.d.match_timeout);

@@ -59,6 +59,9 @@ struct ComponentSpec {
 struct ProcessSpec {
   std::string name;
   std::string participant_profile;  // empty: Fast DDS defaults
+  // "dedicated": a thread per component; "shared": the data-triggered components share one thread
+  // that runs them in declaration order (periodic components keep their own thread).
+  std::string executor = "dedicated";
   std::vector<ComponentSpec> components;
   SourceLocation where;
   SourceLocation profile_where;  // its participant_profile attribute

@@ -37,6 +37,8 @@ struct TopicType {
   std::uint64_t (*cycle_of)(const void* sample) = nullptr;
   double (*time_of)(const void* sample) = nullptr;
   void (*set_stamp)(void* sample, std::uint64_t cycle, double time) = nullptr;
+  // Copies one sample onto another (delivery between components of one executor thread).
+  void (*copy)(void* to, const void* from) = nullptr;
   // Whether the type is fixed-size (DDS data-sharing needs it).
   bool bounded = false;
 };

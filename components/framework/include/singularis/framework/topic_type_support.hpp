@@ -34,6 +34,7 @@ TopicType makeTopicType(std::string short_name) {
     static_cast<T*>(s)->stamp().cycle(cycle);
     static_cast<T*>(s)->stamp().time(time);
   };
+  t.copy = [](void* to, const void* from) { *static_cast<T*>(to) = *static_cast<const T*>(from); };
   const std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support(t.make_support());
   t.dds_name = support->getName();
   t.bounded = support->is_bounded();
