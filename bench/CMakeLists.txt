@@ -17,3 +17,6 @@ target_compile_options(bench_model PRIVATE -O3)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plant/CMakeLists.txt)
   add_subdirectory(plant)
 endif()
+
+add_subdirectory(framework)
+add_subdirectory(deploy)
