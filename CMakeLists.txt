@@ -29,6 +29,7 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 set(SINGULARIS_DATA_DIR ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(components/model)
+add_subdirectory(components/mcap)
 add_subdirectory(components/control)
 add_subdirectory(plant)
 add_subdirectory(components/sim)

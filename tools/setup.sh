@@ -30,3 +30,21 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   echo "setup: all ${#PACKAGES[@]} packages present"
 fi
+
+# Node.js and the npm packages of the MCAP conformance checker (tools/mcap-check, used by the
+# ctest test mcap.conformance_node). npm ci installs exactly what package-lock.json pins; it is
+# rerun only when node_modules is missing or older than the lock file.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  echo "setup: installing nodejs npm"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends nodejs npm
+fi
+MCAP_CHECK="$(cd "$(dirname "$0")" && pwd)/mcap-check"
+if [ ! -d "$MCAP_CHECK/node_modules" ] || [ "$MCAP_CHECK/package-lock.json" -nt "$MCAP_CHECK/node_modules" ]; then
+  echo "setup: npm ci in tools/mcap-check"
+  npm ci --prefix "$MCAP_CHECK" --no-audit --no-fund
+  touch "$MCAP_CHECK/node_modules"
+else
+  echo "setup: tools/mcap-check/node_modules is up to date"
+fi
