@@ -36,6 +36,7 @@ add_subdirectory(components/sim)
 add_subdirectory(idl)
 add_subdirectory(components/framework)
 add_subdirectory(components/robot)
+add_subdirectory(components/record)
 add_subdirectory(tools/singularis)
 
 if(SINGULARIS_BUILD_TESTS)

@@ -20,3 +20,5 @@ endif()
 
 add_subdirectory(framework)
 add_subdirectory(deploy)
+add_subdirectory(record)
+add_subdirectory(switch)

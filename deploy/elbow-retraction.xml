@@ -15,6 +15,7 @@
   <topic name="region_state" type="RegionState"/>
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <topic name="command_audit" type="CommandAudit"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
@@ -27,6 +28,7 @@
       <input port="cmd" topic="torque" qos="lockstep_command"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
+      <output port="audit" topic="command_audit" qos="lockstep"/>
     </component>
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
@@ -61,13 +63,14 @@
       <output port="cmd" topic="torque" qos="lockstep_command"/>
     </component>
     <component type="metrics" name="metrics">
-      <trigger inputs="truth cmd ref regions"/>
+      <trigger inputs="truth cmd ref regions audit"/>
       <param name="scenario" value="scenarios/elbow-retraction.xml"/>
       <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
       <input port="cmd" topic="torque" qos="lockstep_observer"/>
       <input port="ref" topic="task_reference" qos="lockstep_observer"/>
       <input port="regions" topic="region_state" qos="lockstep_observer"/>
+      <input port="audit" topic="command_audit" qos="lockstep_observer"/>
     </component>
   </process>
 </deployment>

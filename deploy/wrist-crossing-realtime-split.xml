@@ -16,6 +16,7 @@
   <topic name="region_state" type="RegionState"/>
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <topic name="command_audit" type="CommandAudit"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
   <process name="plant" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
@@ -29,6 +30,7 @@
       <input port="cmd" topic="torque" qos="rt_command"/>
       <output port="state" topic="joint_state" qos="rt_state"/>
       <output port="truth" topic="joint_state_truth" qos="rt_state"/>
+      <output port="audit" topic="command_audit" qos="rt_state"/>
     </component>
   </process>
   <process name="estimation" participant_profile="singularis_participant" executor="shared">
@@ -67,13 +69,14 @@
       <output port="cmd" topic="torque" qos="rt_command"/>
     </component>
     <component type="metrics" name="metrics">
-      <trigger inputs="truth cmd ref regions"/>
+      <trigger inputs="truth cmd ref regions audit"/>
       <param name="scenario" value="scenarios/wrist-crossing.xml"/>
       <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="rt_observer"/>
       <input port="cmd" topic="torque" qos="rt_observer"/>
       <input port="ref" topic="task_reference" qos="rt_observer"/>
       <input port="regions" topic="region_state" qos="rt_observer"/>
+      <input port="audit" topic="command_audit" qos="rt_observer"/>
     </component>
   </process>
 </deployment>

@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
 """Writes the shipped deployments of every scenario (deploy/<scenario>.xml, one process, and
-deploy/<scenario>-split.xml, three processes) and the realtime wrist crossing, so that they stay
-one design: change the graph here and run `python3 tools/make_deployments.py`.
+deploy/<scenario>-split.xml, three processes), the realtime wrist crossing, and the controller
+swap (deploy/controller-swap.xml, realtime over three processes, and -lockstep.xml, one process:
+three switchable controllers), so that they stay one design: change the graph here and run
+`python3 tools/make_deployments.py`.
 
 The graph (what `singularis sim` computes in one loop):
   plant --joint_state--> kinematics --model_state--> regions --region_state--> trajectory, controller
   trajectory --task_reference--> controller --torque--> plant
-  plant --joint_state_truth--> metrics <-- torque, task_reference, region_state (observer)
+  plant --joint_state_truth, command_audit--> metrics <-- torque, task_reference, region_state (observer)
+The controller swap has three controllers in one switch group on the torque topic (one active),
+each also reading joint_state (the torque the plant applied, for a bumpless take-over), and its
+metrics component reads the switch replies.
 """
 import os
 import sys
@@ -14,6 +19,9 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ["wrist-crossing", "elbow-retraction", "shoulder-crossing", "wrist-hold", "boundary-graze"]
 LAW = "paper"
+# The controller swap: (instance name, law), the first one active.
+SWAP_CONTROLLERS = [("paper", "paper"), ("dls", "dls"), ("reduced_null", "reduced-null")]
+SWAP_SCENARIO = "wrist-shuttle"
 
 
 def components(scenario, mode):
@@ -35,6 +43,7 @@ def components(scenario, mode):
       <input port="cmd" topic="torque" qos="{cmd}"/>
       <output port="state" topic="joint_state" qos="{st}"/>
       <output port="truth" topic="joint_state_truth" qos="{st}"/>
+      <output port="audit" topic="command_audit" qos="{st}"/>
     </component>""",
         "kinematics": f"""    <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
@@ -69,19 +78,50 @@ def components(scenario, mode):
       <output port="cmd" topic="torque" qos="{cmd}"/>
     </component>""",
         "metrics": f"""    <component type="metrics" name="metrics">
-      <trigger inputs="truth cmd ref regions"/>
+      <trigger inputs="truth cmd ref regions audit"/>
       <param name="scenario" value="{sc}"/>
       <param name="law" value="{LAW}"/>
       <input port="truth" topic="joint_state_truth" qos="{obs}"/>
       <input port="cmd" topic="torque" qos="{obs}"/>
       <input port="ref" topic="task_reference" qos="{obs}"/>
       <input port="regions" topic="region_state" qos="{obs}"/>
+      <input port="audit" topic="command_audit" qos="{obs}"/>
     </component>""",
     }
 
 
-def deployment(scenario, split, mode="lockstep", name=None):
+def swap_controllers(mode):
+    """The three switchable controllers of the controller swap (one switch group, the first active)."""
+    lock = mode == "lockstep"
+    st = "lockstep" if lock else "rt_state"
+    cmd = "lockstep_command" if lock else "rt_command"
+    out = []
+    for i, (name, law) in enumerate(SWAP_CONTROLLERS):
+        state = "" if i == 0 else ' state="inactive"'
+        out.append(f"""    <component type="osc_controller" name="{name}" group="controllers"{state}>
+      <trigger inputs="model regions ref state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="{law}"/>
+      <param name="transfer_time" value="0.3"/>
+      <input port="model" topic="model_state" qos="{st}"/>
+      <input port="regions" topic="region_state" qos="{st}"/>
+      <input port="ref" topic="task_reference" qos="{st}"/>
+      <input port="state" topic="joint_state" qos="{st}"/>
+      <output port="cmd" topic="torque" qos="{cmd}"/>
+    </component>""")
+    return "\n".join(out)
+
+
+def deployment(scenario, split, mode="lockstep", name=None, swap=False):
     c = components(scenario, mode)
+    if swap:
+        c["controller"] = swap_controllers(mode)
+        c["metrics"] = c["metrics"].replace(
+            '<input port="audit" topic="command_audit" qos="%s"/>' % ("lockstep_observer" if mode == "lockstep"
+                                                                       else "rt_observer"),
+            '<input port="audit" topic="command_audit" qos="%s"/>\n'
+            '      <input port="switches" topic="singularis/switch/reply" qos="event"/>'
+            % ("lockstep_observer" if mode == "lockstep" else "rt_observer"))
     name = name or scenario + ("-split" if split else "") + ("" if mode == "lockstep" else "-realtime")
     if split:
         groups = [("plant", ["plant"]), ("estimation", ["kinematics", "regions"]),
@@ -97,17 +137,31 @@ def deployment(scenario, split, mode="lockstep", name=None):
         what = ("realtime at 1 kHz: the plant steps on the wall clock every 1 ms (absolute deadlines) with the\n"
                 "     newest command; a command that is late or missing is counted, and after 5 ms without one the\n"
                 "     plant holds. The other components run as soon as their inputs for a cycle are complete.")
+    if swap and mode == "lockstep":
+        what = ("lockstep at 1 kHz: the plant publishes the state of cycle 0 when activated and the state of\n"
+                "     cycle k + 1 when the command of cycle k arrives; every other component runs when its inputs\n"
+                "     for a cycle are complete (tests/switch switches it 1,000 times while it runs).")
     where = ("split over three processes (plant; kinematics and detector; controller, trajectory and\n"
              "     metrics), which exchange samples through shared memory (data-sharing) on one host, or UDP\n"
              "     when the processes are started on different hosts one by one (deploy option process)"
              if split else "the whole graph in one process")
     profiles = '  <profiles file="profiles/singularis-qos.xml"/>\n'
+    swap_topics = '\n  <topic name="singularis/switch/reply" type="SwitchReply" external="true"/>' if swap else ""
     if mode != "lockstep" and not split:
         profiles = '  <profiles file="profiles/no-intraprocess.xml"/>\n' + profiles
+    if swap:
+        names = ", ".join("%s (law %s)" % (n, l) for n, l in SWAP_CONTROLLERS)
+        header = (f"Controller swap: scenario {scenario} (deploy/scenarios/{scenario}.xml, back and forth\n"
+                  f"     through the wrist singularity) with three switchable controllers in switch group\n"
+                  f"     'controllers': {names}; {SWAP_CONTROLLERS[0][0]} starts active, the others\n"
+                  f"     are loaded, configured and inactive. Switch while it runs with singularis switch,\n"
+                  f"     naming the controller to activate (docs/switching.md). The deployment is\n"
+                  f"     {where};\n     {what}")
+    else:
+        header = (f"Scenario {scenario} (deploy/scenarios/{scenario}.xml) with the paper's controller,\n"
+                  f"     {where};\n     {what}")
     out = [f"""<?xml version="1.0"?>
-<!-- Scenario {scenario} (deploy/scenarios/{scenario}.xml) with the paper's controller,
-     {where};
-     {what}
+<!-- {header}
      Written by tools/make_deployments.py. -->
 <deployment name="{name}" domain="0" time_mode="{mode}" match_timeout="10">
 {profiles}  <plugin library="singularis_components"/>
@@ -117,6 +171,7 @@ def deployment(scenario, split, mode="lockstep", name=None):
   <topic name="region_state" type="RegionState"/>
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <topic name="command_audit" type="CommandAudit"/>{swap_topics}
   <status topic="singularis/status" period="1.0" qos="status"/>"""]
     for pname, comps in groups:
         out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
@@ -138,6 +193,11 @@ def main():
         path = os.path.join(ROOT, "deploy", "wrist-crossing-realtime" + ("-split" if split else "") + ".xml")
         with open(path, "w") as f:
             f.write(deployment("wrist-crossing", split, mode="realtime"))
+        written.append(path)
+    for mode, split, suffix in (("realtime", True, ""), ("lockstep", False, "-lockstep")):
+        path = os.path.join(ROOT, "deploy", "controller-swap" + suffix + ".xml")
+        with open(path, "w") as f:
+            f.write(deployment(SWAP_SCENARIO, split, mode=mode, name="controller-swap" + suffix, swap=True))
         written.append(path)
     for p in written:
         print(os.path.relpath(p, ROOT))

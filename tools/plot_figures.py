@@ -16,6 +16,10 @@ Usage:
   python3 tools/plot_figures.py --sim build/bin/singularis --out docs/figures
       runs the needed `singularis sim --scenario S --controller C --csv F` itself (temporary
       directory, or --keep-csv DIR), then draws.
+  python3 tools/plot_figures.py --recording RUN.mcap [--recording ...] --bin build/bin/singularis --out DIR
+      from recordings of deployments (singularis deploy --record): `singularis analyze RUN.mcap
+      --csv F` gives each run's CSV (same columns as sim's), named by the scenario and controller the
+      recording says it ran; then draws what those runs allow (one run: its torque-at-exit plot).
 
 Writes figure5-wrist-crossing.png, figure6-elbow-exit.png and torque-at-exit-<scenario>.png.
 Exit status: 0 done, 1 a simulation run or a CSV failed, 2 usage error or a needed CSV missing (then
@@ -670,6 +674,35 @@ def run_simulations(binary, runs, directory):
                                                            (proc.stderr or proc.stdout).strip()))
 
 
+def analyze_recordings(binary, recordings, directory):
+    """Run `binary analyze REC --csv ... --json ...` for every recording; name each CSV after the
+    scenario and controller of its metrics JSON. Returns the figures the runs allow."""
+    import json
+    if not (os.path.isfile(binary) and os.access(binary, os.X_OK)):
+        raise PlotError("--bin %s: not an executable file (build it: cmake --build build --target singularis)" % binary, 2)
+    have = set()
+    for rec in recordings:
+        if not os.path.isfile(rec):
+            raise PlotError("--recording %s: no such file" % rec, 2)
+        tmp_csv, tmp_json = os.path.join(directory, "run.csv"), os.path.join(directory, "run.json")
+        cmd = [binary, "analyze", rec, "--csv", tmp_csv, "--json", tmp_json]
+        sys.stderr.write("plot_figures: %s\n" % " ".join(cmd))
+        proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+        if proc.returncode != 0:
+            raise PlotError("%s failed (status %d): %s" % (" ".join(cmd), proc.returncode, proc.stderr.strip()))
+        with open(tmp_json) as f:
+            m = json.load(f)
+        os.replace(tmp_csv, run_path(directory, m["scenario"], m["controller"]))
+        os.remove(tmp_json)
+        have.add((m["scenario"], m["controller"]))
+    figures = ["torque"]
+    if all((WRIST_SCENARIO, c) in have for c in FIGURE5_CONTROLLERS):
+        figures.append("figure5")
+    if all((ELBOW_SCENARIO, c) in have for c in FIGURE6_CONTROLLERS):
+        figures.append("figure6")
+    return figures
+
+
 def draw_all(csv_dir, out_dir, figures, threshold, half_width, measured=False):
     """Check every needed CSV first (exit 2 naming the missing ones), then draw. Returns the PNGs."""
     missing = []
@@ -730,6 +763,9 @@ def parse_args(argv):
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--csv-dir", metavar="DIR", help="directory of <scenario>-<controller>.csv files")
     src.add_argument("--sim", metavar="BUILD_BIN", help="the singularis binary; runs the needed sims itself")
+    src.add_argument("--recording", metavar="FILE", action="append",
+                     help="a recorded run (MCAP, singularis deploy --record); repeatable")
+    p.add_argument("--bin", metavar="BUILD_BIN", help="with --recording: the singularis binary (runs analyze)")
     p.add_argument("--out", metavar="DIR", required=True, help="where the PNGs go (created if missing)")
     p.add_argument("--keep-csv", metavar="DIR", help="with --sim: write the CSVs here instead of a temporary directory")
     p.add_argument("--only", metavar="LIST", default="figure5,figure6,torque",
@@ -746,8 +782,10 @@ def parse_args(argv):
     bad = [f for f in figures if f not in ("figure5", "figure6", "torque")]
     if bad or not figures:
         p.error("--only: unknown %s (valid: figure5, figure6, torque)" % ", ".join(bad or ["(empty)"]))
-    if args.keep_csv and not args.sim:
-        p.error("--keep-csv goes with --sim")
+    if args.keep_csv and not (args.sim or args.recording):
+        p.error("--keep-csv goes with --sim or --recording")
+    if args.recording and not args.bin:
+        p.error("--recording needs --bin BUILD_BIN (the singularis program, for singularis analyze)")
     if not args.elbow_threshold > 0 or not args.window > 0:
         p.error("--elbow-threshold and --window must be positive")
     args.figures = figures
@@ -757,7 +795,19 @@ def parse_args(argv):
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        if args.sim:
+        if args.recording:
+            csv_dir = args.keep_csv or tempfile.mkdtemp(prefix="singularis-figures-")
+            os.makedirs(csv_dir, exist_ok=True)
+            try:
+                possible = analyze_recordings(args.bin, args.recording, csv_dir)
+                figures = [f for f in args.figures if f in possible]
+                if not figures:
+                    raise PlotError("the recordings allow only %s" % ", ".join(possible), 2)
+                written = draw_all(csv_dir, args.out, figures, args.elbow_threshold, args.window, args.measured_error)
+            finally:
+                if not args.keep_csv:
+                    shutil.rmtree(csv_dir, ignore_errors=True)
+        elif args.sim:
             if args.keep_csv:
                 os.makedirs(args.keep_csv, exist_ok=True)
                 csv_dir, cleanup = args.keep_csv, None

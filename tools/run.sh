@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
 # The main job on a new machine: installs dependencies, builds, and runs the default deployment:
 # the wrist crossing (deploy/wrist-crossing.xml), the whole component graph over DDS in one
-# process, lockstep at 1 kHz. It prints the monitoring table of every component and the run's
-# metrics table; the metrics JSON is left in build/wrist-crossing.metrics.json.
+# process, lockstep at 1 kHz, recorded to MCAP from its first cycle. It prints every component's
+# monitoring figures, the recorder's per-topic counts and the run's metrics table, then draws the
+# torque around each region exit from the recording (via singularis analyze).
+# Outputs in build/: wrist-crossing.mcap (open it in Foxglove or PlotJuggler),
+# wrist-crossing.metrics.json, figures/torque-at-exit-wrist-crossing.png.
 # SINGULARIS_DOMAIN picks the DDS domain (default 0).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 bash tools/build.sh
-echo "== singularis deploy deploy/wrist-crossing.xml"
+echo "== singularis deploy deploy/wrist-crossing.xml --record build/wrist-crossing.mcap"
 build/bin/singularis deploy deploy/wrist-crossing.xml --domain "${SINGULARIS_DOMAIN:-0}" \
-  --metrics build/wrist-crossing.metrics.json
+  --metrics build/wrist-crossing.metrics.json --record build/wrist-crossing.mcap
+echo "== figures from the recording"
+/usr/bin/python3 tools/plot_figures.py --recording build/wrist-crossing.mcap --bin build/bin/singularis \
+  --out build/figures

@@ -16,7 +16,7 @@
 //     lateness, missed cycles and deadline misses, each component's counters).
 //
 //   bench_realtime [--seconds S] [--floor-seconds S] [--scenario NAME] [--law LAW] [--domain D]
-//                  [--fifo PRIO]
+//                  [--fifo PRIO] [--executor shared|dedicated]
 //   (BENCH_REALTIME_SECONDS in the environment sets the default of --seconds; default 60.)
 #include "bench_common.hpp"
 
@@ -46,6 +46,7 @@ struct Options {
   std::string law = "paper";
   int domain = 62;
   int fifo = 0;  // SCHED_FIFO priority of every component thread, the monitor and the floor loop
+  std::string executor = "shared";  // as the shipped deployments; "dedicated": a thread per component
 };
 
 constexpr std::int64_t kPeriodNs = 1000000;  // 1 kHz
@@ -102,23 +103,25 @@ std::string deploymentXml(const Options& o) {
                   "  <topic name=\"region_state\" type=\"RegionState\"/>\n"
                   "  <topic name=\"task_reference\" type=\"TaskReference\"/>\n"
                   "  <topic name=\"torque\" type=\"JointTorqueCommand\" command=\"true\"/>\n"
-                  "  <process name=\"main\" participant_profile=\"singularis_participant\">\n";
+                  "  <process name=\"main\" participant_profile=\"singularis_participant\" executor=\"" + o.executor + "\">\n";
+  // On the shared executor the data-triggered components have no thread of their own to schedule.
+  const std::string dsched = o.executor == "shared" ? std::string() : sched;
   x += "    <component type=\"ode_plant\" name=\"plant\">\n      <trigger period=\"0.001\"/>\n" + sched +
        param("urdf", urdf) + param("scenario", scenario) + param("dt", "0.001") + param("friction", "false") +
        param("limits", "true") + param("encoder_counts", "4000") + param("duration", duration.str()) +
        in("cmd", "torque", "rt_command") + out("state", "joint_state", "rt_state") + "    </component>\n";
-  x += "    <component type=\"kinematics\" name=\"kinematics\">\n      <trigger inputs=\"state\"/>\n" + sched +
+  x += "    <component type=\"kinematics\" name=\"kinematics\">\n      <trigger inputs=\"state\"/>\n" + dsched +
        param("urdf", urdf) + param("frame", "flange") + param("offset", "0 0 0") +
        in("state", "joint_state", "rt_state") + out("model", "model_state", "rt_state") + "    </component>\n";
-  x += "    <component type=\"region_detector\" name=\"regions\">\n      <trigger inputs=\"model\"/>\n" + sched +
+  x += "    <component type=\"region_detector\" name=\"regions\">\n      <trigger inputs=\"model\"/>\n" + dsched +
        param("urdf", urdf) + in("model", "model_state", "rt_state") + out("regions", "region_state", "rt_state") +
        "    </component>\n";
-  x += "    <component type=\"trajectory\" name=\"trajectory\">\n      <trigger inputs=\"model regions\"/>\n" + sched +
+  x += "    <component type=\"trajectory\" name=\"trajectory\">\n      <trigger inputs=\"model regions\"/>\n" + dsched +
        param("scenario", scenario) + param("law", o.law) + param("replan", "auto") +
        in("model", "model_state", "rt_state") + in("regions", "region_state", "rt_state") +
        out("ref", "task_reference", "rt_state") + "    </component>\n";
   x += "    <component type=\"osc_controller\" name=\"controller\">\n      <trigger inputs=\"model regions ref\"/>\n" +
-       sched + param("urdf", urdf) + param("law", o.law) + in("model", "model_state", "rt_state") +
+       dsched + param("urdf", urdf) + param("law", o.law) + in("model", "model_state", "rt_state") +
        in("regions", "region_state", "rt_state") + in("ref", "task_reference", "rt_state") +
        out("cmd", "torque", "rt_command") + "    </component>\n";
   return x + "  </process>\n</deployment>\n";
@@ -298,13 +301,14 @@ int main(int argc, char** argv) {
       else if (a == "--law") o.law = value();
       else if (a == "--domain") o.domain = std::stoi(value());
       else if (a == "--fifo") o.fifo = std::stoi(value());
+      else if (a == "--executor") o.executor = value();
       else throw std::invalid_argument("unknown argument " + a);
     }
     if (!(o.seconds > 0)) throw std::invalid_argument("--seconds must be > 0");
   } catch (const std::exception& e) {
     std::cerr << "bench_realtime: " << e.what() << "\n"
               << "usage: bench_realtime [--seconds S] [--floor-seconds S] [--scenario NAME] [--law LAW] [--domain D] "
-                 "[--fifo PRIO]\n";
+                 "[--fifo PRIO] [--executor shared|dedicated]\n";
     return 2;
   }
   try {

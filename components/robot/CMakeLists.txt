@@ -11,9 +11,15 @@ add_library(singularis_components MODULE
   src/plugin.cpp
 )
 target_include_directories(singularis_components PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant singularis::sim)
+target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant singularis::sim singularis::robot_common)
 target_compile_definitions(singularis_components PRIVATE
   SINGULARIS_DEFAULT_URDF="${SINGULARIS_DATA_DIR}/deploy/robots/puma560.urdf")
 set_target_properties(singularis_components PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+# What the robot components share with the tools (singularis analyze): header-only.
+add_library(singularis_robot_common INTERFACE)
+add_library(singularis::robot_common ALIAS singularis_robot_common)
+target_include_directories(singularis_robot_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(singularis_robot_common INTERFACE singularis::control singularis::model singularis_idl)

@@ -151,21 +151,23 @@
     <!-- lockstep: every 1 kHz topic of a lockstep (simulated-time) deployment. Here each sample
          of each cycle must arrive, because the next cycle only starts when the previous one has
          been consumed: RELIABLE. The readers on the loop keep the last sample (the writer of
-         cycle k+1 waits for the loop to consume cycle k). The writers keep ALL samples, up to 256,
+         cycle k+1 waits for the loop to consume cycle k). The writers keep ALL samples, up to 1024,
          until every reliable reader has them: an observer that is not on the loop (the metrics
          component, a recorder; reader profile lockstep_observer) then slows the loop down instead
-         of losing samples, which is what a deterministic simulated-time run wants. The 50 ms
-         heartbeat period (3 s by default) bounds the repair of a sample lost between hosts, or
-         refused by a full observer; on one host data-sharing and intra-process delivery do not
-         lose samples. -->
+         of losing samples, which is what a deterministic simulated-time run wants. Fast DDS 2.9
+         (Debian's build) fails a write on a full KEEP_ALL history rather than blocking, so the
+         framework's lockstep writers wait for acknowledgements whenever they are a quarter of the
+         history ahead; the 2 ms heartbeat period (3 s by default) makes those waits short (a
+         reader acknowledges after a heartbeat) and bounds the repair of a sample lost between
+         hosts. -->
     <data_writer profile_name="lockstep">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>256</max_samples>
+          <max_samples>1024</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>256</max_samples_per_instance>
-          <allocated_samples>256</allocated_samples>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -175,7 +177,7 @@
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>2000000</nanosec></heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
@@ -205,10 +207,10 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>256</max_samples>
+          <max_samples>1024</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>256</max_samples_per_instance>
-          <allocated_samples>256</allocated_samples>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -223,7 +225,7 @@
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>2000000</nanosec></heartbeatPeriod>
       </times>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_writer>
@@ -250,7 +252,8 @@
     </data_reader>
 
     <!-- lockstep_observer: a reader that watches a lockstep loop without being on it (the
-         metrics component, a recorder): RELIABLE and KEEP_ALL up to 256 samples, with the
+         metrics component, a recorder): RELIABLE and KEEP_ALL up to 1024 samples (more than a
+         flow-controlled lockstep writer ever has in flight: a quarter of its history), with the
          writers' KEEP_ALL history (profiles lockstep, lockstep_command), so it receives every
          sample of every cycle even when it falls behind; compatible with both writer profiles
          (no deadline, the default infinite liveliness lease). -->
@@ -258,10 +261,10 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>256</max_samples>
+          <max_samples>1024</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>256</max_samples_per_instance>
-          <allocated_samples>256</allocated_samples>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>

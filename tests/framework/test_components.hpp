@@ -91,10 +91,17 @@ class Controller final : public Component {
     declareInput(ref_, "ref", "task reference");
     declareOutput(cmd_, "cmd", "torque command", PortOptions::commandOutput());
     declareParameter(kp_, "kp", 10.0, "gain, N m per rad", Range<double>::between(0.0, 1000.0));
+    declareParameter(fail_activate_, "fail_activate", false, "onActivate throws (a controller that cannot start)");
   }
   void onActivate() override {
+    if (*fail_activate_) throw std::runtime_error("the gains are not calibrated");
     ++activations;
     activated_with_state = state_.valid();
+  }
+  void onTakeOver(const CycleInfo& c) noexcept override {
+    ++take_overs;
+    take_over_cycle = c.cycle;
+    took_over_with_inputs = state_.cycle() == c.cycle && ref_.cycle() == c.cycle;
   }
   UpdateCode update(const CycleInfo& c) noexcept override {
     if (state_.cycle() != c.cycle || ref_.cycle() != c.cycle) ++mismatched_cycles;
@@ -107,12 +114,16 @@ class Controller final : public Component {
   int activations = 0;
   bool activated_with_state = false;
   int mismatched_cycles = 0;
+  int take_overs = 0;
+  std::uint64_t take_over_cycle = 0;
+  bool took_over_with_inputs = false;
 
  private:
   Input<msg::JointState> state_;
   Input<msg::TaskReference> ref_;
   Output<msg::JointTorqueCommand> cmd_;
   Parameter<double> kp_;
+  Parameter<bool> fail_activate_;
 };
 
 // A periodic source of commands: tau = [cycle, 2 cycle].

@@ -117,7 +117,7 @@ TEST(Plugin, WrongAbiVersionIsRefused) {
     reg.loadPlugin(kPluginDir + "/libsingularis_test_wrongabi.so");
     FAIL();
   } catch (const PluginError& e) {
-    EXPECT_NE(std::string(e.what()).find("was built for plugin ABI version 9999, this framework has version 1"),
+    EXPECT_NE(std::string(e.what()).find("was built for plugin ABI version 9999, this framework has version " + std::to_string(kPluginAbiVersion)),
               std::string::npos)
         << e.what();
   }

@@ -3,7 +3,9 @@
 
   test_deploy_cli.py EXE DEPLOY_DIR equivalence SCENARIO one|split DOMAIN
       the lockstep deployment's metrics JSON equals `singularis sim`'s for the same scenario and
-      controller (every number to 1e-9 relative; they are in fact computed from the same doubles);
+      controller (every number to 1e-9 relative; they are in fact computed from the same doubles),
+      and has the switch figures of a run without switches: cycles_without_command 0,
+      cycles_with_two_commands 0, switches [] (counted by the plant, see docs/switching.md);
   test_deploy_cli.py EXE DEPLOY_DIR failures DOMAIN
       bad command lines, a component that fails to configure, a process killed with SIGKILL,
       Ctrl-C, --duration: each gives the promised exit status and names what failed.
@@ -58,8 +60,13 @@ if mode == "equivalence":
         check(r.returncode == 0, "deploy exit %d: %s" % (r.returncode, r.stderr))
         if r.returncode == 0:
             sim, dep = json.load(open(sim_json)), json.load(open(dep_json))
-            diffs = close(dep, sim)
+            # Every key of singularis sim, with its value; then the deployment's switch figures.
+            switch_keys = {"cycles_without_command": 0, "cycles_with_two_commands": 0, "switches": []}
+            diffs = close({k: v for k, v in dep.items() if k not in switch_keys}, sim)
             check(not diffs, "metrics differ from singularis sim: %s" % diffs)
+            for k, want in switch_keys.items():
+                check(k in dep and dep[k] == want, "%s: %r, expected %r" % (k, dep.get(k, "(missing)"), want))
+                check(k not in sim, "singularis sim has %s too: compare it" % k)
             # The run crossed or entered a region: not a trivial comparison.
             check(sim["time_inside_s"] > 0.0, "the scenario never entered a region")
             # The metrics table is printed, the monitoring table too, and nothing was lost.

@@ -99,3 +99,11 @@ std::string parseChoice(const std::string& text, const std::vector<std::string>&
 }
 
 }  // namespace singularis::cli
+
+namespace singularis::cli {
+int parseDomain(const std::string& text) {
+  const double d = parseNumber(text, "domain");
+  if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
+  return static_cast<int>(d);
+}
+}  // namespace singularis::cli

@@ -44,3 +44,8 @@ std::string parseChoice(const std::string& text, const std::vector<std::string>&
                         const std::string& option);
 
 }  // namespace singularis::cli
+
+namespace singularis::cli {
+// A DDS domain id given on the command line: an integer in [0, 232].
+int parseDomain(const std::string& text);
+}  // namespace singularis::cli

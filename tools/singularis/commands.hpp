@@ -8,5 +8,9 @@ int runPlantCommand(int argc, char** argv);
 int runSimCommand(int argc, char** argv);
 int runValidateCommand(int argc, char** argv);
 int runDeployCommand(int argc, char** argv);
+int runSwitchCommand(int argc, char** argv);
+int runRecordCommand(int argc, char** argv);
+int runReplayCommand(int argc, char** argv);
+int runAnalyzeCommand(int argc, char** argv);
 
 }  // namespace singularis::cli

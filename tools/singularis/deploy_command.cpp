@@ -57,6 +57,8 @@ struct Options {
   std::optional<double> duration;
   std::optional<std::string> metrics;
   std::optional<std::string> report_out;  // (internal) the child's report, for the supervisor
+  std::optional<std::string> record;      // record every topic to this MCAP file from the first cycle
+  int extra_readers = 0;                  // (internal) readers outside the deployment (the recorder)
   bool quiet = false;
 };
 
@@ -88,6 +90,9 @@ nlohmann::json reportToJson(const std::vector<fw::ComponentReport>& report, cons
     c["write_failures"] = r.write_failures;
     c["samples_received"] = r.samples_received;
     c["last_cycle"] = r.last_cycle;
+    c["group"] = r.group;
+    c["active_since_cycle"] = r.active_since_cycle;
+    c["activations"] = r.activations;
     c["error"] = r.error;
     c["counters"] = nlohmann::json::array();
     for (const auto& [k, v] : r.counters) c["counters"].push_back({k, v});
@@ -119,6 +124,9 @@ fw::ComponentReport reportFromJson(const nlohmann::json& c) {
   r.write_failures = c.at("write_failures");
   r.samples_received = c.at("samples_received");
   r.last_cycle = c.at("last_cycle");
+  r.group = c.value("group", std::string());
+  r.active_since_cycle = c.value("active_since_cycle", std::uint64_t{0});
+  r.activations = c.value("activations", std::uint64_t{0});
   r.error = c.at("error");
   for (const auto& kv : c.at("counters")) r.counters.emplace_back(kv[0].get<std::string>(), kv[1].get<double>());
   return r;
@@ -171,6 +179,7 @@ int runOneProcess(fw::Deployment deployment, fw::ComponentRegistry& registry, co
   fw::RuntimeOptions ro;
   ro.domain = o.domain;
   ro.duration = o.duration;
+  ro.extra_readers = o.extra_readers;
   ro.cancelled = [] { return g_signal != 0; };
   installSignalHandlers();
   fw::Runtime runtime(deployment, name, registry, ro);
@@ -250,6 +259,43 @@ int supervise(const fw::Deployment& deployment, const Options& o) {
   installSignalHandlers();
   std::vector<Child> children;
   const int domain = o.domain ? *o.domain : deployment.domain;
+  const pid_t parent = getpid();
+  auto spawn = [&](std::vector<std::string> args, const std::string& what) {
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + strerror(errno));
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the supervisor
+      if (getppid() != parent) _exit(1);
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv("/proc/self/exe", argv.data());
+      std::fprintf(stderr, "singularis deploy: cannot start %s: %s\n", what.c_str(), strerror(errno));
+      _exit(127);
+    }
+    return pid;
+  };
+
+  // The recorder first: every writer of the deployment then waits for its reader (extra_readers),
+  // so that cycle 0 is in the file.
+  pid_t recorder = -1;
+  if (o.record) {
+    const std::string ready = tmp + "/record.ready";
+    recorder = spawn({"singularis", "record", "--output", *o.record, "--domain", std::to_string(domain), "--deployment",
+                      o.file, "--ready-file", ready, "--quiet"},
+                     "the recorder");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!readText(ready)) {
+      int st = 0;
+      if (waitpid(recorder, &st, WNOHANG) == recorder)
+        throw std::runtime_error("the recorder failed to start (" + describeExit(st) + ")");
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill(recorder, SIGKILL);
+        throw std::runtime_error("the recorder did not start within 20 s");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   for (const fw::ProcessSpec& p : deployment.processes) {
     Child c;
     c.process = p.name;
@@ -267,19 +313,8 @@ int supervise(const fw::Deployment& deployment, const Options& o) {
         args.insert(args.end(), {"--metrics", metrics_file});
         break;
       }
-    const pid_t parent = getpid();
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + strerror(errno));
-    if (pid == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGTERM);  // never outlive the supervisor
-      if (getppid() != parent) _exit(1);
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv("/proc/self/exe", argv.data());
-      std::fprintf(stderr, "singularis deploy: cannot start process '%s': %s\n", p.name.c_str(), strerror(errno));
-      _exit(127);
-    }
+    if (o.record) args.insert(args.end(), {"--extra-readers", "1"});
+    const pid_t pid = spawn(args, "process '" + p.name + "'");
     c.pid = pid;
     c.running = true;
     children.push_back(c);
@@ -341,6 +376,24 @@ int supervise(const fw::Deployment& deployment, const Options& o) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 
+  if (recorder > 0) {
+    // Every sample of the run has been sent; the recorder takes what it still holds and completes the file.
+    kill(recorder, SIGINT);
+    int st = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (waitpid(recorder, &st, WNOHANG) != recorder) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill(recorder, SIGKILL);
+        waitpid(recorder, &st, 0);
+        failures.push_back("the recorder did not stop within 30 s: killed (run singularis record --recover " +
+                           *o.record + ")");
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0) && failures.empty())
+      failures.push_back("the recorder failed (" + describeExit(st) + ")");
+  }
   std::vector<fw::ComponentReport> all;
   std::ostringstream reasons;
   for (const Child& c : children) {
@@ -380,7 +433,8 @@ int supervise(const fw::Deployment& deployment, const Options& o) {
 }  // namespace
 
 int runDeployCommand(int argc, char** argv) {
-  const Args args(argc, argv, 2, {"process", "domain", "duration", "metrics", "report-out"}, {"quiet"});
+  const Args args(argc, argv, 2, {"process", "domain", "duration", "metrics", "report-out", "record", "extra-readers"},
+                  {"quiet"});
   if (args.positional().size() != 1)
     throw UsageError("expected one deployment file: singularis deploy FILE.xml [--process NAME] [--domain N] "
                      "[--duration S] [--metrics FILE]");
@@ -400,6 +454,17 @@ int runDeployCommand(int argc, char** argv) {
   if (args.has("metrics")) o.metrics = args.get("metrics");
   if (args.has("report-out")) o.report_out = args.get("report-out");
   o.quiet = args.has("quiet");
+  if (args.has("record")) {
+    if (args.has("process"))
+      throw UsageError("--record records the whole deployment from the supervisor; with --process, run "
+                       "singularis record -o FILE beside the processes");
+    o.record = args.get("record");
+  }
+  if (args.has("extra-readers")) {
+    const double n = parseNumber(args.get("extra-readers"), "extra-readers");
+    if (n < 0 || n > 16 || n != static_cast<int>(n)) throw UsageError("--extra-readers: expected a count in [0, 16]");
+    o.extra_readers = static_cast<int>(n);
+  }
 
   fw::ComponentRegistry registry;
   fw::ValidateOptions vo;

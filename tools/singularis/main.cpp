@@ -17,7 +17,12 @@ void usage(std::ostream& out) {
          "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n"
          "  validate  check a deployment file as a whole (FILE.xml [--domain N])\n"
          "  deploy  run a deployment: every process, or one (FILE.xml [--process NAME] [--domain N]\n"
-         "          [--duration S] [--metrics FILE] [--quiet])\n";
+         "          [--duration S] [--metrics FILE] [--record OUT.mcap] [--quiet])\n"
+         "  switch  switch controllers of a running deployment (--activate NAME [--deactivate NAME] [--strict|--best-effort] [--timeout S] [--domain N])\n"
+         "  record  record DDS topics to MCAP until Ctrl-C (-o FILE [--topics A,B|--all] [--domain N]\n"
+         "          [--compression zstd|lz4|none]) or rewrite a cut file (--recover FILE)\n"
+         "  replay  republish a recording (FILE.mcap [--topics A,B] [--rate R|--fast] [--domain N])\n"
+         "  analyze the metrics (JSON) and the CSV of a recorded run (FILE.mcap [--json OUT] [--csv OUT])\n";
 }
 
 }  // namespace
@@ -35,7 +40,11 @@ int main(int argc, char** argv) {
     if (verb == "sim") return runSimCommand(argc, argv);
     if (verb == "validate") return runValidateCommand(argc, argv);
     if (verb == "deploy") return runDeployCommand(argc, argv);
-    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim, validate, deploy)\n";
+    if (verb == "switch") return runSwitchCommand(argc, argv);
+    if (verb == "record") return runRecordCommand(argc, argv);
+    if (verb == "replay") return runReplayCommand(argc, argv);
+    if (verb == "analyze") return runAnalyzeCommand(argc, argv);
+    std::cerr << "singularis: unknown verb '" << verb << "' (valid: model, plant, sim, validate, deploy, record, replay, analyze)\n";
     return kUsageExit;
   } catch (const std::exception& e) {
     // Usage errors, bad files (ModelError, PlantError) and bad values all end here: one line, exit 2.

@@ -222,6 +222,7 @@ class Checker {
     checkTopics();
     checkStatus();
     checkProcesses();
+    checkSwitchGroups();
     for (ProcessSpec& p : d_.processes)
       for (ComponentSpec& c : p.components) checkComponent(c);
     for (const TopicSpec& t : d_.topics) checkTopicGraph(t);
@@ -297,6 +298,22 @@ class Checker {
                           "(use executor=\"dedicated\" on the process)");
       }
     }
+  }
+
+  // A switch group is decided by the runtime of the process that hosts it: its members share a
+  // process. (The controllers may still run in another process than the plant.)
+  void checkSwitchGroups() {
+    std::map<std::string, std::pair<const ProcessSpec*, const ComponentSpec*>> first;
+    for (const ProcessSpec& p : d_.processes)
+      for (const ComponentSpec& c : p.components) {
+        if (c.group.empty()) continue;
+        auto [it, fresh] = first.emplace(c.group, std::make_pair(&p, &c));
+        if (!fresh && it->second.first != &p)
+          diag_.error(c.where, c.name, "",
+                      "switch group '" + c.group + "' spans processes '" + it->second.first->name + "' and '" + p.name +
+                          "' (component '" + it->second.second->name + "' at " + it->second.second->where.str() +
+                          "); the members of a switch group must run in one process, whose runtime switches them");
+      }
   }
 
   // Reports a missing profile; true if it exists.

@@ -21,10 +21,12 @@
 #include <stdlib.h>
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <future>
 #include <iomanip>
 #include <iostream>
@@ -102,6 +104,16 @@ enum Pending : int { kNone = 0, kActivate = 1, kDeactivate = 2 };
 class DdsWriter final : public detail::WriterHandle {
  public:
   bool write(void* sample) noexcept override {
+    // Lockstep flow control: a KEEP_ALL writer never gets more than a quarter of its history ahead
+    // of its slowest reliable reader (a recorder, an observer in another process). Fast DDS 2.9 as
+    // Debian builds it fails a write on a full KEEP_ALL history instead of blocking, so the
+    // framework waits for the acknowledgements itself. Lockstep is not real-time; realtime writers
+    // never wait (ack_every = 0).
+    if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
+      since_ack = 0;
+      if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) != ReturnCode_t::RETCODE_OK)
+        return false;
+    }
     const bool ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
     // Readers on the same executor thread get the sample directly (see Impl::bindLocalReaders).
     for (InputBase* in : local) {
@@ -111,6 +123,7 @@ class DdsWriter final : public detail::WriterHandle {
     return ok;
   }
   std::vector<InputBase*> local;  // input ports fed directly by this writer
+  int ack_every = 0, since_ack = 0;
   OutputBase* port = nullptr;
   const PortBinding* binding = nullptr;
   fdds::DataWriter* writer = nullptr;
@@ -142,6 +155,13 @@ struct Instance {
   bool attached = false;
   std::atomic<int> pending{kNone};
   std::atomic<std::uint64_t> pending_cycle{0};
+  // Switch group membership (see SwitchGroup).
+  struct SwitchGroup* group = nullptr;
+  int group_index = -1;
+  std::atomic<std::uint64_t> started{0};  // 1 + the last cycle this member started (0: none)
+  bool group_should = false;              // its thread: active at the previous cycle, by the group word
+  bool take_over = false;                 // its thread: call onTakeOver before the next update
+  std::atomic<std::int64_t> took_over_ns{0};  // when it last took over (CLOCK_MONOTONIC)
   bool has_last = false;
   std::uint64_t last_cycle = 0;
   std::int64_t period_ns = 0;
@@ -157,6 +177,37 @@ struct Instance {
     std::lock_guard<std::mutex> lock(error_mutex);
     return error;
   }
+};
+
+// The members of one switch group in this process and the word they decide from. The word packs
+// (least significant first) `since` (40 bits: the switch cycle), `before` and `now` (6 bits each:
+// the member active before `since` and from `since` on) and, while a switch is posted but no cycle
+// has fixed its `since` yet, `target` (6 bits) and a pending bit. A member thread at the start of
+// cycle c stores started = c + 1, then reads the word; a pending switch is fixed by the first
+// thread to see it with since = max(c, started of every other member) (every cycle a member
+// may have decided from the old word is below it) by one compare-exchange. Sequentially
+// consistent atomics make that argument hold (a store, then a load, on each side).
+struct SwitchGroup {
+  static constexpr std::uint64_t kSinceMask = (std::uint64_t{1} << 40) - 1;
+  static constexpr int kNone = 63;
+  static std::uint64_t pack(std::uint64_t since, int before, int now, int target, bool pending) {
+    return (since & kSinceMask) | (static_cast<std::uint64_t>(before) << 40) |
+           (static_cast<std::uint64_t>(now) << 46) | (static_cast<std::uint64_t>(target) << 52) |
+           (static_cast<std::uint64_t>(pending) << 58);
+  }
+  static std::uint64_t since(std::uint64_t w) { return w & kSinceMask; }
+  static int before(std::uint64_t w) { return static_cast<int>((w >> 40) & 63); }
+  static int now(std::uint64_t w) { return static_cast<int>((w >> 46) & 63); }
+  static int target(std::uint64_t w) { return static_cast<int>((w >> 52) & 63); }
+  static bool pending(std::uint64_t w) { return ((w >> 58) & 1) != 0; }
+  static int activeAt(std::uint64_t w, std::uint64_t cycle) { return cycle >= since(w) ? now(w) : before(w); }
+
+  std::string name;
+  std::vector<Instance*> members;
+  std::atomic<std::uint64_t> word{0};
+  // Service side (under Impl::switch_mutex).
+  std::uint64_t switches = 0;
+  Instance* deactivate_later = nullptr;  // outgoing member whose onDeactivate is still due
 };
 
 }  // namespace
@@ -266,6 +317,7 @@ struct Runtime::Impl {
     if (!hook(in, "onActivate", [&] { in.comp->onActivate(); })) return false;
     ComponentStats::bump(in.stats.activations);
     in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+    in.stats.active_since_cycle.store(cycle, std::memory_order_relaxed);
     in.state.store(LifecycleState::kActive);
     return true;
   }
@@ -275,6 +327,461 @@ struct Runtime::Impl {
     in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
     in.state.store(LifecycleState::kInactive);
     return true;
+  }
+
+  // ---- switch groups ----
+
+  std::vector<std::unique_ptr<SwitchGroup>> groups;
+  mutable std::mutex switch_mutex;  // one switch at a time; guards the groups' service-side fields and the log
+  std::vector<SwitchRecord> switch_log;
+
+  void buildGroups() {
+    for (auto& in : instances) {
+      if (in->spec->group.empty()) continue;
+      SwitchGroup* g = nullptr;
+      for (auto& x : groups)
+        if (x->name == in->spec->group) g = x.get();
+      if (g == nullptr) {
+        groups.push_back(std::make_unique<SwitchGroup>());
+        g = groups.back().get();
+        g->name = in->spec->group;
+      }
+      if (g->members.size() >= static_cast<std::size_t>(SwitchGroup::kNone))
+        throw RuntimeError(in->spec->where.str() + ": " + who(*in) + ": switch group '" + g->name + "' has more than " +
+                           std::to_string(SwitchGroup::kNone) + " members");
+      in->group = g;
+      in->group_index = static_cast<int>(g->members.size());
+      g->members.push_back(in.get());
+    }
+    for (auto& g : groups) {
+      int active = SwitchGroup::kNone;
+      for (Instance* m : g->members)
+        if (m->spec->start_active && active == SwitchGroup::kNone) active = m->group_index;
+      g->word.store(SwitchGroup::pack(0, active, active, 0, false));
+      for (Instance* m : g->members) m->group_should = m->group_index == active;
+    }
+  }
+
+  // The member's thread, at the start of cycle c (before anything else of the cycle): who is active
+  // at c, and the lifecycle transition if that changed. Real-time: no allocation, no lock.
+  void decideGroup(Instance& in, std::uint64_t c) noexcept {
+    SwitchGroup& g = *in.group;
+    in.started.store(c + 1, std::memory_order_seq_cst);
+    std::uint64_t w = g.word.load(std::memory_order_seq_cst);
+    while (SwitchGroup::pending(w)) {
+      std::uint64_t since = c;
+      for (const Instance* m : g.members)
+        if (m != &in) since = std::max(since, m->started.load(std::memory_order_seq_cst));
+      const std::uint64_t fixed =
+          SwitchGroup::pack(since, SwitchGroup::now(w), SwitchGroup::target(w), 0, false);
+      if (g.word.compare_exchange_weak(w, fixed, std::memory_order_seq_cst)) w = fixed;
+    }
+    const bool should = SwitchGroup::activeAt(w, c) == in.group_index;
+    if (should == in.group_should) return;
+    in.group_should = should;
+    const LifecycleState s = in.state.load();
+    if (should && s == LifecycleState::kInactive) {
+      in.took_over_ns.store(monotonicNs(), std::memory_order_relaxed);
+      ComponentStats::bump(in.stats.activations);
+      in.stats.state_since_cycle.store(c, std::memory_order_relaxed);
+      in.stats.active_since_cycle.store(c, std::memory_order_relaxed);
+      in.take_over = true;
+      in.state.store(LifecycleState::kActive);
+    } else if (!should && (s == LifecycleState::kActive || s == LifecycleState::kFinished)) {
+      in.stats.state_since_cycle.store(c, std::memory_order_relaxed);
+      in.state.store(LifecycleState::kInactive);
+    }
+  }
+
+  // Every member has started a cycle >= `since`: the word's switch is behind all of them.
+  static bool settled(const SwitchGroup& g, std::uint64_t w) {
+    if (SwitchGroup::pending(w)) return false;
+    for (const Instance* m : g.members)
+      if (m->started.load(std::memory_order_seq_cst) < SwitchGroup::since(w) + 1) return false;
+    return true;
+  }
+
+  static int actualActive(const SwitchGroup& g) {
+    for (const Instance* m : g.members) {
+      const LifecycleState s = m->state.load();
+      if (s == LifecycleState::kActive || s == LifecycleState::kFinished) return m->group_index;
+    }
+    return SwitchGroup::kNone;
+  }
+
+  static std::uint64_t lastStarted(const SwitchGroup& g) {
+    std::uint64_t last = 0;
+    for (const Instance* m : g.members) last = std::max(last, m->started.load(std::memory_order_seq_cst));
+    return last == 0 ? 0 : last - 1;
+  }
+
+  // Calls the outgoing member's onDeactivate once its thread has left it (caller holds switch_mutex).
+  void finishDeactivation(SwitchGroup& g, std::string* problem) {
+    Instance* out = g.deactivate_later;
+    if (out == nullptr || !settled(g, g.word.load())) return;
+    g.deactivate_later = nullptr;
+    if (out->state.load() != LifecycleState::kInactive) return;
+    if (!hook(*out, "onDeactivate", [&] { out->comp->onDeactivate(); }) && problem != nullptr)
+      *problem = who(*out) + ": " + out->lastError();
+  }
+
+  SwitchOutcome requestSwitch(const SwitchSpec& spec, std::int64_t arrival_ns) {
+    if (arrival_ns == 0) arrival_ns = monotonicNs();
+    std::lock_guard<std::mutex> lock(switch_mutex);
+    SwitchOutcome out;
+    std::vector<std::string> problems;
+    struct Part {
+      SwitchGroup* group = nullptr;
+      Instance* in = nullptr;   // incoming member
+      Instance* out = nullptr;  // outgoing member (nullptr: none is active)
+      bool named_out = false;
+      bool ok = true;
+      std::uint64_t word = 0, since = 0, requested = 0;
+    };
+    std::vector<Part> parts;
+    auto refuse = [&](Part* part, const std::string& why) {
+      problems.push_back(why);
+      if (part != nullptr) part->ok = false;
+    };
+    if (!threads_running) {
+      out.reason = "process '" + process->name + "' is not running";
+      return out;
+    }
+    if (spec.activate.empty() && spec.deactivate.empty()) {
+      out.reason = "nothing to switch: name a component to activate";
+      return out;
+    }
+    // Off the real-time threads: check every name and find each group's part.
+    auto resolve = [&](const std::string& name, const char* what) -> Instance* {
+      const ProcessSpec* where = nullptr;
+      const ComponentSpec* c = d.findComponent(name, &where);
+      if (c == nullptr) {
+        refuse(nullptr, "no component '" + name + "' in deployment '" + d.name + "'");
+        return nullptr;
+      }
+      if (where != process) {
+        refuse(nullptr, "component '" + name + "' runs in process '" + where->name + "', not in '" + process->name +
+                            "': a switch is made by the process that hosts the switch group (name components of one "
+                            "process in a request)");
+        return nullptr;
+      }
+      Instance* in = findInstance(name);
+      if (in == nullptr || in->group == nullptr) {
+        refuse(nullptr, std::string("component '") + name + "' is in no switch group (declare group=\"...\" to " +
+                            what + " it at run time)");
+        return nullptr;
+      }
+      return in;
+    };
+    for (const std::string& name : spec.activate) {
+      Instance* in = resolve(name, "activate");
+      if (in == nullptr) continue;
+      Part* same = nullptr;
+      for (Part& p : parts)
+        if (p.group == in->group) same = &p;
+      if (same != nullptr) {
+        refuse(same, "components '" + same->in->spec->name + "' and '" + name + "' of switch group '" +
+                         in->group->name + "' cannot both be activated");
+        continue;
+      }
+      Part p;
+      p.group = in->group;
+      p.in = in;
+      const LifecycleState st = in->state.load();
+      if (st == LifecycleState::kActive || st == LifecycleState::kFinished)
+        refuse(&p, "component '" + name + "' is already active");
+      else if (st == LifecycleState::kError)
+        refuse(&p, "component '" + name + "' is in error: " + in->lastError());
+      else if (st != LifecycleState::kInactive)
+        refuse(&p, "component '" + name + "' is " + toString(st) + ", not inactive");
+      const int active = actualActive(*in->group);
+      if (active != SwitchGroup::kNone && active != in->group_index) p.out = in->group->members[active];
+      parts.push_back(p);
+    }
+    for (const std::string& name : spec.deactivate) {
+      Instance* in = resolve(name, "deactivate");
+      if (in == nullptr) continue;
+      Part* part = nullptr;
+      for (Part& p : parts)
+        if (p.group == in->group) part = &p;
+      if (part == nullptr) {
+        refuse(nullptr, "deactivating '" + name + "' without activating another member of switch group '" +
+                            in->group->name + "' would leave its command topic without a writer");
+        continue;
+      }
+      if (part->out != in) {
+        refuse(part, "component '" + name + "' is not active" +
+                         (part->out ? " (the active member of switch group '" + in->group->name + "' is '" +
+                                          part->out->spec->name + "')"
+                                    : std::string()));
+        continue;
+      }
+      part->named_out = true;
+    }
+    for (Part& p : parts) {
+      SwitchGroup& g = *p.group;
+      finishDeactivation(g, nullptr);
+      const std::uint64_t w = g.word.load();
+      if (p.ok && !settled(g, w) && !(SwitchGroup::since(w) == 0 && !SwitchGroup::pending(w)))
+        refuse(&p, "the previous switch of group '" + g.name + "' (at cycle " + std::to_string(SwitchGroup::since(w)) +
+                       ") has not been reached by all of its members yet");
+    }
+    if (spec.strict && !problems.empty()) {
+      out.reason = joinReasons(problems);
+      return out;
+    }
+    // Prepare the incoming members (onActivate, off the real-time threads).
+    for (Part& p : parts) {
+      if (!p.ok) continue;
+      try {
+        p.in->comp->onActivate();
+      } catch (const std::exception& e) {
+        refuse(&p, "component '" + p.in->spec->name + "': onActivate failed: " + e.what());
+      } catch (...) {
+        refuse(&p, "component '" + p.in->spec->name + "': onActivate failed with an unknown exception");
+      }
+    }
+    auto undoPrepared = [&] {
+      for (Part& p : parts)
+        if (p.ok) {
+          try {
+            p.in->comp->onDeactivate();
+          } catch (...) {
+          }
+          p.ok = false;
+        }
+    };
+    if (spec.strict && !problems.empty()) {
+      undoPrepared();
+      out.reason = joinReasons(problems);
+      return out;
+    }
+    // Post: from here on the member threads decide the cycle.
+    for (Part& p : parts) {
+      if (!p.ok) continue;
+      SwitchGroup& g = *p.group;
+      std::uint64_t w = g.word.load();
+      const int active = p.out ? p.out->group_index : SwitchGroup::kNone;
+      // The word follows the states (requestActivate/requestDeactivate may have changed them).
+      if (SwitchGroup::now(w) != active || SwitchGroup::before(w) != active)
+        w = SwitchGroup::pack(lastStarted(g) + 1, active, active, 0, false);
+      p.requested = lastStarted(g);
+      g.word.store(SwitchGroup::pack(SwitchGroup::since(w), SwitchGroup::before(w), SwitchGroup::now(w),
+                                     p.in->group_index, true),
+                   std::memory_order_seq_cst);
+    }
+    // Wait until every posted switch is fixed and reached by every member of its group.
+    const double timeout = spec.timeout > 0.0 ? spec.timeout : 2.0;
+    const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout * 1e9);
+    for (Part& p : parts) {
+      if (!p.ok) continue;
+      SwitchGroup& g = *p.group;
+      while (true) {
+        const std::uint64_t w = g.word.load();
+        if (settled(g, w)) break;
+        if (service_stop.load() || monotonicNs() > deadline) {
+          if (SwitchGroup::pending(w)) {
+            std::uint64_t expected = w;
+            const std::uint64_t revoked =
+                SwitchGroup::pack(SwitchGroup::since(w), SwitchGroup::before(w), SwitchGroup::now(w), 0, false);
+            if (g.word.compare_exchange_strong(expected, revoked)) {
+              try {
+                p.in->comp->onDeactivate();
+              } catch (...) {
+              }
+              refuse(&p, "switch group '" + g.name + "' ran no cycle within " + std::to_string(timeout) +
+                             " s (last started cycle " + std::to_string(lastStarted(g)) +
+                             "): not switched (is the deployment stalled or finished?)");
+              break;
+            }
+            continue;  // fixed meanwhile
+          }
+          // Fixed but not yet reached by every member: it will happen; onDeactivate comes later.
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+      if (!p.ok) continue;
+      const std::uint64_t w = g.word.load();
+      p.since = SwitchGroup::since(w);
+      p.word = w;
+      g.deactivate_later = p.out;
+      std::string problem;
+      finishDeactivation(g, &problem);
+      if (!problem.empty()) problems.push_back("after the switch: " + problem);
+      ++g.switches;
+      SwitchRecord r;
+      r.group = g.name;
+      r.from = p.out ? p.out->spec->name : "";
+      r.to = p.in->spec->name;
+      r.requested_cycle = p.requested;
+      r.effective_cycle = p.since;
+      const std::int64_t took = p.in->took_over_ns.load(std::memory_order_relaxed);
+      r.latency = settled(g, w) && took > 0 ? static_cast<double>(took - arrival_ns) * 1e-9 : 0.0;
+      switch_log.push_back(r);
+      if (out.activated.empty()) {
+        out.requested_cycle = r.requested_cycle;
+        out.effective_cycle = r.effective_cycle;
+        out.latency = r.latency;
+      }
+      out.activated.push_back(r.to);
+      if (p.out) out.deactivated.push_back(r.from);
+    }
+    out.done = problems.empty();
+    out.reason = joinReasons(problems);
+    return out;
+  }
+
+  static std::string joinReasons(const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : "; ") + x;
+    return s;
+  }
+
+  // ---- the switch service (DDS request/reply; a thread of its own, never a real-time one) ----
+
+  fdds::DataReader* switch_reader = nullptr;
+  fdds::DataWriter* switch_writer = nullptr;
+  std::thread service_thread;
+  std::atomic<bool> service_stop{false};
+  fdds::GuardCondition service_wake;
+  fdds::WaitSet service_waitset;
+  bool service_attached = false;
+
+  bool deploymentHasGroups() const {
+    for (const ProcessSpec& p : d.processes)
+      for (const ComponentSpec& c : p.components)
+        if (!c.group.empty()) return true;
+    return false;
+  }
+
+  void createSwitchService() {
+    if (!deploymentHasGroups()) return;
+    fdds::Topic* req = topicFor(kSwitchRequestTopic, TopicTraits<msg::SwitchRequest>::type());
+    fdds::Topic* rep = topicFor(kSwitchReplyTopic, TopicTraits<msg::SwitchReply>::type());
+    // As the `event` profile: every request and reply arrives, none is replayed to a late joiner.
+    fdds::DataReaderQos rq = subscriber->get_default_datareader_qos();
+    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 32;
+    rq.data_sharing().off();
+    fdds::DataWriterQos wq = publisher->get_default_datawriter_qos();
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 32;
+    wq.data_sharing().off();
+    // A sample a reader missed (it had not matched this writer yet) is repaired at the next
+    // heartbeat: 20 ms rather than Fast DDS's 3 s.
+    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
+    switch_reader = subscriber->create_datareader(req, rq, nullptr, fdds::StatusMask::none());
+    switch_writer = publisher->create_datawriter(rep, wq, nullptr, fdds::StatusMask::none());
+    if (switch_reader == nullptr || switch_writer == nullptr)
+      throw RuntimeError("process '" + process->name + "': Fast DDS could not create the switch service's endpoints");
+    fdds::StatusCondition& c = switch_reader->get_statuscondition();
+    c.set_enabled_statuses(fdds::StatusMask::data_available());
+    service_waitset.attach_condition(c);
+    service_waitset.attach_condition(service_wake);
+    service_attached = true;
+  }
+
+  // The process that answers a request: the one hosting the first component it names that the
+  // deployment knows; the first process when it names none (so that exactly one process replies).
+  const ProcessSpec* ownerOf(const msg::SwitchRequest& r) const {
+    for (const auto* list : {&r.activate(), &r.deactivate()})
+      for (const auto& n : *list) {
+        const ProcessSpec* p = nullptr;
+        if (d.findComponent(n.to_string(), &p) != nullptr) return p;
+      }
+    return d.processes.empty() ? nullptr : &d.processes.front();
+  }
+
+  // The latest replies, by client and request id: a client that got no reply (a reply written
+  // before the service's writer had matched the client's reader is lost: the topics are volatile)
+  // sends the same request again, and gets the same reply without a second switch.
+  std::deque<msg::SwitchReply> recent_replies;
+
+  void serveOne(const msg::SwitchRequest& r, std::int64_t arrival_ns) {
+    if (!r.deployment().to_string().empty() && r.deployment().to_string() != d.name) return;
+    if (ownerOf(r) != process) return;
+    for (msg::SwitchReply& old : recent_replies)
+      if (old.request_id() == r.request_id() && old.client() == r.client()) {
+        if (switch_writer->write(&old, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+          log << "singularis: warning: process '" << process->name << "': a switch reply could not be written\n";
+        return;
+      }
+    SwitchSpec spec;
+    for (const auto& n : r.activate()) spec.activate.push_back(n.to_string());
+    for (const auto& n : r.deactivate()) spec.deactivate.push_back(n.to_string());
+    spec.strict = r.strictness() != msg::SWITCH_BEST_EFFORT;
+    spec.timeout = r.timeout() > 0.0 ? r.timeout() : 2.0;
+    SwitchOutcome o;
+    if (r.strictness() != msg::SWITCH_STRICT && r.strictness() != msg::SWITCH_BEST_EFFORT)
+      o.reason = "unknown strictness " + std::to_string(r.strictness()) + " (SWITCH_STRICT = 0, SWITCH_BEST_EFFORT = 1)";
+    else
+      o = requestSwitch(spec, arrival_ns);
+    msg::SwitchReply reply;
+    reply.stamp().cycle(o.done ? o.effective_cycle : 0);
+    reply.request_id(r.request_id());
+    reply.client(r.client());
+    reply.deployment(d.name.substr(0, msg::NAME_LENGTH).c_str());
+    reply.process(process->name.substr(0, msg::NAME_LENGTH).c_str());
+    reply.done(o.done);
+    reply.requested_cycle(o.requested_cycle);
+    reply.effective_cycle(o.effective_cycle);
+    reply.latency(o.latency);
+    for (const std::string& n : o.activated)
+      if (reply.activated().size() < msg::MAX_SWITCH_NAMES) reply.activated().push_back(n.substr(0, msg::NAME_LENGTH));
+    for (const std::string& n : o.deactivated)
+      if (reply.deactivated().size() < msg::MAX_SWITCH_NAMES)
+        reply.deactivated().push_back(n.substr(0, msg::NAME_LENGTH));
+    reply.reason(o.reason.substr(0, msg::REASON_LENGTH).c_str());
+    recent_replies.push_back(reply);
+    if (recent_replies.size() > 64) recent_replies.pop_front();
+    if (switch_writer->write(&reply, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+      log << "singularis: warning: process '" << process->name << "': a switch reply could not be written\n";
+  }
+
+  void runService() {
+    fdds::ConditionSeq active;
+    const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
+    msg::SwitchRequest r;
+    fdds::SampleInfo info;
+    while (!service_stop.load()) {
+      while (!service_stop.load() && switch_reader->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) serveOne(r, monotonicNs());
+      if (service_stop.load()) break;
+      service_waitset.wait(active, timeout);
+    }
+  }
+
+  void startService() {
+    if (switch_reader == nullptr) return;
+    service_thread = std::thread([this] { runService(); });
+    pthread_setname_np(service_thread.native_handle(), "switch-service");
+  }
+
+  void stopService() {
+    service_stop.store(true);
+    service_wake.set_trigger_value(true);
+    if (service_thread.joinable()) service_thread.join();
+    if (service_attached) {
+      service_waitset.detach_condition(switch_reader->get_statuscondition());
+      service_waitset.detach_condition(service_wake);
+      service_attached = false;
+    }
+  }
+
+  // ---- stall detection (lockstep) ----
+
+  std::uint64_t stall_last_activity = 0;
+  std::chrono::steady_clock::time_point stall_last_change{};
+
+  std::uint64_t cyclesRun() const {
+    std::uint64_t n = 0;
+    for (const auto& in : instances) n += in->stats.cycles.load(std::memory_order_relaxed);
+    return n;
   }
 
   // ---- start ----
@@ -421,7 +928,13 @@ struct Runtime::Impl {
             throw RuntimeError(b.where.str() + ": " + who(*in, b.port) +
                                ": Fast DDS could not create a writer on topic '" + b.topic + "' with profile '" +
                                b.qos + "'");
-          w->expected_readers = static_cast<int>(d.endpoints(b.topic, PortDirection::kInput).size());
+          w->expected_readers = static_cast<int>(d.endpoints(b.topic, PortDirection::kInput).size()) + opt.extra_readers;
+          {
+            const fdds::DataWriterQos q = w->writer->get_qos();
+            if (d.time_mode == TimeMode::kLockstep && q.history().kind == fdds::KEEP_ALL_HISTORY_QOS &&
+                q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS && q.resource_limits().max_samples > 0)
+              w->ack_every = std::max(1, q.resource_limits().max_samples / 4);
+          }
           PortAccess::setWriter(*w->port, w.get());
           in->writers.push_back(std::move(w));
         } else if (isLocal(*in, b)) {
@@ -610,7 +1123,11 @@ struct Runtime::Impl {
     bool left = false;
     fdds::SampleInfo info;
     for (DdsReader& r : in.readers) {
-      const bool hold_back = r.port->options().lossless && in.spec->trigger.kind == TriggerSpec::Kind::kData;
+      // In lockstep no cycle may be dropped: a data trigger's inputs never overwrite a cycle not yet run.
+      bool trigger_input = false;
+      for (const InputBase* t : in.trigger_inputs) trigger_input = trigger_input || t == r.port;
+      const bool hold_back = in.spec->trigger.kind == TriggerSpec::Kind::kData && trigger_input &&
+                             (r.port->options().lossless || d.time_mode == TimeMode::kLockstep);
       while (true) {
         if (hold_back && PortAccess::nextSlotPending(*r.port, in.has_last, in.last_cycle)) {
           left = true;
@@ -641,6 +1158,7 @@ struct Runtime::Impl {
 
   // Runs one cycle (inputs already selected). Returns the update's end time.
   std::int64_t runCycle(Instance& in, std::uint64_t cycle, double time, std::int64_t start_ns, std::int64_t jitter_ns) {
+    if (in.group != nullptr) decideGroup(in, cycle);
     applyPending(in, cycle);
     std::int64_t end_ns = start_ns;
     if (stop_time > 0.0 && time >= stop_time - 1e-9 &&
@@ -652,6 +1170,10 @@ struct Runtime::Impl {
     if (in.state.load(std::memory_order_relaxed) == LifecycleState::kActive) {
       const CycleInfo info{cycle, time, start_ns};
       ComponentAccess::setCycle(*in.comp, info);
+      if (in.take_over) {
+        in.take_over = false;
+        in.comp->onTakeOver(info);
+      }
       const UpdateCode code = in.comp->update(info);
       end_ns = monotonicNs();
       const std::int64_t exec = end_ns - start_ns;
@@ -932,6 +1454,9 @@ struct Runtime::Impl {
     r.update_errors = in.stats.update_errors.load(std::memory_order_relaxed);
     r.last_cycle = in.stats.last_cycle.load(std::memory_order_relaxed);
     r.activations = in.stats.activations.load(std::memory_order_relaxed);
+    r.group = in.spec->group;
+    r.state_since_cycle = in.stats.state_since_cycle.load(std::memory_order_relaxed);
+    r.active_since_cycle = in.stats.active_since_cycle.load(std::memory_order_relaxed);
     if (in.comp) {
       for (const PortBase* p : in.comp->ports()) {
         if (p->direction() == PortDirection::kOutput) {
@@ -1008,6 +1533,8 @@ struct Runtime::Impl {
       in->readers.clear();
     }
     status_writer = nullptr;
+    switch_reader = nullptr;
+    switch_writer = nullptr;
     process_writer = nullptr;
     process_reader = nullptr;
     if (participant != nullptr) {
@@ -1043,9 +1570,11 @@ void Runtime::start() {
   m.started = true;
   try {
     m.instantiate();
+    m.buildGroups();
     m.configure();
     m.createEntities();
     m.bindLocalReaders();
+    m.createSwitchService();
     m.createBarrier();
     m.waitForMatches();
     const std::int64_t shared_epoch = m.barrier(m.opt.match_timeout >= 0.0 ? m.opt.match_timeout : m.d.match_timeout);
@@ -1058,6 +1587,7 @@ void Runtime::start() {
     }
     m.startThreads();
     m.startStatus();
+    m.startService();
     m.publishProcessState(msg::PROCESS_RUNNING, m.epoch_ns, "");
   } catch (const std::exception& e) {
     m.publishProcessState(msg::PROCESS_FAILED, 0, e.what());
@@ -1069,7 +1599,18 @@ void Runtime::start() {
 void Runtime::stop() {
   Impl& m = *impl_;
   if (!m.started) return;
+  m.stopService();
   m.stopThreads();
+  {
+    // An outgoing member whose onDeactivate was still due (its switch fixed but not yet reached).
+    std::lock_guard<std::mutex> lock(m.switch_mutex);
+    for (auto& g : m.groups) {
+      Instance* out = g->deactivate_later;
+      g->deactivate_later = nullptr;
+      if (out != nullptr && out->state.load() == LifecycleState::kInactive)
+        m.hook(*out, "onDeactivate", [&] { out->comp->onDeactivate(); });
+    }
+  }
   for (auto& in : m.instances) in->end_state = in->state.load();
   m.publishProcessState(msg::PROCESS_STOPPING, m.epoch_ns, "");
   m.publishStatus();
@@ -1095,6 +1636,26 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
     }
     if (any_finished) return WaitResult::kFinished;
     if (const auto peer = impl_->pollPeers()) return *peer;
+    const double stall = impl_->opt.stall_timeout >= 0.0
+                             ? impl_->opt.stall_timeout
+                             : (impl_->d.time_mode == TimeMode::kLockstep ? 30.0 : 0.0);
+    if (stall > 0.0) {
+      const std::uint64_t n = impl_->cyclesRun();
+      const auto now = std::chrono::steady_clock::now();
+      if (n != impl_->stall_last_activity || impl_->stall_last_activity == 0) {
+        impl_->stall_last_activity = n;
+        impl_->stall_last_change = now;
+      } else if (now - impl_->stall_last_change > std::chrono::duration<double>(stall)) {
+        std::string cycles;
+        for (const auto& in : impl_->instances)
+          cycles += (cycles.empty() ? "" : ", ") + in->spec->name + " " +
+                    std::to_string(in->stats.last_cycle.load(std::memory_order_relaxed));
+        impl_->wait_reason = "process '" + impl_->process->name + "' is stalled: no component ran a cycle for " +
+                             std::to_string(stall) + " s (last cycles: " + cycles +
+                             "); in lockstep a cycle needs every input of its trigger, the plant a command";
+        return WaitResult::kError;
+      }
+    }
     if (timeout_s >= 0.0 && std::chrono::steady_clock::now() - start > std::chrono::duration<double>(timeout_s)) {
       impl_->wait_reason = "timeout";
       return WaitResult::kTimeout;
@@ -1156,6 +1717,34 @@ bool Runtime::requestDeactivate(const std::string& component, std::uint64_t at_c
   return request(impl_->instances, component, kDeactivate, at_cycle);
 }
 
+SwitchOutcome Runtime::requestSwitch(const SwitchSpec& spec, std::int64_t arrival_ns) {
+  return impl_->requestSwitch(spec, arrival_ns);
+}
+
+std::vector<SwitchRecord> Runtime::switchLog() const {
+  std::lock_guard<std::mutex> lock(impl_->switch_mutex);
+  return impl_->switch_log;
+}
+
+std::vector<SwitchGroupReport> Runtime::switchGroups() const {
+  std::lock_guard<std::mutex> lock(impl_->switch_mutex);
+  std::vector<SwitchGroupReport> v;
+  for (const auto& g : impl_->groups) {
+    SwitchGroupReport r;
+    r.name = g->name;
+    const int a = Impl::actualActive(*g);
+    if (a != SwitchGroup::kNone) {
+      r.active = g->members[static_cast<std::size_t>(a)]->spec->name;
+      r.active_since_cycle = g->members[static_cast<std::size_t>(a)]->stats.active_since_cycle.load();
+    }
+    r.switches = g->switches;
+    v.push_back(r);
+  }
+  return v;
+}
+
+std::int64_t monotonicNowNs() noexcept { return monotonicNs(); }
+
 LifecycleState Runtime::state(const std::string& component) const {
   const Instance* in = impl_->findInstance(component);
   return in ? in->state.load() : LifecycleState::kUnconfigured;
@@ -1207,6 +1796,27 @@ std::string formatReport(const std::vector<ComponentReport>& report) {
     }
   }
   o << "(times in microseconds; late = deadline misses)\n";
+  // Switch groups: the active member, since when, and the switches made (activations beyond the first).
+  std::vector<std::string> groups;
+  for (const ComponentReport& r : report)
+    if (!r.group.empty() && std::find(groups.begin(), groups.end(), r.process + "\n" + r.group) == groups.end())
+      groups.push_back(r.process + "\n" + r.group);
+  for (const std::string& key : groups) {
+    const std::string process = key.substr(0, key.find('\n')), group = key.substr(key.find('\n') + 1);
+    std::string active = "none";
+    std::uint64_t since = 0, activations = 0, initial = 0;
+    for (const ComponentReport& r : report) {
+      if (r.process != process || r.group != group) continue;
+      activations += r.activations;
+      if (r.state == LifecycleState::kActive || r.state == LifecycleState::kFinished) {
+        active = "'" + r.name + "'";
+        since = r.active_since_cycle;
+      }
+    }
+    initial = activations > 0 ? 1 : 0;
+    o << "switch group '" << group << "' (process '" << process << "'): " << active << " active since cycle " << since
+      << ", " << (activations - initial) << " switches\n";
+  }
   return o.str();
 }
 

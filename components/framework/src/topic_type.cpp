@@ -28,6 +28,7 @@ SINGULARIS_DEFINE_TOPIC_TYPE(TrajectoryGoal)
 SINGULARIS_DEFINE_TOPIC_TYPE(ComponentStatus)
 SINGULARIS_DEFINE_TOPIC_TYPE(SwitchRequest)
 SINGULARIS_DEFINE_TOPIC_TYPE(SwitchReply)
+SINGULARIS_DEFINE_TOPIC_TYPE(CommandAudit)
 SINGULARIS_DEFINE_TOPIC_TYPE(ProcessState)
 
 #undef SINGULARIS_DEFINE_TOPIC_TYPE
@@ -38,7 +39,8 @@ const std::vector<const TopicType*>& builtinTopicTypes() {
       &TopicTraits<msg::ModelState>::type(),      &TopicTraits<msg::RegionState>::type(),
       &TopicTraits<msg::TaskReference>::type(),   &TopicTraits<msg::TrajectoryGoal>::type(),
       &TopicTraits<msg::ComponentStatus>::type(), &TopicTraits<msg::SwitchRequest>::type(),
-      &TopicTraits<msg::SwitchReply>::type(),     &TopicTraits<msg::ProcessState>::type(),
+      &TopicTraits<msg::SwitchReply>::type(),     &TopicTraits<msg::CommandAudit>::type(),
+      &TopicTraits<msg::ProcessState>::type(),
   };
   return types;
 }

@@ -10,18 +10,28 @@
 // A cycle that never completed (realtime: a sample lost or a command that never came) is
 // interpolated between its neighbours, so that the samples stay uniformly spaced, and counted
 // (`gaps` in the log line at the end). In lockstep there are none (lossless observer inputs).
+//
+// Controller switches, from the plant's side (its optional `audit` input, CommandAudit, and the
+// deployment's switch replies on `switches`): see singularis/robot/switch_figures.hpp, shared with
+// `singularis analyze`; the per-cycle sample and the gap filling are singularis/robot/cycle_sample.hpp.
+
 #include "common.hpp"
 #include "conversions.hpp"
 
 #include "singularis/control/metrics.hpp"
 #include "singularis/control/scenario.hpp"
+#include "singularis/robot/cycle_sample.hpp"
+#include "singularis/robot/switch_figures.hpp"
 #include "singularis/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 namespace singularis::robot {
 namespace {
@@ -34,6 +44,12 @@ class MetricsRecorder final : public Component {
     declareInput(cmd_in_, "cmd", "the torque command applied in the cycle", PortOptions::losslessInput(64));
     declareInput(ref_in_, "ref", "task reference", PortOptions::losslessInput(64));
     declareInput(regions_in_, "regions", "singular regions", PortOptions::losslessInput(64));
+    PortOptions audit = PortOptions::losslessInput(64);
+    audit.optional = true;
+    declareInput(audit_in_, "audit", "the plant's account of the commands of each step (CommandAudit)", audit);
+    PortOptions replies = PortOptions::optionalInput();
+    replies.depth = 256;
+    declareInput(replies_in_, "switches", "the deployment's switch replies (topic singularis/switch/reply)", replies);
     declareParameter(scenario_, "scenario", std::string("wrist-crossing"),
                      "scenario (name or path): robot, controlled point, goal, duration");
     declareParameter(law_, "law", "paper", controlLawNames(), "the controller's name in the metrics");
@@ -58,12 +74,13 @@ class MetricsRecorder final : public Component {
       s.tau = VectorX::Zero(n);
     }
     have_.assign(cycles, 0);
-    q_ = VectorX::Zero(n);
+    switches_.configure(cycles, n);
     metrics_.reset();
   }
 
   void onActivate() override {
     std::fill(have_.begin(), have_.end(), 0);
+    switches_.reset();
     overflow_ = 0;
     metrics_.reset();
   }
@@ -73,30 +90,13 @@ class MetricsRecorder final : public Component {
       ++overflow_;
       return UpdateCode::kOk;
     }
-    const msg::JointState& js = truth_in_.get();
-    const msg::JointTorqueCommand& c = cmd_in_.get();
-    const int n = model_->dof();
-    if (js.dof() != n || c.dof() != n) return UpdateCode::kError;
-    CycleSample& s = samples_[cycle.cycle];
-    s.t = static_cast<double>(cycle.cycle) * scenario_value_.dt;
-    fromArray(js.q(), s.q);
-    fromArray(js.qd(), s.qd);
-    fromArray(c.tau(), s.tau);
-    const Pose X_WF = framePose(*model_, *data_, s.q, frame_);
-    s.p = X_WF * scenario_value_.offset;
-    s.R = Eigen::Quaterniond(X_WF.R);
-    pointJacobian(*model_, *data_, s.q, frame_, scenario_value_.offset, J_);
-    s.v = (J_ * s.qd).head<3>();
-    const msg::TaskReference& r = ref_in_.get();
-    for (int k = 0; k < 3; ++k) s.p_d[k] = r.p()[k];
-    s.R_d = Eigen::Quaterniond(r.orientation()[0], r.orientation()[1], r.orientation()[2], r.orientation()[3]);
-    const msg::RegionState& rs = regions_in_.get();
-    for (int i = 0; i < kMaxRecordedRegions; ++i) {
-      const bool used = i < rs.count();
-      s.factor[i] = used ? rs.regions()[i].factor() : 0.0;
-      s.inside[i] = used && rs.regions()[i].active();
-    }
+    if (!fillCycleSample(*model_, *data_, frame_, scenario_value_.offset,
+                         static_cast<double>(cycle.cycle) * scenario_value_.dt, truth_in_.get(), cmd_in_.get(),
+                         ref_in_.get(), regions_in_.get(), J_, samples_[cycle.cycle]))
+      return UpdateCode::kError;
     have_[cycle.cycle] = 1;
+    replies_in_.forEachNew([this](const msg::SwitchReply& r) { switches_.recordReply(r); });
+    if (audit_in_.valid() && audit_in_.cycle() == cycle.cycle) switches_.recordAudit(audit_in_.get());
     return UpdateCode::kOk;
   }
 
@@ -109,43 +109,20 @@ class MetricsRecorder final : public Component {
       }
     if (recorded == 0) return;
     std::vector<CycleSample> samples(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(last));
-    // Gaps (cycles that never completed) are interpolated linearly between their recorded
-    // neighbours, so that they add no artificial jerk; a gap at the start repeats the first one.
-    std::size_t gaps = 0;
-    std::size_t prev = last;  // the last recorded cycle before k (last: none yet)
-    for (std::size_t k = 0; k < last; ++k) {
-      if (have_[k]) {
-        prev = k;
-        continue;
-      }
-      ++gaps;
-      std::size_t next = k + 1;
-      while (next < last && !have_[next]) ++next;
-      const CycleSample& b = samples_[next];
-      const CycleSample& a = prev < last ? samples_[prev] : b;
-      const double w = prev < last ? static_cast<double>(k - prev) / static_cast<double>(next - prev) : 0.0;
-      CycleSample& s = samples[k];
-      s = a;
-      s.t = static_cast<double>(k) * scenario_value_.dt;
-      s.q = (1 - w) * a.q + w * b.q;
-      s.qd = (1 - w) * a.qd + w * b.qd;
-      s.tau = (1 - w) * a.tau + w * b.tau;
-      s.p = (1 - w) * a.p + w * b.p;
-      s.p_d = (1 - w) * a.p_d + w * b.p_d;
-      s.v = (1 - w) * a.v + w * b.v;
-      s.R = a.R.slerp(w, b.R);
-      s.R_d = a.R_d.slerp(w, b.R_d);
-      for (int i = 0; i < kMaxRecordedRegions; ++i) s.factor[i] = (1 - w) * a.factor[i] + w * b.factor[i];
-    }
+    std::vector<unsigned char> have(have_.begin(), have_.begin() + static_cast<std::ptrdiff_t>(last));
+    const std::size_t gaps = fillGaps(samples, have, scenario_value_.dt);
     metrics_ = computeMetrics(metricsInputFor(scenario_value_, *model_, law_.value(), samples));
     if (gaps > 0 || last < samples_.size())
       std::cerr << "singularis: metrics '" << context().name << "': " << recorded << " of " << samples_.size()
                 << " cycles recorded, " << gaps << " gaps filled, " << overflow_ << " past the scenario's end\n";
+    if (switches_.repliesDropped() > 0)
+      std::cerr << "singularis: metrics '" << context().name << "': " << switches_.repliesDropped()
+                << " switch replies beyond the first " << SwitchFigures::maxReplies() << " not recorded\n";
     if (file_->empty()) return;
     const std::string tmp = *file_ + ".tmp";
     {
       std::ofstream out(tmp);
-      out << metricsToJson(*metrics_) << "\n";
+      out << switches_.appendTo(metricsToJson(*metrics_), audit_in_.bound()) << "\n";
       if (!out) throw std::runtime_error("cannot write the metrics to '" + *file_ + "'");
     }
     if (std::rename(tmp.c_str(), file_->c_str()) != 0)
@@ -157,6 +134,8 @@ class MetricsRecorder final : public Component {
   Input<msg::JointTorqueCommand> cmd_in_;
   Input<msg::TaskReference> ref_in_;
   Input<msg::RegionState> regions_in_;
+  Input<msg::CommandAudit> audit_in_;
+  Input<msg::SwitchReply> replies_in_;
   Parameter<std::string> scenario_, file_;
   EnumParameter law_;
   Scenario scenario_value_;
@@ -164,11 +143,11 @@ class MetricsRecorder final : public Component {
   std::optional<Data> data_;
   int frame_ = 0;
   Matrix6X J_;
-  VectorX q_;
   std::vector<CycleSample> samples_;
   std::vector<unsigned char> have_;
   std::uint64_t overflow_ = 0;
   std::optional<Metrics> metrics_;
+  SwitchFigures switches_;
 };
 
 }  // namespace

@@ -7,6 +7,14 @@
 // The published q is what the encoders measure (quantised at `encoder_counts` per motor
 // revolution; 0: exact); q̇ and the applied torque are exact. The optional `truth` output carries
 // the exact q, as a simulator's ground truth does, for the metrics component.
+//
+// The plant is also the independent witness of the command path: it counts, per command cycle,
+// every command that reached it (all of them, not only the one it applied) and from which
+// controller. A cycle settles 64 steps after its own (or at the last step): one with no command
+// at all counts in `cycles_without_command`, one with more than one in `cycles_with_two_commands`.
+// The optional `audit` output (CommandAudit) carries, per step, the applied command's source,
+// cycle and torque, the count of its cycle and the running totals (what the metrics component
+// turns into the run's switch figures).
 #include "common.hpp"
 #include "conversions.hpp"
 
@@ -14,7 +22,9 @@
 #include "singularis/model/sensors.hpp"
 #include "singularis/plant/plant.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <optional>
 
@@ -26,7 +36,11 @@ class OdePlant final : public Component {
  public:
   OdePlant() {
     const PlantConfig d;
-    declareInput(cmd_in_, "cmd", "joint torque command, N m");
+    PortOptions cmd_options;
+    cmd_options.depth = 16;  // every command between two steps is counted (two writers, late ones)
+    declareInput(cmd_in_, "cmd", "joint torque command, N m", cmd_options);
+    declareOutput(audit_out_, "audit", "per step: the applied command's source, cycle and torque, and the count of "
+                  "commands per cycle (CommandAudit)");
     declareOutput(state_out_, "state", "joint state (measured q, exact q̇ and applied torque)");
     declareOutput(truth_out_, "truth", "ground truth: the same joint state with the exact q (for metrics and tests; "
                   "no controller should read it)");
@@ -78,16 +92,24 @@ class OdePlant final : public Component {
 
   void onActivate() override {
     missing_ = late_ = 0;
+    without_ = two_ = source_changes_ = stragglers_ = 0;
+    settled_upto_ = 0;
+    tag_.fill(kNoCycle);
+    count_.fill(0);
+    last_source_[0] = '\0';
     plant_->reset(q0_value_, qd0_value_);
     publish();
   }
 
   UpdateCode update(const CycleInfo& cycle) noexcept override {
     const std::uint64_t step = plant_->output().step;
+    cmd_in_.forEachNew([this](const msg::JointTorqueCommand& c) { countArrival(c.stamp().cycle()); });
     StepCode code;
+    const msg::JointTorqueCommand* applied = nullptr;
     if (context().time_mode == TimeMode::kLockstep) {
       if (cycle.cycle != step) return UpdateCode::kSkipped;  // not the command of the current step
-      code = stepWith(cmd_in_.get());
+      applied = &cmd_in_.get();
+      code = stepWith(*applied);
     } else {
       // The command for this step is the one computed from the state of the previous cycle.
       if (!cmd_in_.fresh()) {
@@ -95,15 +117,79 @@ class OdePlant final : public Component {
         code = plant_->stepNoCommand();
       } else {
         if (cmd_in_.get().stamp().cycle() < step) ++late_;  // computed from an older state
-        code = stepWith(cmd_in_.get());
+        applied = &cmd_in_.get();
+        code = stepWith(*applied);
       }
     }
+    const bool last = cycles_ > 0 && plant_->output().step >= cycles_;
+    if (last)
+      settleUpTo(step);
+    else if (step >= kSettleLag)
+      settleUpTo(step - kSettleLag);
+    if (audit_out_.bound() && !writeAudit(step, applied)) return UpdateCode::kError;
     if (!publish()) return UpdateCode::kError;
     if (code == StepCode::kFault) return UpdateCode::kError;
-    return cycles_ > 0 && plant_->output().step >= cycles_ ? UpdateCode::kFinished : UpdateCode::kOk;
+    return last ? UpdateCode::kFinished : UpdateCode::kOk;
   }
 
  private:
+  static constexpr std::size_t kWindow = 256;      // command cycles tracked at once
+  static constexpr std::uint64_t kSettleLag = 64;  // steps after which a cycle's count is final
+  static constexpr std::uint64_t kNoCycle = ~std::uint64_t{0};
+
+  void countArrival(std::uint64_t c) noexcept {
+    if (c < settled_upto_ || c >= settled_upto_ + kWindow) {  // after its cycle settled (or absurd)
+      ++stragglers_;
+      return;
+    }
+    const std::size_t i = static_cast<std::size_t>(c % kWindow);
+    if (tag_[i] != c) {
+      tag_[i] = c;
+      count_[i] = 1;
+    } else if (count_[i] < 0xffff) {
+      ++count_[i];
+    }
+  }
+
+  std::uint16_t countOf(std::uint64_t c) const noexcept {
+    const std::size_t i = static_cast<std::size_t>(c % kWindow);
+    return tag_[i] == c ? count_[i] : 0;
+  }
+
+  void settleUpTo(std::uint64_t upto) noexcept {
+    for (std::uint64_t f = settled_upto_; f <= upto; ++f) {
+      const std::uint16_t n = countOf(f);
+      if (n == 0) ++without_;
+      if (n > 1) ++two_;
+      tag_[static_cast<std::size_t>(f % kWindow)] = kNoCycle;
+    }
+    if (upto + 1 > settled_upto_) settled_upto_ = upto + 1;
+  }
+
+  bool writeAudit(std::uint64_t step, const msg::JointTorqueCommand* applied) noexcept {
+    msg::CommandAudit& a = audit_out_.sample();
+    a.commands(countOf(step));
+    if (applied != nullptr) {
+      a.source(applied->source());
+      a.command_cycle(applied->stamp().cycle());
+      a.dof(applied->dof());
+      a.tau() = applied->tau();
+      if (last_source_[0] != '\0' && std::strncmp(last_source_, applied->source().c_str(), sizeof(last_source_)) != 0)
+        ++source_changes_;
+      {
+        const std::size_t len = ::strnlen(applied->source().c_str(), msg::NAME_LENGTH);
+        std::memcpy(last_source_, applied->source().c_str(), len);
+        last_source_[len] = '\0';
+      }
+    } else {
+      a.source("");
+    }
+    a.cycles_without_command(without_);
+    a.cycles_with_two_commands(two_);
+    a.source_changes(source_changes_);
+    return audit_out_.write(step, static_cast<double>(step) * plant_->config().dt);
+  }
+
   StepCode stepWith(const msg::JointTorqueCommand& c) noexcept {
     if (c.dof() != tau_.size()) return plant_->step(bad_size_);
     fromArray(c.tau(), tau_);
@@ -132,6 +218,12 @@ class OdePlant final : public Component {
 
   Input<msg::JointTorqueCommand> cmd_in_;
   Output<msg::JointState> state_out_, truth_out_;
+  Output<msg::CommandAudit> audit_out_;
+  std::array<std::uint64_t, kWindow> tag_{};
+  std::array<std::uint16_t, kWindow> count_{};
+  std::uint64_t settled_upto_ = 0;
+  std::uint64_t without_ = 0, two_ = 0, source_changes_ = 0, stragglers_ = 0;
+  char last_source_[msg::NAME_LENGTH + 1] = {};
   Parameter<std::string> urdf_, scenario_, q0_;
   Parameter<double> dt_, encoder_counts_, command_timeout_, duration_;
   Parameter<bool> friction_, limits_;
@@ -149,7 +241,10 @@ class OdePlant final : public Component {
             {"hold_steps", static_cast<double>(c.hold_steps)},
             {"timeout_hold_steps", static_cast<double>(c.timeout_hold_steps)},
             {"nonfinite_commands", static_cast<double>(c.nonfinite_commands)},
-            {"saturated_steps", static_cast<double>(c.saturated_steps)}};
+            {"saturated_steps", static_cast<double>(c.saturated_steps)},
+            {"cycles_without_command", static_cast<double>(without_)},
+            {"cycles_with_two_commands", static_cast<double>(two_)},
+            {"source_changes", static_cast<double>(source_changes_)}};
   }
 };
 

@@ -1,5 +1,17 @@
 // osc_controller: ModelState + RegionState + TaskReference in -> JointTorqueCommand out
 // (OperationalSpaceController with the law named by the `law` parameter).
+//
+// Taking over at a switch (bumpless transfer): the law itself holds no integrator; its memory of
+// the regions (exit damping, entry times) is reset by onActivate and rebuilt from the live region
+// state at the first update. What would still jump is the torque: two laws give different torques
+// at the same state (inside a singular region they differ by design). So at a take-over the
+// controller reads the torque the plant applied in the last step (`state`: the plant's joint
+// state, tau_applied) and adds the difference d0 = tau_applied - tau_law(k) to its output, faded
+// out over `transfer_time` with a quintic smoothstep: tau(k) = tau_applied, and from there the
+// output moves to the new law's torque with zero slope and curvature at both ends of the fade
+// (industrial bumpless transfer: the incoming controller starts from the actuator's value).
+// Without `state` bound, or with transfer_time 0, the new law's torque is used at once.
+// A controller activated when the deployment starts does not fade: there is nothing to take over.
 #include "common.hpp"
 #include "conversions.hpp"
 
@@ -17,6 +29,8 @@ class OscController final : public Component {
     declareInput(model_in_, "model", "model state");
     declareInput(regions_in_, "regions", "singular regions");
     declareInput(ref_in_, "ref", "task reference");
+    declareInput(state_in_, "state", "joint state from the plant (its tau_applied starts a bumpless take-over)",
+                 PortOptions::optionalInput());
     declareOutput(cmd_out_, "cmd", "joint torque command, N m", PortOptions::commandOutput());
     declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
     declareParameter(law_, "law", controlLawName(d.law), controlLawNames(), "control law");
@@ -32,6 +46,9 @@ class OscController final : public Component {
                      "compensate the modelled joint friction");
     declareParameter(torque_limit_fraction_, "torque_limit_fraction", d.torque_limit_fraction,
                      "clamp at this fraction of the effort limits (0: off)", Range<double>::between(0.0, 1.0));
+    declareParameter(transfer_time_, "transfer_time", 0.3,
+                     "s over which the torque applied before a take-over is faded into this law's (0: no fade)",
+                     Range<double>::between(0.0, 10.0));
   }
 
   void onConfigure() override {
@@ -51,9 +68,19 @@ class OscController final : public Component {
     rs_ = RegionState();
     sizeRegionState(rs_, dof_);
     tau_ = VectorX::Zero(dof_);
+    tau_applied_ = VectorX::Zero(dof_);
+    offset_ = VectorX::Zero(dof_);
     cmd_out_.sample().source(name());
   }
-  void onActivate() override { controller_->reset(); }
+  void onActivate() override {
+    controller_->reset();
+    fading_ = take_over_ = false;
+  }
+  void onTakeOver(const CycleInfo&) noexcept override {
+    const msg::JointState& s = state_in_.get();
+    take_over_ = *transfer_time_ > 0.0 && state_in_.valid() && s.dof() == dof_;
+    if (take_over_) fromArray(s.tau_applied(), tau_applied_);
+  }
 
   UpdateCode update(const CycleInfo& cycle) noexcept override {
     const msg::ModelState& m = model_in_.get();
@@ -62,6 +89,21 @@ class OscController final : public Component {
     fromMsg(regions_in_.get(), rs_);
     fromMsg(ref_in_.get(), ref_);
     controller_->update(cycle.time, ms_, rs_, ref_, tau_, cs_);
+    if (take_over_) {
+      take_over_ = false;
+      offset_ = tau_applied_ - tau_;
+      fade_start_ = cycle.time;
+      fading_ = offset_.allFinite();
+    }
+    if (fading_) {
+      const double x = (cycle.time - fade_start_) / *transfer_time_;
+      if (x >= 1.0) {
+        fading_ = false;
+      } else {
+        const double w = 1.0 - x * x * x * (10.0 + x * (-15.0 + 6.0 * x));  // 1 - quintic smoothstep
+        tau_ += w * offset_;
+      }
+    }
     toMsg(tau_, cs_, cmd_out_.sample());
     return cmd_out_.write() ? UpdateCode::kOk : UpdateCode::kError;
   }
@@ -70,11 +112,13 @@ class OscController final : public Component {
   Input<msg::ModelState> model_in_;
   Input<msg::RegionState> regions_in_;
   Input<msg::TaskReference> ref_in_;
+  Input<msg::JointState> state_in_;
   Output<msg::JointTorqueCommand> cmd_out_;
   Parameter<std::string> urdf_;
   EnumParameter law_;
   Parameter<double> kp_position_, kv_position_, kp_orientation_, kv_orientation_, null_damping_, torque_limit_fraction_;
   Parameter<bool> friction_compensation_;
+  Parameter<double> transfer_time_;
   std::optional<Model> model_;
   std::optional<OperationalSpaceController> controller_;
   int dof_ = 0;
@@ -83,6 +127,10 @@ class OscController final : public Component {
   TaskReference ref_;
   ControllerStatus cs_;
   VectorX tau_;
+  // Take-over: the torque applied before it, and the offset being faded out since fade_start_.
+  VectorX tau_applied_, offset_;
+  bool take_over_ = false, fading_ = false;
+  double fade_start_ = 0.0;
 };
 
 }  // namespace

@@ -30,7 +30,10 @@
 //   a hook that throws, or update() returning kError --> Error (onError() is called)
 //
 // A component may stay Inactive for a whole run (a controller loaded for a later switch): its
-// inputs are still received, so onActivate() sees the live state and can start bumplessly.
+// inputs are still received, so onActivate() sees the live state and can start bumplessly. When a
+// switch activates a member of a switch group, onActivate() runs first off the real-time threads
+// (it may throw: the switch is then refused and nothing changes), then onTakeOver() in the
+// component's thread right before its first update() at the switch cycle.
 //
 // Hooks may throw (the runtime reports the message with the component's name and moves it to
 // Error). update() is noexcept and must follow the real-time discipline: no allocation, no lock,
@@ -97,6 +100,13 @@ class Component {
   virtual void onDeactivate() {}
   virtual void onCleanup() {}
   virtual void onError() noexcept {}
+  // A switch made this component the active member of its switch group (see runtime.hpp,
+  // Runtime::requestSwitch): called by its own thread right before the first update() of the
+  // switch cycle, with that cycle's inputs selected, so that it can take over bumplessly from the
+  // live inputs (the torque the plant applied last, its filters' state). onActivate() has run
+  // before, off the real-time threads, while the outgoing member was still in charge. Real-time:
+  // no allocation, no throw.
+  virtual void onTakeOver(const CycleInfo& cycle) noexcept { (void)cycle; }
 
   // One cycle. Real-time: never throws, never allocates.
   virtual UpdateCode update(const CycleInfo& cycle) noexcept = 0;

@@ -25,7 +25,7 @@
 namespace singularis::framework {
 
 // Bumped when the Component, port or registry layout changes incompatibly.
-inline constexpr int kPluginAbiVersion = 1;
+inline constexpr int kPluginAbiVersion = 2;  // 2: Component::onTakeOver
 
 // A plugin that cannot be found or loaded, or a registration conflict; the message names the library.
 class PluginError : public std::runtime_error {

@@ -18,6 +18,16 @@
 // No DDS listener is used, so no DDS thread runs component code or copies into component state.
 // Lifecycle transitions requested while running (activate, deactivate) are applied by the
 // component's thread at a cycle boundary: before the first cycle >= the requested one.
+//
+// Switch groups (components with group="..." in one process, normally the controllers writing one
+// command topic, exactly one of them active): requestSwitch() (and the switch service, the same
+// call behind the DDS topics singularis/switch/request and /reply) validates a switch off the
+// real-time threads, runs the incoming member's onActivate() there, and then posts the switch in
+// one atomic word per group. The first member thread to start a cycle after that fixes the switch
+// cycle k: the first cycle that no member has started yet. Every member decides, at the start of
+// each cycle c, who is active at c from that word alone (c >= k: the incoming member, else the
+// outgoing one), so the outgoing member computes every cycle before k and the incoming one every
+// cycle from k on: one command per cycle, never zero, never two, with no lock on the cycle path.
 #pragma once
 
 #include "singularis/framework/deployment.hpp"
@@ -52,10 +62,49 @@ struct RuntimeOptions {
   // Seconds of deployment time (cycle time: simulated in lockstep, since the epoch in realtime)
   // after which no component runs a cycle; overrides the deployment's `duration`. 0: no limit.
   std::optional<double> duration;
+  // Readers outside the deployment that every writer must match before the first cycle (a
+  // recorder started with the deployment: singularis deploy --record), on top of the declared ones.
+  int extra_readers = 0;
   // Polled while start() waits for the other processes: true stops the start (a signal arrived).
   std::function<bool()> cancelled;
   // Where warnings are written (default std::cerr).
   std::ostream* log = nullptr;
+  // Lockstep: wait() reports kError when no component of the process has run a cycle for this
+  // long after the first one (a cycle that never completes, e.g. a command that never comes,
+  // would otherwise hang the run). < 0: 30 s in lockstep, off in realtime; 0: off.
+  double stall_timeout = -1.0;
+};
+
+// A switch between members of switch groups (Runtime::requestSwitch).
+struct SwitchSpec {
+  std::vector<std::string> activate;    // members to make active (one per group)
+  std::vector<std::string> deactivate;  // members to make inactive: each must be the active member of
+                                        // a group in which another member is activated
+  bool strict = true;                   // all or nothing; false: do what can be done
+  double timeout = 2.0;                 // s to wait for the group's threads to apply it
+};
+
+struct SwitchOutcome {
+  bool done = false;                                // the whole request was done
+  std::vector<std::string> activated, deactivated;  // what was done
+  std::uint64_t requested_cycle = 0;  // the last cycle the group had started when the switch was posted
+  std::uint64_t effective_cycle = 0;  // the incoming member's first cycle (the first group switched)
+  double latency = 0.0;               // s, from the request's arrival to the start of that cycle's update
+  std::string reason;                 // why (part of) it was refused; empty when done
+};
+
+// One switch that was made.
+struct SwitchRecord {
+  std::string group, from, to;
+  std::uint64_t requested_cycle = 0, effective_cycle = 0;
+  double latency = 0.0;  // s, see SwitchOutcome
+};
+
+// A switch group of the process: who is active, since when, how many switches.
+struct SwitchGroupReport {
+  std::string name, active;
+  std::uint64_t active_since_cycle = 0;
+  std::uint64_t switches = 0;
 };
 
 // What a component did, for the end-of-run report and the status topic. Times in s.
@@ -70,6 +119,9 @@ struct ComponentReport {
   std::uint64_t samples_received = 0, samples_overwritten = 0;
   std::uint64_t last_cycle = 0;
   std::uint64_t activations = 0;
+  std::string group;                    // switch group ("": none)
+  std::uint64_t state_since_cycle = 0;   // the cycle at which it entered its state
+  std::uint64_t active_since_cycle = 0;  // the cycle of its last activation (a switch's effective cycle)
   std::string error;  // the last error message, if any
   std::vector<std::pair<std::string, double>> counters;  // Component::counters(), once stopped
 };
@@ -114,8 +166,22 @@ class Runtime {
   // Lifecycle transitions at a cycle boundary: the component's thread applies it before running
   // the first cycle >= at_cycle (0: the next cycle). Thread-safe; false if the component is
   // unknown, not in a state that allows it, or a transition is already pending.
+  // (These bypass the switch groups' bookkeeping: for members of a switch group use requestSwitch.)
   bool requestActivate(const std::string& component, std::uint64_t at_cycle = 0);
   bool requestDeactivate(const std::string& component, std::uint64_t at_cycle = 0);
+
+  // Switches members of switch groups at a cycle boundary (see the header comment). Blocks until
+  // the group's threads have applied it, it is refused, or spec.timeout passes. Thread-safe (one
+  // switch at a time); not for a real-time thread. Refusals (nothing changes under STRICT): an
+  // unknown component, one of another process or of no switch group, a member already active (or
+  // not active, to deactivate), two members of one group, a deactivation without an activation in
+  // its group (the command topic would have no writer), a previous switch of the group not yet
+  // applied, an onActivate() that throws, no cycle run within the timeout. `arrival_ns`
+  // (CLOCK_MONOTONIC; 0: now) is when the request arrived, for the latency.
+  SwitchOutcome requestSwitch(const SwitchSpec& spec, std::int64_t arrival_ns = 0);
+  // Every switch made so far, in order, and the process's switch groups.
+  std::vector<SwitchRecord> switchLog() const;
+  std::vector<SwitchGroupReport> switchGroups() const;
 
   LifecycleState state(const std::string& component) const;
   // The component instance (for tests and tools; do not call into it while it runs).
@@ -129,7 +195,15 @@ class Runtime {
   std::unique_ptr<Impl> impl_;
 };
 
-// The report as an aligned text table (one row per component).
+// The report as an aligned text table (one row per component), followed by one line per switch
+// group: its active member, since which cycle, and how many switches were made.
 std::string formatReport(const std::vector<ComponentReport>& report);
+
+// The CLOCK_MONOTONIC time, ns (the clock of RuntimeOptions::epoch_ns and requestSwitch).
+std::int64_t monotonicNowNs() noexcept;
+
+// Names of the switch service's topics (types SwitchRequest and SwitchReply of ControllerSwitch.idl).
+inline constexpr const char* kSwitchRequestTopic = "singularis/switch/request";
+inline constexpr const char* kSwitchReplyTopic = "singularis/switch/reply";
 
 }  // namespace singularis::framework

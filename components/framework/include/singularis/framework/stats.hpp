@@ -48,6 +48,7 @@ struct ComponentStats {
   std::atomic<double> last_time{0.0};
   std::atomic<std::uint64_t> state_since_cycle{0};
   std::atomic<std::uint64_t> activations{0};
+  std::atomic<std::uint64_t> active_since_cycle{0};  // the cycle of the last activation
 
   // Single-writer increment (the component's thread).
   static void bump(std::atomic<std::uint64_t>& c, std::uint64_t n = 1) noexcept {

@@ -62,6 +62,7 @@ SINGULARIS_DECLARE_TOPIC_TYPE(msg::TrajectoryGoal)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::ComponentStatus)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::SwitchRequest)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::SwitchReply)
+SINGULARIS_DECLARE_TOPIC_TYPE(msg::CommandAudit)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::ProcessState)
 
 // The types of idl/, in the order of the IDL files.

@@ -1,0 +1,93 @@
+// Recording DDS traffic to MCAP (singularis record, singularis deploy --record).
+//
+// The recorder has its own participant. For every topic it records it creates one DataReader of
+// the RawType (the sample exactly as DDS delivered it), and writes each sample as an MCAP Message:
+// log time = the reception timestamp, publish time = the writer's source timestamp, the payload
+// with its encapsulation header; the channel carries the DDS type name and the schema is the
+// self-contained IDL text of the type (omgidl). Topics are found two ways: declared up front
+// (a deployment's topics, so that the readers exist and match before the first cycle), and
+// discovered (every writer the participant discovers on a topic the filter accepts, at any time).
+//
+// Reader QoS follows the writers: RELIABLE and KEEP_ALL when the writer is reliable (a lockstep
+// loop then waits for the recorder instead of losing samples), BEST_EFFORT with a deep history
+// when it is best effort (a realtime loop never waits for the recorder). Samples lost anyway are
+// found from the writers' sequence numbers and counted per topic, printed at the end and written
+// into the file's metadata ("singularis.recording").
+//
+// Threads: discovery callbacks only queue the new topic; one recorder thread creates readers,
+// waits on all of them with a WaitSet, takes every sample and writes the file.
+#pragma once
+
+#include "singularis/mcap/types.hpp"
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace singularis::record {
+
+struct TopicFilter {
+  bool all = true;
+  std::vector<std::string> names;     // exact topic names
+  std::vector<std::string> patterns;  // shell globs (fnmatch), e.g. "joint_*"
+  bool accepts(const std::string& topic) const;
+  // "all", or the names and patterns: for messages.
+  std::string describe() const;
+};
+
+// A topic to subscribe from the start.
+struct KnownTopic {
+  std::string name;
+  std::string dds_type;  // e.g. "singularis::msg::JointState"
+  bool reliable = true;  // the writers' reliability
+};
+
+struct RecorderOptions {
+  int domain = 0;
+  std::string output;  // the MCAP file
+  TopicFilter filter;
+  std::vector<KnownTopic> known;
+  mcap::Compression compression = mcap::Compression::Zstd;
+  std::size_t chunk_size = 1024 * 1024;
+  // Metadata records written at the start (e.g. the deployment that is recorded).
+  std::vector<mcap::Metadata> metadata;
+  std::ostream* log = nullptr;  // warnings (default std::cerr)
+};
+
+struct TopicCounts {
+  std::string topic, dds_type;
+  std::uint64_t messages = 0, bytes = 0, lost = 0;
+  std::uint64_t writers = 0;  // distinct writers seen
+};
+
+class Recorder {
+ public:
+  explicit Recorder(RecorderOptions options);
+  ~Recorder();
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  // Opens the file, creates the participant and the readers of the known topics, starts the
+  // recorder thread. Throws std::runtime_error (file, DDS) with a message naming what failed.
+  void start();
+  // Readers of known topics that have matched at least one writer / all known topics.
+  std::size_t knownTopicsMatched() const;
+  // Takes what the readers still hold, writes the per-topic counts as metadata, completes the file
+  // (summary, footer). Idempotent.
+  void stop();
+
+  std::vector<TopicCounts> counts() const;
+  // Topics seen but not recorded, with why (a type with no IDL description, ...).
+  std::vector<std::string> problems() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The counts as an aligned text table.
+std::string formatCounts(const std::vector<TopicCounts>& counts);
+
+}  // namespace singularis::record

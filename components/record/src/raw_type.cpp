@@ -1,0 +1,52 @@
+#include "singularis/record/raw_type.hpp"
+
+#include "singularis/framework/topic_type.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+namespace singularis::record {
+
+RawType::RawType(const std::string& dds_name, std::uint32_t max_serialized_size) {
+  setName(dds_name.c_str());
+  m_typeSize = max_serialized_size;
+  m_isGetKeyDefined = false;
+}
+
+bool RawType::serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) {
+  const auto* s = static_cast<const RawSample*>(data);
+  if (s->bytes.size() < 4 || s->bytes.size() > payload->max_size) return false;
+  std::memcpy(payload->data, s->bytes.data(), s->bytes.size());
+  payload->length = static_cast<std::uint32_t>(s->bytes.size());
+  // The second byte of the encapsulation header says the byte order (CDR_BE 0, CDR_LE 1).
+  payload->encapsulation = s->bytes[1] == 0 ? CDR_BE : CDR_LE;
+  return true;
+}
+
+bool RawType::deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) {
+  auto* s = static_cast<RawSample*>(data);
+  s->bytes.assign(payload->data, payload->data + payload->length);
+  return true;
+}
+
+std::function<std::uint32_t()> RawType::getSerializedSizeProvider(void* data) {
+  return [data]() { return static_cast<std::uint32_t>(static_cast<const RawSample*>(data)->bytes.size()); };
+}
+
+void* RawType::createData() { return new RawSample(); }
+
+void RawType::deleteData(void* data) { delete static_cast<RawSample*>(data); }
+
+bool RawType::getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) { return false; }
+
+std::uint32_t maxSerializedSize(const std::string& dds_name) {
+  for (const framework::TopicType* t : framework::builtinTopicTypes()) {
+    if (t->dds_name != dds_name) continue;
+    const std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support(t->make_support());
+    return support->m_typeSize;
+  }
+  return 0;
+}
+
+}  // namespace singularis::record

@@ -1,0 +1,348 @@
+#include "singularis/record/recorder.hpp"
+
+#include "singularis/mcap/writer.hpp"
+#include "singularis/msg/idl_text.hpp"
+#include "singularis/record/raw_type.hpp"
+#include "participant.hpp"
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
+#include <fnmatch.h>
+
+#include <atomic>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace singularis::record {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+bool TopicFilter::accepts(const std::string& topic) const {
+  if (all) return true;
+  for (const std::string& n : names)
+    if (n == topic) return true;
+  for (const std::string& p : patterns)
+    if (fnmatch(p.c_str(), topic.c_str(), 0) == 0) return true;
+  return false;
+}
+
+std::string TopicFilter::describe() const {
+  if (all) return "all topics";
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  for (const std::string& p : patterns) s += (s.empty() ? "" : ", ") + p;
+  return s;
+}
+
+namespace {
+
+std::uint64_t toNs(const eprosima::fastrtps::rtps::Time_t& t) {
+  return static_cast<std::uint64_t>(t.seconds()) * 1000000000ULL + t.nanosec();
+}
+
+struct Track {
+  std::string topic, dds_type;
+  bool reliable = true;
+  fdds::Topic* dds_topic = nullptr;
+  fdds::DataReader* reader = nullptr;
+  std::uint16_t channel = 0;
+  std::uint32_t sequence = 0;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::int64_t> last_seq;  // per writer
+  TopicCounts counts;
+};
+
+}  // namespace
+
+struct Recorder::Impl : public fdds::DomainParticipantListener {
+  RecorderOptions opt;
+  std::ostream& log;
+  mcap::Writer file;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::map<std::string, std::unique_ptr<Track>> tracks;  // by topic
+  std::set<std::string> registered_types;
+  std::map<std::string, std::uint16_t> schemas;  // dds type -> schema id
+  std::vector<std::string> problem_list;
+  std::set<std::string> refused;  // topics already reported as not recordable
+
+  fdds::WaitSet waitset;
+  fdds::GuardCondition wake;
+  std::thread thread;
+  std::atomic<bool> stopping{false};
+  bool started = false, stopped = false;
+
+  mutable std::mutex mutex;  // guards `discovered`, `problem_list`, the counts copy
+  std::vector<KnownTopic> discovered;
+
+  explicit Impl(RecorderOptions o) : opt(std::move(o)), log(opt.log ? *opt.log : std::cerr) {}
+
+  // Discovery thread: queue the topic; the recorder thread creates its reader.
+  void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    KnownTopic t;
+    t.name = info.info.topicName().to_string();
+    t.dds_type = info.info.typeName().to_string();
+    t.reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
+    if (!opt.filter.accepts(t.name)) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      discovered.push_back(t);
+    }
+    wake.set_trigger_value(true);
+  }
+
+  void problem(const std::string& topic, const std::string& what) {
+    if (!refused.insert(topic).second) return;
+    const std::string p = "topic '" + topic + "': " + what;
+    log << "singularis record: " << p << "\n";
+    std::lock_guard<std::mutex> lock(mutex);
+    problem_list.push_back(p);
+  }
+
+  // Creates the reader of a topic (recorder thread, or start() before the thread runs).
+  void addTopic(const KnownTopic& t) {
+    auto it = tracks.find(t.name);
+    if (it != tracks.end()) {
+      if (it->second->reliable && !t.reliable)
+        problem(t.name + " (writer)", "a best-effort writer appeared on a topic recorded with a reliable reader: its "
+                                      "samples are not recorded (record realtime and lockstep topics separately)");
+      return;
+    }
+    const std::uint32_t bound = maxSerializedSize(t.dds_type);
+    const std::string idl = msg::idlText(t.dds_type);
+    if (bound == 0 || idl.empty()) {
+      problem(t.name, "type '" + t.dds_type + "' is not a Singularis type: the recorder cannot describe it "
+                      "(no IDL text), so it is not recorded");
+      return;
+    }
+    if (registered_types.insert(t.dds_type).second) {
+      fdds::TypeSupport support(new RawType(t.dds_type, bound));
+      if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("Fast DDS could not register type '" + t.dds_type + "'");
+    }
+    auto track = std::make_unique<Track>();
+    track->topic = t.name;
+    track->dds_type = t.dds_type;
+    track->reliable = t.reliable;
+    track->counts.topic = t.name;
+    track->counts.dds_type = t.dds_type;
+    track->dds_topic = participant->create_topic(t.name, t.dds_type, fdds::TOPIC_QOS_DEFAULT);
+    if (track->dds_topic == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + t.name + "'");
+    fdds::DataReaderQos q = subscriber->get_default_datareader_qos();
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    // Data-sharing off: the raw type is not bounded to Fast DDS, and a data-sharing reader of it did
+    // not receive anything in a trial (bench_record hung); the writers reach us through SHM or UDP.
+    q.data_sharing().off();
+    q.resource_limits().max_instances = 1;
+    if (t.reliable) {
+      q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+      q.resource_limits().max_samples = 4096;
+      q.resource_limits().max_samples_per_instance = 4096;
+    } else {
+      q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+      q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 4096;
+      q.resource_limits().max_samples = 4096;
+      q.resource_limits().max_samples_per_instance = 4096;
+    }
+    q.resource_limits().allocated_samples = 256;
+    // Acknowledge a heartbeat at once (5 ms by default): a flow-controlled writer (lockstep, a
+    // replay) waits for these acknowledgements, so their delay is the recording's pace.
+    q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    track->reader = subscriber->create_datareader(track->dds_topic, q, nullptr, fdds::StatusMask::none());
+    if (track->reader == nullptr) throw std::runtime_error("Fast DDS could not create a reader on '" + t.name + "'");
+    fdds::StatusCondition& c = track->reader->get_statuscondition();
+    c.set_enabled_statuses(fdds::StatusMask::data_available());
+    waitset.attach_condition(c);
+
+    auto sc = schemas.find(t.dds_type);
+    if (sc == schemas.end()) sc = schemas.emplace(t.dds_type, file.add_schema(t.dds_type, "omgidl", idl)).first;
+    track->channel = file.add_channel(sc->second, t.name, "cdr",
+                                      {{"dds_type", t.dds_type}, {"reliability", t.reliable ? "RELIABLE" : "BEST_EFFORT"}});
+    std::lock_guard<std::mutex> lock(mutex);  // knownTopicsMatched() reads the map from another thread
+    tracks.emplace(t.name, std::move(track));
+  }
+
+  // Takes every sample every reader holds into the file, in batches (one lock of the reader's
+  // history per batch, samples loaned, not copied). Returns the number taken.
+  std::size_t takeAll(RawSample&) {
+    std::size_t n = 0;
+    for (auto& [name, t] : tracks) {
+      while (true) {
+        fdds::LoanableSequence<RawSample> data;
+        fdds::SampleInfoSeq infos;
+        if (t->reader->take(data, infos, 256) != ReturnCode_t::RETCODE_OK) break;
+        for (fdds::LoanableCollection::size_type i = 0; i < infos.length(); ++i) {
+          const fdds::SampleInfo& info = infos[i];
+          if (!info.valid_data) continue;
+          const RawSample& sample = data[i];
+          ++n;
+          const auto& guid = info.sample_identity.writer_guid();
+          const std::int64_t seq = info.sample_identity.sequence_number().to64long();
+          auto [it, fresh] = t->last_seq.emplace(guid, seq);
+          if (fresh) {
+            ++t->counts.writers;
+          } else {
+            if (seq > it->second + 1) t->counts.lost += static_cast<std::uint64_t>(seq - it->second - 1);
+            it->second = seq;
+          }
+          file.write(t->channel, t->sequence++, toNs(info.reception_timestamp), toNs(info.source_timestamp),
+                     sample.bytes.data(), sample.bytes.size());
+          ++t->counts.messages;
+          t->counts.bytes += sample.bytes.size();
+        }
+        t->reader->return_loan(data, infos);
+      }
+    }
+    return n;
+  }
+
+  void run() {
+    RawSample sample;
+    sample.bytes.reserve(1 << 16);
+    fdds::ConditionSeq active;
+    const eprosima::fastrtps::Duration_t timeout(0, 20000000u);
+    try {
+      while (!stopping.load()) {
+        std::vector<KnownTopic> fresh;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          fresh.swap(discovered);
+        }
+        for (const KnownTopic& t : fresh) addTopic(t);
+        wake.set_trigger_value(false);
+        if (takeAll(sample) == 0) waitset.wait(active, timeout);
+      }
+      takeAll(sample);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      problem_list.push_back(std::string("recording stopped: ") + e.what());
+      log << "singularis record: recording stopped: " << e.what() << "\n";
+    }
+  }
+};
+
+Recorder::Recorder(RecorderOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+Recorder::~Recorder() {
+  try {
+    stop();
+  } catch (const std::exception& e) {
+    impl_->log << "singularis record: " << e.what() << "\n";
+  }
+}
+
+void Recorder::start() {
+  Impl& m = *impl_;
+  if (m.started) return;
+  mcap::WriterOptions wo;
+  wo.profile = "";
+  wo.library = "singularis record";
+  wo.compression = m.opt.compression;
+  wo.chunk_size = m.opt.chunk_size;
+  m.file.open(m.opt.output, wo);
+  for (const mcap::Metadata& md : m.opt.metadata) m.file.add_metadata(md.name, md.metadata);
+
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const fdds::DomainParticipantQos pqos = detail::toolParticipantQos("singularis/record");
+  m.participant = factory->create_participant(static_cast<fdds::DomainId_t>(m.opt.domain), pqos, &m,
+                                              fdds::StatusMask::none());
+  if (m.participant == nullptr)
+    throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(m.opt.domain));
+  m.subscriber = m.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (m.subscriber == nullptr) throw std::runtime_error("Fast DDS could not create a subscriber");
+  m.waitset.attach_condition(m.wake);
+  for (const KnownTopic& t : m.opt.known)
+    if (m.opt.filter.accepts(t.name)) m.addTopic(t);
+  m.started = true;
+  m.thread = std::thread([&m] { m.run(); });
+}
+
+std::size_t Recorder::knownTopicsMatched() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::size_t n = 0;
+  for (const KnownTopic& t : impl_->opt.known) {
+    const auto it = impl_->tracks.find(t.name);
+    if (it == impl_->tracks.end()) continue;
+    fdds::SubscriptionMatchedStatus st;
+    it->second->reader->get_subscription_matched_status(st);
+    if (st.current_count > 0) ++n;
+  }
+  return n;
+}
+
+void Recorder::stop() {
+  Impl& m = *impl_;
+  if (!m.started || m.stopped) return;
+  m.stopped = true;
+  m.stopping.store(true);
+  m.wake.set_trigger_value(true);
+  if (m.thread.joinable()) m.thread.join();
+  mcap::KeyValueMap md;
+  std::uint64_t lost = 0;
+  for (const auto& [name, t] : m.tracks) {
+    md["lost/" + name] = std::to_string(t->counts.lost);
+    md["messages/" + name] = std::to_string(t->counts.messages);
+    lost += t->counts.lost;
+  }
+  md["lost_total"] = std::to_string(lost);
+  md["filter"] = m.opt.filter.describe();
+  for (std::size_t i = 0; i < m.problem_list.size(); ++i) md["problem/" + std::to_string(i)] = m.problem_list[i];
+  m.file.add_metadata("singularis.recording", md);
+  for (auto& [name, t] : m.tracks) {
+    m.waitset.detach_condition(t->reader->get_statuscondition());
+  }
+  m.waitset.detach_condition(m.wake);
+  if (m.participant != nullptr) {
+    m.participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+    m.participant = nullptr;
+  }
+  m.file.close();
+}
+
+std::vector<TopicCounts> Recorder::counts() const {
+  std::vector<TopicCounts> v;
+  if (!impl_->stopped) return v;  // the recorder thread owns them while running
+  for (const auto& [name, t] : impl_->tracks) v.push_back(t->counts);
+  return v;
+}
+
+std::vector<std::string> Recorder::problems() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->problem_list;
+}
+
+std::string formatCounts(const std::vector<TopicCounts>& counts) {
+  std::ostringstream o;
+  o << std::left << std::setw(28) << "topic" << std::setw(36) << "type" << std::right << std::setw(10) << "messages"
+    << std::setw(12) << "MB" << std::setw(8) << "lost" << std::setw(9) << "writers"
+    << "\n";
+  for (const TopicCounts& c : counts)
+    o << std::left << std::setw(28) << c.topic << std::setw(36) << c.dds_type << std::right << std::setw(10)
+      << c.messages << std::setw(12) << std::fixed << std::setprecision(3) << static_cast<double>(c.bytes) / 1e6
+      << std::setw(8) << c.lost << std::setw(9) << c.writers << "\n";
+  return o.str();
+}
+
+}  // namespace singularis::record

@@ -1,0 +1,207 @@
+#include "singularis/record/replayer.hpp"
+
+#include "participant.hpp"
+#include "singularis/mcap/reader.hpp"
+#include "singularis/framework/topic_type.hpp"
+
+#include <cstring>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <time.h>
+
+#include <chrono>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+namespace singularis::record {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+struct Out {
+  fdds::DataWriter* writer = nullptr;
+  // The generated type decodes the recorded bytes and the writer encodes them again: CDR is
+  // deterministic, so the bytes sent are the bytes recorded (tests/record checks it end to end).
+  std::shared_ptr<fdds::TopicDataType> codec;
+  std::shared_ptr<void> data;
+  bool reliable = true;
+  int since_ack = 0;
+  TopicCounts counts;
+};
+
+}  // namespace
+
+ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
+  std::ostream& log = o.log ? *o.log : std::cerr;
+  mcap::Reader reader(o.input);
+  if (!reader.status().complete() && !reader.status().stop_reason.empty())
+    log << "singularis replay: " << o.input << ": incomplete file (" << reader.status().stop_reason
+        << "); replaying what can be read\n";
+  // Which channels, and check that every named topic is in the file.
+  std::map<std::uint16_t, const mcap::Channel*> chosen;
+  std::set<std::string> topics_in_file;
+  for (const auto& [id, ch] : reader.channels()) {
+    topics_in_file.insert(ch.topic);
+    if (o.filter.accepts(ch.topic)) chosen[id] = &ch;
+  }
+  for (const std::string& n : o.filter.names)
+    if (!topics_in_file.count(n)) {
+      std::string all;
+      for (const std::string& t : topics_in_file) all += (all.empty() ? "" : ", ") + t;
+      throw std::runtime_error(o.input + ": no topic '" + n + "' in the recording (its topics: " + all + ")");
+    }
+  if (chosen.empty()) throw std::runtime_error(o.input + ": no recorded topic matches " + o.filter.describe());
+
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const fdds::DomainParticipantQos pqos = detail::toolParticipantQos("singularis/replay");
+  fdds::DomainParticipant* participant = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), pqos);
+  if (participant == nullptr) throw std::runtime_error("Fast DDS could not create a participant");
+  struct Cleanup {
+    fdds::DomainParticipant* p;
+    ~Cleanup() {
+      p->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
+    }
+  } cleanup{participant};
+  fdds::Publisher* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  std::map<std::uint16_t, Out> outs;
+  std::set<std::string> types;
+  for (const auto& [id, ch] : chosen) {
+    auto t = ch->metadata.find("dds_type");
+    const std::string dds_type = t != ch->metadata.end() ? t->second : reader.schemas().at(ch->schema_id).name;
+    const framework::TopicType* type = nullptr;
+    for (const framework::TopicType* t : framework::builtinTopicTypes())
+      if (t->dds_name == dds_type) type = t;
+    if (type == nullptr)
+      throw std::runtime_error(o.input + ": topic '" + ch->topic + "': type '" + dds_type +
+                               "' is not a Singularis type; it cannot be replayed");
+    if (types.insert(dds_type).second) {
+      fdds::TypeSupport support(type->make_support());
+      support.register_type(participant);
+    }
+    fdds::Topic* topic = participant->create_topic(ch->topic, dds_type, fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataWriterQos q = publisher->get_default_datawriter_qos();
+    const auto r = ch->metadata.find("reliability");
+    const bool reliable = r == ch->metadata.end() || r->second == "RELIABLE";
+    q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    q.data_sharing().off();
+    q.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(10, 0);
+    q.history().kind = reliable ? fdds::KEEP_ALL_HISTORY_QOS : fdds::KEEP_LAST_HISTORY_QOS;
+    q.history().depth = 1024;
+    q.resource_limits().max_samples = 1024;
+    q.resource_limits().max_instances = 1;
+    q.resource_limits().max_samples_per_instance = 1024;
+    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    // Acknowledgements come back after heartbeats: ask for them often, so that the flow control
+    // below waits milliseconds, not the default 3 s.
+    q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5000000u);
+    Out out;
+    out.reliable = reliable;
+    out.codec.reset(type->make_support());
+    {
+      fdds::TopicDataType* codec = out.codec.get();
+      out.data = std::shared_ptr<void>(codec->createData(), [codec](void* p) { codec->deleteData(p); });
+    }
+    out.writer = publisher->create_datawriter(topic, q);
+    if (out.writer == nullptr) throw std::runtime_error("Fast DDS could not create a writer on '" + ch->topic + "'");
+    out.counts.topic = ch->topic;
+    out.counts.dds_type = dds_type;
+    outs[id] = out;
+  }
+  // Wait for the readers, so that the first samples are not sent into the void.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_timeout);
+  for (auto& [id, out] : outs) {
+    while (o.wait_readers > 0) {
+      fdds::PublicationMatchedStatus st;
+      out.writer->get_publication_matched_status(st);
+      if (st.current_count >= o.wait_readers) break;
+      if (std::chrono::steady_clock::now() > deadline)
+        throw std::runtime_error("topic '" + out.counts.topic + "': " + std::to_string(st.current_count) + " of " +
+                                 std::to_string(o.wait_readers) + " readers matched within " +
+                                 std::to_string(o.wait_timeout) + " s (domain " + std::to_string(o.domain) + ")");
+      if (stop && stop->load()) return {};
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+  ReplayResult result;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload;
+  std::int64_t wall0 = 0;
+  std::uint64_t log0 = 0, log_last = 0;
+  bool first = true;
+  reader.for_each_message(
+      [&](const mcap::MessageView& v) {
+        if (stop && stop->load()) return;
+        auto it = outs.find(v.message.channel_id);
+        if (it == outs.end()) return;
+        if (first) {
+          first = false;
+          wall0 = monotonicNs();
+          log0 = log_last = v.message.log_time;
+        }
+        // File order is each topic's delivery order (a reliable reader delivers in sequence order,
+        // while a repaired sample's reception time, the log time, can be later than its
+        // successor's): time by the largest log time so far, so the clock never runs back.
+        log_last = std::max(log_last, v.message.log_time);
+        if (o.rate > 0.0) {
+          const auto offset = static_cast<std::int64_t>(static_cast<double>(log_last - log0) / o.rate);
+          const std::int64_t target = wall0 + offset;
+          timespec ts{static_cast<time_t>(target / 1000000000LL), static_cast<long>(target % 1000000000LL)};
+          while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+          }
+        }
+        if (payload.max_size < v.message.data_size) payload.reserve(static_cast<std::uint32_t>(v.message.data_size));
+        std::memcpy(payload.data, v.message.data, v.message.data_size);
+        payload.length = static_cast<std::uint32_t>(v.message.data_size);
+        payload.pos = 0;
+        if (!it->second.codec->deserialize(&payload, it->second.data.get()))
+          throw std::runtime_error(o.input + ": topic '" + it->second.counts.topic + "': message " +
+                                   std::to_string(it->second.counts.messages) + " does not decode as " +
+                                   it->second.counts.dds_type);
+        // Flow control: Fast DDS 2.9 (Debian's build) fails a write on a full KEEP_ALL history
+        // instead of blocking; never get more than 128 samples ahead of the readers (a
+        // lockstep_observer reader holds 1024).
+        if (it->second.reliable && ++it->second.since_ack >= 128) {
+          it->second.since_ack = 0;
+          if (it->second.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) !=
+              ReturnCode_t::RETCODE_OK)
+            throw std::runtime_error("topic '" + it->second.counts.topic + "': the readers did not acknowledge within 30 s");
+        }
+        const ReturnCode_t rc = it->second.writer->write(it->second.data.get(), fdds::HANDLE_NIL);
+        if (rc != ReturnCode_t::RETCODE_OK)
+          throw std::runtime_error("topic '" + it->second.counts.topic + "': write " +
+                                   std::to_string(it->second.counts.messages) + " failed (Fast DDS return code " +
+                                   std::to_string(rc()) + ")");
+        ++it->second.counts.messages;
+        it->second.counts.bytes += v.message.data_size;
+      },
+      mcap::ReadOrder::File);
+  // Reliable writers: wait until every reader has every sample before the participant goes.
+  for (auto& [id, out] : outs) {
+    out.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+    result.sent.push_back(out.counts);
+  }
+  result.wall_seconds = first ? 0.0 : static_cast<double>(monotonicNs() - wall0) * 1e-9;
+  result.recorded_seconds = static_cast<double>(log_last - log0) * 1e-9;
+  return result;
+}
+
+}  // namespace singularis::record

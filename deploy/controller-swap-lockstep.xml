@@ -1,0 +1,105 @@
+<?xml version="1.0"?>
+<!-- Controller swap: scenario wrist-shuttle (deploy/scenarios/wrist-shuttle.xml, back and forth
+     through the wrist singularity) with three switchable controllers in switch group
+     'controllers': paper (law paper), dls (law dls), reduced_null (law reduced-null); paper starts active, the others
+     are loaded, configured and inactive. Switch while it runs with singularis switch,
+     naming the controller to activate (docs/switching.md). The deployment is
+     the whole graph in one process;
+     lockstep at 1 kHz: the plant publishes the state of cycle 0 when activated and the state of
+     cycle k + 1 when the command of cycle k arrives; every other component runs when its inputs
+     for a cycle are complete (tests/switch switches it 1,000 times while it runs).
+     Written by tools/make_deployments.py. -->
+<deployment name="controller-swap-lockstep" domain="0" time_mode="lockstep" match_timeout="10">
+  <profiles file="profiles/singularis-qos.xml"/>
+  <plugin library="singularis_components"/>
+  <topic name="joint_state" type="JointState"/>
+  <topic name="joint_state_truth" type="JointState"/>
+  <topic name="model_state" type="ModelState"/>
+  <topic name="region_state" type="RegionState"/>
+  <topic name="task_reference" type="TaskReference"/>
+  <topic name="torque" type="JointTorqueCommand" command="true"/>
+  <topic name="command_audit" type="CommandAudit"/>
+  <topic name="singularis/switch/reply" type="SwitchReply" external="true"/>
+  <status topic="singularis/status" period="1.0" qos="status"/>
+  <process name="main" participant_profile="singularis_participant" executor="shared">
+    <component type="ode_plant" name="plant">
+      <trigger inputs="cmd"/>
+      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
+      <param name="dt" value="0.001"/>
+      <param name="friction" value="false"/>
+      <param name="limits" value="true"/>
+      <param name="encoder_counts" value="4000"/>
+      <input port="cmd" topic="torque" qos="lockstep_command"/>
+      <output port="state" topic="joint_state" qos="lockstep"/>
+      <output port="truth" topic="joint_state_truth" qos="lockstep"/>
+      <output port="audit" topic="command_audit" qos="lockstep"/>
+    </component>
+    <component type="kinematics" name="kinematics">
+      <trigger inputs="state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="frame" value="flange"/>
+      <param name="offset" value="0 0 0"/>
+      <input port="state" topic="joint_state" qos="lockstep"/>
+      <output port="model" topic="model_state" qos="lockstep"/>
+    </component>
+    <component type="region_detector" name="regions">
+      <trigger inputs="model"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <input port="model" topic="model_state" qos="lockstep"/>
+      <output port="regions" topic="region_state" qos="lockstep"/>
+    </component>
+    <component type="trajectory" name="trajectory">
+      <trigger inputs="model regions"/>
+      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
+      <param name="law" value="paper"/>
+      <param name="replan" value="auto"/>
+      <input port="model" topic="model_state" qos="lockstep"/>
+      <input port="regions" topic="region_state" qos="lockstep"/>
+      <output port="ref" topic="task_reference" qos="lockstep"/>
+    </component>
+    <component type="osc_controller" name="paper" group="controllers">
+      <trigger inputs="model regions ref state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="paper"/>
+      <param name="transfer_time" value="0.3"/>
+      <input port="model" topic="model_state" qos="lockstep"/>
+      <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="ref" topic="task_reference" qos="lockstep"/>
+      <input port="state" topic="joint_state" qos="lockstep"/>
+      <output port="cmd" topic="torque" qos="lockstep_command"/>
+    </component>
+    <component type="osc_controller" name="dls" group="controllers" state="inactive">
+      <trigger inputs="model regions ref state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="dls"/>
+      <param name="transfer_time" value="0.3"/>
+      <input port="model" topic="model_state" qos="lockstep"/>
+      <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="ref" topic="task_reference" qos="lockstep"/>
+      <input port="state" topic="joint_state" qos="lockstep"/>
+      <output port="cmd" topic="torque" qos="lockstep_command"/>
+    </component>
+    <component type="osc_controller" name="reduced_null" group="controllers" state="inactive">
+      <trigger inputs="model regions ref state"/>
+      <param name="urdf" value="robots/puma560.urdf"/>
+      <param name="law" value="reduced-null"/>
+      <param name="transfer_time" value="0.3"/>
+      <input port="model" topic="model_state" qos="lockstep"/>
+      <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="ref" topic="task_reference" qos="lockstep"/>
+      <input port="state" topic="joint_state" qos="lockstep"/>
+      <output port="cmd" topic="torque" qos="lockstep_command"/>
+    </component>
+    <component type="metrics" name="metrics">
+      <trigger inputs="truth cmd ref regions audit"/>
+      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
+      <param name="law" value="paper"/>
+      <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
+      <input port="cmd" topic="torque" qos="lockstep_observer"/>
+      <input port="ref" topic="task_reference" qos="lockstep_observer"/>
+      <input port="regions" topic="region_state" qos="lockstep_observer"/>
+      <input port="audit" topic="command_audit" qos="lockstep_observer"/>
+      <input port="switches" topic="singularis/switch/reply" qos="event"/>
+    </component>
+  </process>
+</deployment>

@@ -1,0 +1,356 @@
+// Controller switching in the runtime: Runtime::requestSwitch (atomic at a cycle boundary, one
+// command per cycle, take-over with the live inputs), its STRICT refusals (nothing changes), BEST_EFFORT,
+// the switch service over DDS (request and reply topics, answered by exactly one process), a
+// switch across processes (controllers in another process than the plant), and lockstep stall
+// detection.
+#include "singularis/framework/runtime.hpp"
+#include "singularis/msg/ControllerSwitchPubSubTypes.h"
+#include "test_components.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <thread>
+
+extern char** environ;
+
+namespace {
+
+using namespace singularis::framework;
+namespace fdds = eprosima::fastdds::dds;
+namespace msg = singularis::msg;
+
+ValidationResult validated(const std::string& file, ComponentRegistry& reg) {
+  ValidateOptions o;
+  o.plugin_path = {FWTEST_PLUGIN_DIR};
+  ValidationResult r = validateDeployment(std::string(FWTEST_DIR) + "/" + file, reg, o);
+  EXPECT_TRUE(r.ok()) << r.diagnostics.format();
+  return r;
+}
+
+RuntimeOptions onDomain(int domain) {
+  RuntimeOptions o;
+  o.domain = domain;
+  return o;
+}
+
+template <class Pred>
+bool waitFor(Pred pred, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return pred();
+}
+
+std::uint64_t lastCycle(const Runtime& rt, const std::string& name) {
+  for (const ComponentReport& r : rt.report())
+    if (r.name == name) return r.last_cycle;
+  return 0;
+}
+
+SwitchSpec to(std::vector<std::string> activate, std::vector<std::string> deactivate = {}, bool strict = true) {
+  SwitchSpec s;
+  s.activate = std::move(activate);
+  s.deactivate = std::move(deactivate);
+  s.strict = strict;
+  return s;
+}
+
+// Every cycle the plant ran got exactly one command, from the member the switch log says was
+// active then.
+void expectOneCommandPerCycle(const fwtest::Plant& plant, const std::vector<SwitchRecord>& log,
+                              const std::string& first) {
+  std::size_t next = 0;
+  std::string active = first;
+  for (std::size_t k = 0; k < plant.cycles_seen.size(); ++k) {
+    ASSERT_EQ(plant.cycles_seen[k], k);
+    while (next < log.size() && log[next].effective_cycle <= k) active = log[next++].to;
+    ASSERT_EQ(plant.commands_per_cycle[k], 1) << "cycle " << k;
+    ASSERT_EQ(plant.sources[k], active) << "cycle " << k;
+  }
+}
+
+TEST(Switch, RandomSwitchesAreAtomicAtACycleBoundary) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch3.xml", reg);
+  Runtime rt(v.deployment, "main", reg, onDomain(160));
+  rt.start();
+  std::mt19937 rng(7);
+  std::string active = "ctrl_a";
+  int made = 0;
+  for (int i = 0; i < 100 && lastCycle(rt, "plant") < 18000; ++i) {
+    const std::uint64_t target = lastCycle(rt, "plant") + std::uniform_int_distribution<int>(1, 60)(rng);
+    waitFor([&] { return lastCycle(rt, "plant") >= target; }, 5.0);
+    const std::string next = active == "ctrl_a" ? "ctrl_b" : "ctrl_a";
+    const SwitchOutcome o = rt.requestSwitch(i % 2 ? to({next}, {active}) : to({next}));
+    if (!o.done && lastCycle(rt, "plant") >= 19990) break;  // the run ended
+    ASSERT_TRUE(o.done) << o.reason;
+    ASSERT_EQ(o.activated, std::vector<std::string>{next});
+    ASSERT_EQ(o.deactivated, std::vector<std::string>{active});
+    EXPECT_GT(o.effective_cycle, o.requested_cycle);
+    EXPECT_LE(o.effective_cycle, o.requested_cycle + 2);  // the first cycle no member had started
+    active = next;
+    ++made;
+  }
+  EXPECT_GE(made, 50);
+  ASSERT_EQ(rt.wait(60.0), Runtime::WaitResult::kFinished);
+  rt.stop();
+  const auto* plant = dynamic_cast<fwtest::Plant*>(rt.find("plant"));
+  ASSERT_NE(plant, nullptr);
+  ASSERT_EQ(plant->cycles_seen.size(), 20000u);
+  const std::vector<SwitchRecord> log = rt.switchLog();
+  ASSERT_EQ(log.size(), static_cast<std::size_t>(made));
+  expectOneCommandPerCycle(*plant, log, "ctrl_a");
+  // The incoming member took over at the switch cycle, with that cycle's inputs.
+  const auto* b = dynamic_cast<const fwtest::Controller*>(rt.find("ctrl_b"));
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->take_overs, (made + 1) / 2);
+  EXPECT_TRUE(b->took_over_with_inputs);
+  EXPECT_EQ(b->mismatched_cycles, 0);
+  // Status and report: who is active, since when, how many switches.
+  const std::vector<SwitchGroupReport> groups = rt.switchGroups();
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].name, "controllers");
+  EXPECT_EQ(groups[0].switches, static_cast<std::uint64_t>(made));
+  const std::string text = formatReport(rt.report());
+  EXPECT_NE(text.find("switch group 'controllers' (process 'main'): '" + active + "' active since cycle " +
+                      std::to_string(log.back().effective_cycle) + ", " + std::to_string(made) + " switches"),
+            std::string::npos)
+      << text;
+}
+
+TEST(Switch, StrictRefusalsChangeNothing) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch3.xml", reg);
+  Runtime rt(v.deployment, "main", reg, onDomain(161));
+  rt.start();
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= 20; }, 10.0));
+  const struct {
+    SwitchSpec spec;
+    const char* why;
+  } cases[] = {
+      {to({"nobody"}), "no component 'nobody' in deployment 'switch3'"},
+      {to({"ctrl_a"}), "component 'ctrl_a' is already active"},
+      {to({"ctrl_c"}), "component 'ctrl_c': onActivate failed: the gains are not calibrated"},
+      {to({}, {"ctrl_a"}), "deactivating 'ctrl_a' without activating another member of switch group 'controllers' "
+                           "would leave its command topic without a writer"},
+      {to({"ctrl_b"}, {"ctrl_c"}), "component 'ctrl_c' is not active (the active member of switch group "
+                                   "'controllers' is 'ctrl_a')"},
+      {to({"ctrl_b", "ctrl_c"}), "components 'ctrl_b' and 'ctrl_c' of switch group 'controllers' cannot both be "
+                                 "activated"},
+      {to({"reference"}), "component 'reference' is in no switch group"},
+      {to({"ctrl_b", "nobody"}), "no component 'nobody'"},
+  };
+  for (const auto& c : cases) {
+    const SwitchOutcome o = rt.requestSwitch(c.spec);
+    EXPECT_FALSE(o.done) << c.why;
+    EXPECT_NE(o.reason.find(c.why), std::string::npos) << "reason: " << o.reason << "\nexpected: " << c.why;
+    EXPECT_TRUE(o.activated.empty()) << c.why;
+    EXPECT_EQ(rt.state("ctrl_a"), LifecycleState::kActive) << c.why;
+    EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive) << c.why;
+    EXPECT_EQ(rt.state("ctrl_c"), LifecycleState::kInactive) << c.why;
+  }
+  EXPECT_TRUE(rt.switchLog().empty());
+  const auto* b = dynamic_cast<const fwtest::Controller*>(rt.find("ctrl_b"));
+  EXPECT_EQ(b->take_overs, 0);
+
+  // BEST_EFFORT: what can be done is done, the rest is reported.
+  SwitchOutcome o = rt.requestSwitch(to({"ctrl_b", "nobody"}, {}, false));
+  EXPECT_FALSE(o.done);
+  EXPECT_EQ(o.activated, std::vector<std::string>{"ctrl_b"});
+  EXPECT_EQ(o.deactivated, std::vector<std::string>{"ctrl_a"});
+  EXPECT_NE(o.reason.find("no component 'nobody'"), std::string::npos) << o.reason;
+  EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kActive);
+  // BEST_EFFORT with nothing possible: nothing changes.
+  o = rt.requestSwitch(to({"ctrl_c"}, {}, false));
+  EXPECT_FALSE(o.done);
+  EXPECT_TRUE(o.activated.empty());
+  EXPECT_NE(o.reason.find("onActivate failed"), std::string::npos) << o.reason;
+  EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kActive);
+  EXPECT_EQ(rt.state("ctrl_c"), LifecycleState::kInactive);
+  ASSERT_EQ(rt.wait(60.0), Runtime::WaitResult::kFinished);
+  rt.stop();
+  const auto* plant = dynamic_cast<fwtest::Plant*>(rt.find("plant"));
+  expectOneCommandPerCycle(*plant, rt.switchLog(), "ctrl_a");
+}
+
+// A raw DDS client of the switch service, as any DDS application would write it.
+class DdsClient {
+ public:
+  explicit DdsClient(int domain) {
+    auto* f = fdds::DomainParticipantFactory::get_instance();
+    part_ = f->create_participant(domain, fdds::PARTICIPANT_QOS_DEFAULT);
+    fdds::TypeSupport rq(new msg::SwitchRequestPubSubType()), rp(new msg::SwitchReplyPubSubType());
+    rq.register_type(part_);
+    rp.register_type(part_);
+    auto* req = part_->create_topic(kSwitchRequestTopic, rq.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* rep = part_->create_topic(kSwitchReplyTopic, rp.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.history().depth = 32;
+    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
+    fdds::DataReaderQos qq = fdds::DATAREADER_QOS_DEFAULT;
+    qq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    qq.history().depth = 32;
+    writer_ = part_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(req, wq);
+    reader_ = part_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(rep, qq);
+  }
+  ~DdsClient() {
+    part_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(part_);
+  }
+  // Waits until `n` services matched both ways.
+  bool matched(int n) {
+    return waitFor(
+        [&] {
+          fdds::PublicationMatchedStatus a;
+          fdds::SubscriptionMatchedStatus b;
+          writer_->get_publication_matched_status(a);
+          reader_->get_subscription_matched_status(b);
+          return a.current_count >= n && b.current_count >= n;
+        },
+        10.0);
+  }
+  std::vector<msg::SwitchReply> ask(std::uint64_t id, std::vector<std::string> activate, double wait_s = 4.0) {
+    msg::SwitchRequest r;
+    r.request_id(id);
+    r.client("test");
+    for (const auto& a : activate) r.activate().push_back(a);
+    r.strictness(msg::SWITCH_STRICT);
+    r.timeout(2.0);
+    writer_->write(&r);
+    std::vector<msg::SwitchReply> replies;
+    auto end = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                       std::chrono::duration<double>(wait_s));
+    auto resend = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (std::chrono::steady_clock::now() < end) {
+      // As singularis switch does: the same request again (answered once, its reply repeated).
+      if (replies.empty() && std::chrono::steady_clock::now() > resend) {
+        writer_->write(&r);
+        resend += std::chrono::seconds(1);
+      }
+      msg::SwitchReply p;
+      fdds::SampleInfo info;
+      while (reader_->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data && p.request_id() == id) {
+          // After the first reply, 0.3 s more: a second one (from another process) would show.
+          if (replies.empty()) end = std::min(end, std::chrono::steady_clock::now() + std::chrono::milliseconds(300));
+          replies.push_back(p);
+        }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return replies;
+  }
+
+ private:
+  fdds::DomainParticipant* part_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+// The controllers in another operating-system process than the plant; requests over DDS from a
+// third participant; each request is answered by exactly one process (the one hosting the group;
+// the first one for names the deployment does not know).
+TEST(Switch, OverDdsAcrossProcesses) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch_split.xml", reg);
+  const std::string host = FWTEST_HOST;
+  std::vector<std::string> args = {host, std::string(FWTEST_DIR) + "/good/switch_split.xml", "control_side", "162",
+                                   "--timeout", "60"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t child = 0;
+  ASSERT_EQ(posix_spawn(&child, host.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+  DdsClient client(162);
+  Runtime plant_side(v.deployment, "plant_side", reg, onDomain(162));
+  plant_side.start();
+  ASSERT_TRUE(client.matched(2));
+  ASSERT_TRUE(waitFor([&] { return lastCycle(plant_side, "plant") >= 100; }, 10.0));
+  std::vector<SwitchRecord> log;  // from the replies
+
+  auto replies = client.ask(1, {"ctrl_b"});
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_TRUE(replies[0].done()) << replies[0].reason().to_string();
+  EXPECT_EQ(replies[0].process().to_string(), "control_side");
+  EXPECT_EQ(replies[0].client().to_string(), "test");
+  ASSERT_EQ(replies[0].activated().size(), 1u);
+  EXPECT_EQ(replies[0].activated()[0].to_string(), "ctrl_b");
+  ASSERT_EQ(replies[0].deactivated().size(), 1u);
+  EXPECT_EQ(replies[0].deactivated()[0].to_string(), "ctrl_a");
+  EXPECT_GT(replies[0].effective_cycle(), replies[0].requested_cycle());
+  EXPECT_GT(replies[0].latency(), 0.0);
+  log.push_back({"controllers", "ctrl_a", "ctrl_b", replies[0].requested_cycle(), replies[0].effective_cycle(), 0.0});
+
+  replies = client.ask(2, {"ctrl_c"});
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_FALSE(replies[0].done());
+  EXPECT_NE(replies[0].reason().to_string().find("onActivate failed"), std::string::npos);
+
+  replies = client.ask(3, {"nobody"});
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_FALSE(replies[0].done());
+  EXPECT_EQ(replies[0].process().to_string(), "plant_side");  // the first process answers unknown names
+  EXPECT_NE(replies[0].reason().to_string().find("no component 'nobody'"), std::string::npos);
+
+  replies = client.ask(4, {"ctrl_a"});
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_TRUE(replies[0].done()) << replies[0].reason().to_string();
+  log.push_back({"controllers", "ctrl_b", "ctrl_a", replies[0].requested_cycle(), replies[0].effective_cycle(), 0.0});
+  const std::uint64_t last = log.back().effective_cycle;
+  ASSERT_TRUE(waitFor([&] { return lastCycle(plant_side, "plant") >= last + 100; }, 10.0));
+  plant_side.stop();
+  kill(child, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  const auto* plant = dynamic_cast<fwtest::Plant*>(plant_side.find("plant"));
+  ASSERT_GT(plant->cycles_seen.size(), last + 100);
+  expectOneCommandPerCycle(*plant, log, "ctrl_a");
+}
+
+// Lockstep: when no command comes (no member of the group active), the plant never steps; wait()
+// reports the stall instead of hanging.
+TEST(Switch, LockstepStallIsReported) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch3.xml", reg);
+  for (ProcessSpec& p : v.deployment.processes)
+    for (ComponentSpec& c : p.components)
+      if (c.name == "ctrl_a") c.start_active = false;
+  RuntimeOptions o = onDomain(163);
+  o.stall_timeout = 0.5;
+  Runtime rt(v.deployment, "main", reg, o);
+  rt.start();
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(rt.wait(10.0), Runtime::WaitResult::kError);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  EXPECT_NE(rt.waitReason().find("is stalled: no component ran a cycle for"), std::string::npos) << rt.waitReason();
+  // A switch cannot be applied either: it times out, and nothing changes.
+  SwitchSpec s = to({"ctrl_b"});
+  s.timeout = 0.3;
+  const SwitchOutcome out = rt.requestSwitch(s);
+  EXPECT_FALSE(out.done);
+  EXPECT_NE(out.reason.find("ran no cycle within"), std::string::npos) << out.reason;
+  EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
+  rt.stop();
+}
+
+}  // namespace

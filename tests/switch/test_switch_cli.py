@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""`singularis switch` against the shipped realtime controller swap (deploy/controller-swap.xml:
+the plant in one process, the three switchable controllers in another), end to end:
+
+  test_switch_cli.py EXE DEPLOY_DIR DOMAIN
+
+bad command lines (exit 2); a switch (exit 0, the reply's cycles printed); STRICT refusals (exit 1,
+the reason printed, nothing changes): already active, unknown name, deactivating a controller that is
+not active; BEST_EFFORT; no deployment on the domain (exit 1). At the end of the run: the metrics JSON
+has the switches the plant saw (from, to, cycles, torque jump ratio <= 2, the plant's counts), and the
+end-of-run report names the active controller, since when, and the number of switches.
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from cli_check import CliCheck  # noqa: E402
+
+exe, deploy_dir, domain = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+cli = CliCheck(exe, "switch", "switch.cli")
+check, run = cli.check, cli.run
+
+# Bad command lines: exit 2, nothing sent.
+for args, needle in [([], "--activate NAME is required"),
+                     (["--activate", "a", "--strict", "--best-effort"], "not both"),
+                     (["--activate", "a", "--timeout", "-1"], "--timeout"),
+                     (["--activate", "a", "--domain", "300"], "--domain"),
+                     (["--activate", "a,,b"], "--activate"),
+                     (["--activate", "a", "--bogus"], "bogus"),
+                     (["stray", "--activate", "a"], "unexpected argument")]:
+    r = run(*args)
+    check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))
+
+# Nobody on the domain: exit 1 with a clear message (after the discovery wait).
+r = run("--activate", "dls", "--domain", str(int(domain) + 1))
+check(r.returncode == 1 and "no deployment with a switch group answers on domain" in r.stderr,
+      "no deployment: exit %d, %r" % (r.returncode, r.stderr))
+
+with tempfile.TemporaryDirectory() as tmp:
+    metrics = os.path.join(tmp, "m.json")
+    dep = subprocess.Popen([exe, "deploy", os.path.join(deploy_dir, "controller-swap.xml"), "--domain", domain,
+                            "--duration", "16", "--metrics", metrics],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(2.5)
+    r = run("--activate", "dls", "--domain", domain)
+    check(r.returncode == 0 and "activated dls, deactivated paper; first command of cycle" in r.stdout,
+          "switch to dls: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
+    m = re.search(r"first command of cycle (\d+) \(requested at cycle (\d+), (\d+) cycles, ([\d.]+) ms", r.stdout)
+    check(m is not None, "no cycles in %r" % r.stdout)
+    first = int(m.group(1)) if m else -1
+    if m:
+        check(int(m.group(3)) <= 2, "latency %s cycles" % m.group(3))
+    for args, needle in [(["--activate", "dls"], "component 'dls' is already active"),
+                         (["--activate", "nobody"], "no component 'nobody' in deployment 'controller-swap'"),
+                         (["--activate", "reduced_null", "--deactivate", "paper"],
+                          "component 'paper' is not active (the active member of switch group 'controllers' is 'dls')"),
+                         (["--activate", "kinematics"], "component 'kinematics' is in no switch group")]:
+        r = run(*args, "--domain", domain)
+        check(r.returncode == 1 and "refused" in r.stderr and needle in r.stderr,
+              "%s: exit %d, %r" % (args, r.returncode, r.stderr))
+    # BEST_EFFORT: the part that can be done is done; the exit status says the whole was not.
+    r = run("--activate", "reduced_null,nobody", "--best-effort", "--domain", domain)
+    check(r.returncode == 1 and "activated reduced_null, deactivated dls" in r.stdout and "nobody" in r.stderr,
+          "best effort: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
+    r = run("--activate", "paper", "--deactivate", "reduced_null", "--strict", "--timeout", "1", "--domain", domain)
+    check(r.returncode == 0, "back to paper: exit %d, %r" % (r.returncode, r.stderr))
+    out, err = dep.communicate(timeout=60)
+    check(dep.returncode == 0, "deploy: exit %d %r" % (dep.returncode, err[-2000:]))
+    check(re.search(r"switch group 'controllers' \(process 'control'\): 'paper' active since cycle \d+, 3 switches", err),
+          "no switch line in the report: %r" % err[-1500:])
+    if os.path.exists(metrics):
+        j = json.load(open(metrics))
+        s = j.get("switches", [])
+        check([(x["from"], x["to"]) for x in s] == [("paper", "dls"), ("dls", "reduced_null"), ("reduced_null", "paper")],
+              "switches seen by the plant: %r" % s)
+        if s:
+            check(s[0]["effective_cycle"] in (first, first + 1), "first switch at %r, reply %d" % (s[0], first))
+        for x in s:
+            check(x["requested_cycle"] is not None and x["effective_cycle"] - x["requested_cycle"] <= 3,
+                  "latency of %r" % x)
+            check(x["torque_jump_ratio"] is not None and x["torque_jump_ratio"] <= 2.0, "torque jump of %r" % x)
+        check(j.get("cycles_with_two_commands") == 0, "two commands in a cycle: %r" % j.get("cycles_with_two_commands"))
+        check(isinstance(j.get("cycles_without_command"), int), "cycles_without_command: %r" % j.get("cycles_without_command"))
+    else:
+        check(False, "no metrics file")
+cli.finish()

@@ -1,0 +1,118 @@
+// singularis record: records DDS topics of a running deployment to an MCAP file, until SIGINT or
+// SIGTERM; then completes the file and prints per-topic counts. `--recover FILE` rewrites a
+// file cut short (a recorder killed with SIGKILL) into a complete one with a summary.
+#include "args.hpp"
+#include "commands.hpp"
+#include "recording.hpp"
+
+#include "singularis/mcap/reader.hpp"
+#include "singularis/mcap/recover.hpp"
+#include "singularis/mcap/types.hpp"
+#include "singularis/record/recorder.hpp"
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace singularis::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+
+}  // namespace
+
+record::TopicFilter parseTopicFilter(const std::string& list) {
+  record::TopicFilter f;
+  f.all = false;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) throw UsageError("--topics: empty topic name in '" + list + "'");
+    if (item.find_first_of("*?[") != std::string::npos)
+      f.patterns.push_back(item);
+    else
+      f.names.push_back(item);
+  }
+  if (f.names.empty() && f.patterns.empty()) throw UsageError("--topics: expected NAME[,NAME...] (globs allowed)");
+  return f;
+}
+
+int runRecordCommand(int argc, char** argv) {
+  // -o FILE is the usual spelling (rosbag2, ros2 bag record -o); Args knows long options only.
+  std::vector<std::string> words(argv, argv + argc);
+  for (std::string& w : words)
+    if (w == "-o") w = "--output";
+  std::vector<char*> cargv;
+  for (std::string& w : words) cargv.push_back(w.data());
+  const Args args(static_cast<int>(cargv.size()), cargv.data(), 2,
+                  {"output", "topics", "domain", "compression", "recover", "deployment", "ready-file", "chunk-size"},
+                  {"all", "quiet"});
+  if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
+
+  if (args.has("recover")) {
+    const std::string path = args.get("recover");
+    const std::string tmp = path + ".recovering";
+    const mcap::RecoverResult r = mcap::recover(path, tmp);
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw UsageError("cannot replace '" + path + "'");
+    std::cout << path << ": " << (r.input_complete ? "was complete; " : "cut at byte " + std::to_string(r.cut_offset) +
+                                                                            " (" + r.stop_reason + "); ")
+              << "rewritten with a summary: " << r.messages << " messages in " << r.chunks_written << " chunks, "
+              << r.channels << " channels, " << r.schemas << " schemas\n";
+    for (const mcap::Problem& p : r.problems) std::cout << "  offset " << p.offset << ": " << p.what << "\n";
+    return 0;
+  }
+
+  record::RecorderOptions o;
+  o.output = args.get("output");
+  if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
+  if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
+  if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
+  if (args.has("compression")) {
+    const std::string c = parseChoice(args.get("compression"), {"zstd", "lz4", "none"}, "compression");
+    o.compression = c == "zstd" ? mcap::Compression::Zstd : c == "lz4" ? mcap::Compression::Lz4 : mcap::Compression::None;
+  }
+  if (args.has("chunk-size")) {
+    const double kib = parseNumber(args.get("chunk-size"), "chunk-size");
+    if (!(kib >= 1 && kib <= 1024 * 1024)) throw UsageError("--chunk-size: expected KiB in [1, 1048576]");
+    o.chunk_size = static_cast<std::size_t>(kib * 1024);
+  }
+  if (args.has("deployment")) {
+    // Subscribe to the deployment's topics before it starts, and describe it in the file.
+    const DeploymentTopics dt = deploymentTopics(args.get("deployment"), args.has("domain") ? std::optional<int>(o.domain) : std::nullopt);
+    o.known = dt.topics;
+    o.metadata.push_back(dt.metadata);
+    if (!args.has("domain")) o.domain = dt.domain;
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  record::Recorder recorder(o);
+  recorder.start();
+  if (args.has("ready-file")) {
+    std::ofstream(args.get("ready-file")) << "ready\n";
+  }
+  if (!args.has("quiet"))
+    std::cerr << "singularis record: recording " << o.filter.describe() << " on domain " << o.domain << " to "
+              << o.output << " (Ctrl-C to stop)\n";
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  recorder.stop();
+  const auto counts = recorder.counts();
+  std::uint64_t lost = 0, messages = 0;
+  for (const auto& c : counts) {
+    lost += c.lost;
+    messages += c.messages;
+  }
+  std::cout << record::formatCounts(counts) << o.output << ": " << messages << " messages, " << lost << " lost\n";
+  for (const std::string& p : recorder.problems()) std::cout << "  " << p << "\n";
+  return 0;
+}
+
+}  // namespace singularis::cli

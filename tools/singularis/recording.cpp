@@ -1,0 +1,67 @@
+#include "recording.hpp"
+
+#include "args.hpp"
+
+#include "singularis/framework/deployment.hpp"
+#include "singularis/framework/registry.hpp"
+#include "singularis/framework/topic_type.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace singularis::cli {
+
+DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain) {
+  framework::ComponentRegistry registry;
+  framework::ValidateOptions vo;
+  vo.domain = domain;
+  const framework::ValidationResult v = framework::validateDeployment(file, registry, vo);
+  if (!v.ok()) throw UsageError(v.diagnostics.format());
+  const framework::Deployment& d = v.deployment;
+  DeploymentTopics out;
+  out.domain = domain ? *domain : d.domain;
+  for (const framework::TopicSpec& t : d.topics) {
+    const auto writers = d.endpoints(t.name, framework::PortDirection::kOutput);
+    if (writers.empty()) continue;
+    const framework::TopicType* type = nullptr;
+    for (const framework::TopicType* tt : framework::builtinTopicTypes())
+      if (tt->name == t.type) type = tt;
+    if (type == nullptr) continue;  // a plugin's own type: found by discovery (and reported if not describable)
+    record::KnownTopic k;
+    k.name = t.name;
+    k.dds_type = type->dds_name;
+    k.reliable = true;
+    for (const auto& e : writers) {
+      framework::EndpointQos q;
+      if (v.profiles.writerQos(e.binding->qos, q) && q.reliability == framework::EndpointQos::Reliability::kBestEffort)
+        k.reliable = false;
+    }
+    out.topics.push_back(k);
+  }
+  out.metadata.name = "singularis.deployment";
+  auto& md = out.metadata.metadata;
+  md["file"] = std::filesystem::absolute(file).string();
+  md["name"] = d.name;
+  md["time_mode"] = d.time_mode == framework::TimeMode::kLockstep ? "lockstep" : "realtime";
+  md["domain"] = std::to_string(out.domain);
+  for (const framework::ProcessSpec& p : d.processes)
+    for (const framework::ComponentSpec& c : p.components) {
+      if (c.type != "metrics") continue;
+      for (const framework::ParamSetting& s : c.params) {
+        if (s.name == "scenario") {
+          // As the component resolves it: a path relative to the deployment's directory, or a name.
+          const std::filesystem::path rel = std::filesystem::path(d.base_dir) / s.value;
+          md["scenario"] = std::filesystem::exists(rel) ? rel.string() : s.value;
+        }
+        if (s.name == "law") md["controller"] = s.value;
+      }
+    }
+  std::ifstream in(file);
+  std::ostringstream text;
+  text << in.rdbuf();
+  md["xml"] = text.str();
+  return out;
+}
+
+}  // namespace singularis::cli

@@ -1,0 +1,26 @@
+// What the recording verbs share: the topics of a deployment as the recorder subscribes to them,
+// and the deployment's description stored in a recording (for singularis analyze).
+#pragma once
+
+#include "singularis/mcap/types.hpp"
+#include "singularis/record/recorder.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace singularis::cli {
+
+struct DeploymentTopics {
+  std::vector<record::KnownTopic> topics;  // every declared topic with a writer, its writers' reliability
+  mcap::Metadata metadata;                 // "singularis.deployment": file, name, time mode, scenario, controller
+  int domain = 0;
+};
+
+// Validates the deployment (errors: UsageError with the diagnostics).
+DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain);
+
+// "--topics A,B" (names; entries with * ? [ are globs).
+record::TopicFilter parseTopicFilter(const std::string& list);
+
+}  // namespace singularis::cli

@@ -1,0 +1,53 @@
+// singularis replay FILE: republishes recorded topics with their original timing, at a rate
+// factor, or as fast as possible, so that components can be re-run on recorded data.
+#include "args.hpp"
+#include "commands.hpp"
+#include "recording.hpp"
+
+#include "singularis/record/replayer.hpp"
+
+#include <atomic>
+#include <csignal>
+#include <iomanip>
+#include <iostream>
+
+namespace singularis::cli {
+namespace {
+std::atomic<bool> g_stop{false};
+void onSignal(int) { g_stop.store(true); }
+}  // namespace
+
+int runReplayCommand(int argc, char** argv) {
+  const Args args(argc, argv, 2, {"topics", "domain", "rate", "wait-readers", "wait-timeout"}, {"fast"});
+  if (args.positional().size() != 1)
+    throw UsageError("expected one recording: singularis replay FILE.mcap [--topics A,B] [--rate R|--fast] [--domain N]");
+  record::ReplayOptions o;
+  o.input = args.positional().front();
+  if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
+  if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
+  if (args.has("rate") && args.has("fast")) throw UsageError("--rate and --fast exclude each other");
+  if (args.has("rate")) {
+    o.rate = parseNumber(args.get("rate"), "rate");
+    if (!(o.rate > 0.0)) throw UsageError("--rate: expected a positive factor (2: twice as fast)");
+  }
+  if (args.has("fast")) o.rate = 0.0;
+  if (args.has("wait-readers")) {
+    const double n = parseNumber(args.get("wait-readers"), "wait-readers");
+    if (n < 0 || n != static_cast<int>(n)) throw UsageError("--wait-readers: expected a count >= 0");
+    o.wait_readers = static_cast<int>(n);
+  }
+  if (args.has("wait-timeout")) o.wait_timeout = parseNumber(args.get("wait-timeout"), "wait-timeout");
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  const record::ReplayResult r = record::replay(o, &g_stop);
+  std::uint64_t n = 0;
+  for (const auto& c : r.sent) {
+    std::cout << std::left << std::setw(28) << c.topic << std::right << std::setw(10) << c.messages << " messages\n";
+    n += c.messages;
+  }
+  std::cout << o.input << ": " << n << " messages replayed in " << std::fixed << std::setprecision(3) << r.wall_seconds
+            << " s (recorded over " << r.recorded_seconds << " s)\n";
+  return 0;
+}
+
+}  // namespace singularis::cli
