@@ -252,7 +252,17 @@ class DdsClient {
         if (info.valid_data && p.request_id() == id) {
           // After the first reply, 0.3 s more: a second one (from another process) would show.
           if (replies.empty()) end = std::min(end, std::chrono::steady_clock::now() + std::chrono::milliseconds(300));
-          replies.push_back(p);
+          // A resent request (no reply within 1 s on a loaded machine) is answered again with the
+          // same reply by the same process: count each answering process once, and check that a
+          // repeated reply says the same.
+          bool repeat = false;
+          for (const auto& q : replies)
+            if (q.process() == p.process()) {
+              repeat = true;
+              EXPECT_EQ(q.done(), p.done());
+              EXPECT_EQ(q.effective_cycle(), p.effective_cycle());
+            }
+          if (!repeat) replies.push_back(p);
         }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
