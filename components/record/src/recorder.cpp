@@ -148,8 +148,9 @@ struct Recorder::Impl : public fdds::DomainParticipantListener {
     if (track->dds_topic == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + t.name + "'");
     fdds::DataReaderQos q = subscriber->get_default_datareader_qos();
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    // Data-sharing off: the raw type is not bounded to Fast DDS, and a data-sharing reader of it did
-    // not receive anything in a trial (bench_record hung); the writers reach us through SHM or UDP.
+    // Data-sharing off: the raw type is not bounded to Fast DDS, and even a bounded type's
+    // data-sharing reader got only ~500 msg/s from a flow-controlled reliable writer in a trial
+    // (see README); the writers reach us through SHM or UDP.
     q.data_sharing().off();
     q.resource_limits().max_instances = 1;
     if (t.reliable) {
