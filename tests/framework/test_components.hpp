@@ -92,6 +92,10 @@ class Controller final : public Component {
     declareOutput(cmd_, "cmd", "torque command", PortOptions::commandOutput());
     declareParameter(kp_, "kp", 10.0, "gain, N m per rad", Range<double>::between(0.0, 1000.0));
     declareParameter(fail_activate_, "fail_activate", false, "onActivate throws (a controller that cannot start)");
+    declareParameter(fail_configure_, "fail_configure", false, "onConfigure throws (a controller that cannot load)");
+  }
+  void onConfigure() override {
+    if (*fail_configure_) throw std::runtime_error("the model file cannot be read");
   }
   void onActivate() override {
     if (*fail_activate_) throw std::runtime_error("the gains are not calibrated");
@@ -124,6 +128,7 @@ class Controller final : public Component {
   Output<msg::JointTorqueCommand> cmd_;
   Parameter<double> kp_;
   Parameter<bool> fail_activate_;
+  Parameter<bool> fail_configure_;
 };
 
 // A periodic source of commands: tau = [cycle, 2 cycle].

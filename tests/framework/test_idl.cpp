@@ -22,10 +22,11 @@ TEST(Idl, EveryStructIsListed) {
        {"singularis::msg::CycleStamp", "singularis::msg::JointState", "singularis::msg::JointTorqueCommand",
         "singularis::msg::ModelState", "singularis::msg::Region", "singularis::msg::RegionState",
         "singularis::msg::TaskReference", "singularis::msg::TrajectoryGoal", "singularis::msg::ComponentStatus",
-        "singularis::msg::SwitchRequest", "singularis::msg::SwitchReply", "singularis::msg::CommandAudit",
+        "singularis::msg::SwitchRequest", "singularis::msg::SwitchReply", "singularis::msg::LoadRequest",
+        "singularis::msg::LoadReply", "singularis::msg::CommandAudit",
         "singularis::msg::ProcessState"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
-  EXPECT_EQ(names.size(), 13u);
+  EXPECT_EQ(names.size(), 15u);
 }
 
 TEST(Idl, TextIsSelfContainedAndOrdered) {

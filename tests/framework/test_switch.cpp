@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -361,6 +362,229 @@ TEST(Switch, LockstepStallIsReported) {
   EXPECT_NE(out.reason.find("ran no cycle within"), std::string::npos) << out.reason;
   EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
   rt.stop();
+}
+
+// ---- loading a controller into the running deployment (singularis switch --load) ----
+
+// A <component> fragment for a test controller of group "controllers".
+std::string controllerFragment(const std::string& name, const std::string& extra = "",
+                               const std::string& state_topic = "state", const std::string& type = "test_controller",
+                               const std::string& state_attr = " state=\"inactive\"") {
+  return "    <component type=\"" + type + "\" name=\"" + name + "\" group=\"controllers\"" + state_attr +
+         ">\n"
+         "      <trigger inputs=\"state ref\"/>\n"
+         "      <param name=\"kp\" value=\"7\"/>\n" +
+         extra +
+         "      <input port=\"state\" topic=\"" + state_topic +
+         "\" qos=\"lockstep\"/>\n"
+         "      <input port=\"ref\" topic=\"ref\" qos=\"lockstep\"/>\n"
+         "      <output port=\"cmd\" topic=\"cmd\" qos=\"lockstep_command\"/>\n"
+         "    </component>\n";
+}
+
+int commandsFrom(const fwtest::Plant& plant, const std::string& source) {
+  return static_cast<int>(std::count(plant.sources.begin(), plant.sources.end(), source));
+}
+
+// Refused loads: each with a reason naming the problem, and nothing changes.
+void expectRefusedLoads(Runtime& rt, std::size_t components) {
+  const struct {
+    std::string fragment;
+    std::vector<std::string> why;
+  } cases[] = {
+      {controllerFragment("ctrl_x", "", "state", "no_such_controller"),
+       {"fragment:1:", "component 'ctrl_x'", "unknown component type 'no_such_controller'"}},
+      {controllerFragment("ctrl_x", "", "ref"),
+       {"fragment:4:", "component 'ctrl_x' port 'state'", "bound to topic 'ref' of type TaskReference, but the port's "
+                                                          "type is JointState"}},
+      {controllerFragment("ctrl_b"), {"component name 'ctrl_b' is already used in deployment 'switch3'"}},
+      {controllerFragment("ctrl_x", "      <param name=\"fail_configure\" value=\"true\"/>\n"),
+       {"component 'ctrl_x' (type test_controller): onConfigure failed: the model file cannot be read; not loaded"}},
+      {controllerFragment("ctrl_x", "", "state", "test_controller", ""),
+       {"two active writers on command topic 'cmd'"}},
+      {controllerFragment("ctrl_x", "      <param name=\"fail_activate\" value=\"maybe\"/>\n"),
+       {"fragment:4:", "parameter 'fail_activate'"}},
+  };
+  for (const auto& c : cases) {
+    const LoadOutcome o = rt.loadComponent(c.fragment);
+    EXPECT_FALSE(o.done) << c.fragment;
+    for (const std::string& w : c.why)
+      EXPECT_NE(o.reason.find(w), std::string::npos) << o.reason << "\nexpected: " << w;
+    EXPECT_EQ(rt.find("ctrl_x"), nullptr);
+    EXPECT_EQ(rt.report().size(), components);
+    EXPECT_EQ(rt.state("ctrl_a"), LifecycleState::kActive);
+    EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
+  }
+}
+
+// A controller loaded into a running lockstep deployment (a thread of its own), switched to and
+// back: one command per cycle across both switches, its commands reach the plant; refusals change nothing.
+TEST(Load, LoadedControllerIsSwitchedToAndRefusalsChangeNothing) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch3.xml", reg);
+  Runtime rt(v.deployment, "main", reg, onDomain(230));
+  rt.start();
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= 20; }, 10.0));
+  expectRefusedLoads(rt, 5);
+  LoadOutcome o = rt.loadComponent(controllerFragment("ctrl_d"));
+  ASSERT_TRUE(o.done) << o.reason;
+  EXPECT_EQ(o.component, "ctrl_d");
+  EXPECT_EQ(rt.state("ctrl_d"), LifecycleState::kInactive);
+  EXPECT_EQ(rt.report().size(), 6u);
+  // Its name is now taken too.
+  o = rt.loadComponent(controllerFragment("ctrl_d"));
+  EXPECT_FALSE(o.done);
+  EXPECT_NE(o.reason.find("component name 'ctrl_d' is already used"), std::string::npos) << o.reason;
+  const std::uint64_t before = lastCycle(rt, "plant");
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= before + 50; }, 10.0));
+  // (a generous timeout: on a loaded 2-core machine a lockstep cycle can take long)
+  SwitchSpec to_d = to({"ctrl_d"});
+  to_d.timeout = 20.0;
+  SwitchOutcome s = rt.requestSwitch(to_d);
+  ASSERT_TRUE(s.done) << s.reason;
+  EXPECT_EQ(s.deactivated, std::vector<std::string>{"ctrl_a"});
+  EXPECT_LE(s.effective_cycle, s.requested_cycle + 2);
+  const std::uint64_t at = s.effective_cycle;
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= at + 200; }, 10.0));
+  SwitchSpec back = to({"ctrl_a"}, {"ctrl_d"});
+  back.timeout = 20.0;
+  s = rt.requestSwitch(back);
+  ASSERT_TRUE(s.done) << s.reason;
+  ASSERT_EQ(rt.wait(60.0), Runtime::WaitResult::kFinished);
+  rt.stop();
+  const auto* plant = dynamic_cast<fwtest::Plant*>(rt.find("plant"));
+  ASSERT_NE(plant, nullptr);
+  ASSERT_EQ(plant->cycles_seen.size(), 20000u);
+  expectOneCommandPerCycle(*plant, rt.switchLog(), "ctrl_a");
+  EXPECT_GE(commandsFrom(*plant, "ctrl_d"), 200);
+  const auto* d = dynamic_cast<const fwtest::Controller*>(rt.find("ctrl_d"));
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->take_overs, 1);
+  EXPECT_TRUE(d->took_over_with_inputs);
+  EXPECT_EQ(d->mismatched_cycles, 0);
+}
+
+// A raw DDS client of the load service.
+class DdsLoadClient {
+ public:
+  explicit DdsLoadClient(int domain) {
+    auto* f = fdds::DomainParticipantFactory::get_instance();
+    part_ = f->create_participant(domain, fdds::PARTICIPANT_QOS_DEFAULT);
+    fdds::TypeSupport rq(new msg::LoadRequestPubSubType()), rp(new msg::LoadReplyPubSubType());
+    rq.register_type(part_);
+    rp.register_type(part_);
+    auto* req = part_->create_topic(kLoadRequestTopic, rq.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* rep = part_->create_topic(kLoadReplyTopic, rp.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.history().depth = 32;
+    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
+    fdds::DataReaderQos qq = fdds::DATAREADER_QOS_DEFAULT;
+    qq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    qq.history().depth = 32;
+    writer_ = part_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(req, wq);
+    reader_ = part_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(rep, qq);
+  }
+  ~DdsLoadClient() {
+    part_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(part_);
+  }
+  bool matched() {
+    return waitFor(
+        [&] {
+          fdds::PublicationMatchedStatus a;
+          fdds::SubscriptionMatchedStatus b;
+          writer_->get_publication_matched_status(a);
+          reader_->get_subscription_matched_status(b);
+          return a.current_count >= 1 && b.current_count >= 1;
+        },
+        10.0);
+  }
+  std::optional<msg::LoadReply> load(std::uint64_t id, const std::string& process, const std::string& fragment) {
+    msg::LoadRequest r;
+    r.request_id(id);
+    r.client("test");
+    r.process(process.c_str());
+    r.fragment(fragment.c_str());
+    r.timeout(5.0);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    auto resend = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() < end) {
+      if (std::chrono::steady_clock::now() >= resend) {
+        writer_->write(&r);
+        resend += std::chrono::seconds(1);
+      }
+      msg::LoadReply p;
+      fdds::SampleInfo info;
+      while (reader_->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data && p.request_id() == id && p.client().to_string() == "test") return p;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return std::nullopt;
+  }
+
+ private:
+  fdds::DomainParticipant* part_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+// The shared executor: a data-triggered controller loaded over DDS is adopted by the process's
+// executor thread (its inputs and its command delivered locally, as the declared ones'), then
+// switched to over DDS: one command per cycle across the switches.
+TEST(Load, OverDdsOntoTheSharedExecutor) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/switch_shared.xml", reg);
+  Runtime rt(v.deployment, "main", reg, onDomain(231));
+  rt.start();
+  DdsLoadClient loader(231);
+  DdsClient switcher(231);
+  ASSERT_TRUE(loader.matched());
+  ASSERT_TRUE(switcher.matched(1));
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= 20; }, 10.0));
+  auto reply = loader.load(1, "nowhere", controllerFragment("ctrl_c"));
+  ASSERT_TRUE(reply);
+  EXPECT_FALSE(reply->done());
+  EXPECT_NE(reply->reason().to_string().find("no process 'nowhere' in deployment 'switch_shared'"), std::string::npos)
+      << reply->reason().to_string();
+  reply = loader.load(2, "main", controllerFragment("ctrl_c", "", "state", "no_such_controller"));
+  ASSERT_TRUE(reply);
+  EXPECT_FALSE(reply->done());
+  EXPECT_NE(reply->reason().to_string().find("unknown component type 'no_such_controller'"), std::string::npos)
+      << reply->reason().to_string();
+  EXPECT_EQ(rt.report().size(), 4u);
+  reply = loader.load(3, "main", controllerFragment("ctrl_c"));
+  ASSERT_TRUE(reply);
+  ASSERT_TRUE(reply->done()) << reply->reason().to_string();
+  EXPECT_EQ(reply->component_name().to_string(), "ctrl_c");
+  EXPECT_EQ(reply->process().to_string(), "main");
+  EXPECT_EQ(rt.state("ctrl_c"), LifecycleState::kInactive);
+  const std::uint64_t before = lastCycle(rt, "plant");
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= before + 50; }, 10.0)) << before;
+  auto replies = switcher.ask(10, {"ctrl_c"});
+  ASSERT_EQ(replies.size(), 1u);
+  ASSERT_TRUE(replies[0].done()) << replies[0].reason().to_string();
+  const std::uint64_t at = replies[0].effective_cycle();
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= at + 200; }, 10.0));
+  replies = switcher.ask(11, {"ctrl_b"});
+  ASSERT_EQ(replies.size(), 1u);
+  ASSERT_TRUE(replies[0].done()) << replies[0].reason().to_string();
+  const std::uint64_t back = replies[0].effective_cycle();
+  ASSERT_TRUE(waitFor([&] { return lastCycle(rt, "plant") >= back + 200; }, 10.0));
+  EXPECT_EQ(rt.wait(0.0), Runtime::WaitResult::kTimeout) << rt.waitReason();  // running, nothing in error
+  rt.stop();
+  const auto* plant = dynamic_cast<fwtest::Plant*>(rt.find("plant"));
+  ASSERT_NE(plant, nullptr);
+  ASSERT_GE(plant->cycles_seen.size(), back + 200);
+  expectOneCommandPerCycle(*plant, rt.switchLog(), "ctrl_a");
+  EXPECT_GE(commandsFrom(*plant, "ctrl_c"), 200);
+  const auto* c = dynamic_cast<const fwtest::Controller*>(rt.find("ctrl_c"));
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->take_overs, 1);
+  EXPECT_TRUE(c->took_over_with_inputs);
+  EXPECT_EQ(c->mismatched_cycles, 0);
 }
 
 }  // namespace

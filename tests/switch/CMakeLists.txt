@@ -12,4 +12,6 @@ gtest_discover_tests(test_switch_soak DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 12
 
 add_test(NAME switch.cli COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_switch_cli.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy 181)
-set_tests_properties(switch.cli PROPERTIES TIMEOUT 120)
+# Three realtime processes at 1 kHz for ~30 s: run alone, so that it neither starves nor is starved by
+# the other timing-sensitive tests on a 2-core machine.
+set_tests_properties(switch.cli PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)

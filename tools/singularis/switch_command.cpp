@@ -1,7 +1,15 @@
-// singularis switch: asks a running deployment to switch controllers, over DDS.
+// singularis switch: asks a running deployment to switch controllers, over DDS, or to load one.
 //
 //   singularis switch --activate NAME [--deactivate NAME] [--strict|--best-effort] [--timeout S]
 //                     [--domain N] [--deployment NAME]
+//   singularis switch --load FILE.xml --process NAME [--library LIB] [--timeout S] [--domain N]
+//                     [--deployment NAME]
+//
+// --load writes one LoadRequest on singularis/switch/load with the <component> fragment of
+// FILE.xml (state="inactive", group="..."): the process validates it against the running
+// deployment, instantiates, configures and connects it, inactive in its switch group, and replies
+// on singularis/switch/load_reply; --activate NAME then switches to it. Exit status 0 when loaded,
+// 1 when refused (the reason is printed) or no reply came, 2 for a bad command line.
 //
 // Writes one SwitchRequest on singularis/switch/request (idl/ControllerSwitch.idl) and waits for
 // the SwitchReply with its request id on singularis/switch/reply: any DDS application can do the
@@ -27,6 +35,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
+#include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <iostream>
 #include <sstream>
@@ -56,23 +67,22 @@ std::vector<std::string> splitNames(const std::string& text, const std::string& 
 
 // The DDS side of the client: one participant, a request writer and a reply reader with the
 // service's QoS (reliable, volatile, keep last 32).
-class SwitchClient {
+template <class Request, class RequestType, class Reply, class ReplyType>
+class ServiceClient {
  public:
-  explicit SwitchClient(int domain) {
+  ServiceClient(int domain, const char* request_topic, const char* reply_topic) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
     pqos.name("singularis/switch-client");
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
     if (participant_ == nullptr) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-    fdds::TypeSupport req_type(new msg::SwitchRequestPubSubType());
-    fdds::TypeSupport rep_type(new msg::SwitchReplyPubSubType());
+    fdds::TypeSupport req_type(new RequestType());
+    fdds::TypeSupport rep_type(new ReplyType());
     if (req_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
         rep_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw std::runtime_error("cannot register the switch types");
-    fdds::Topic* req = participant_->create_topic(framework::kSwitchRequestTopic, req_type.get_type_name(),
-                                                  fdds::TOPIC_QOS_DEFAULT);
-    fdds::Topic* rep = participant_->create_topic(framework::kSwitchReplyTopic, rep_type.get_type_name(),
-                                                  fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* req = participant_->create_topic(request_topic, req_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::Topic* rep = participant_->create_topic(reply_topic, rep_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     fdds::Publisher* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     fdds::Subscriber* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (req == nullptr || rep == nullptr || pub == nullptr || sub == nullptr)
@@ -92,14 +102,14 @@ class SwitchClient {
     reader_ = sub->create_datareader(rep, rq);
     if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("cannot create the switch writer or reader");
   }
-  ~SwitchClient() {
+  ~ServiceClient() {
     if (participant_ != nullptr) {
       participant_->delete_contained_entities();
       fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
     }
   }
-  SwitchClient(const SwitchClient&) = delete;
-  SwitchClient& operator=(const SwitchClient&) = delete;
+  ServiceClient(const ServiceClient&) = delete;
+  ServiceClient& operator=(const ServiceClient&) = delete;
 
   // Waits until the request writer and the reply reader have matched a deployment's switch
   // service, then until no further process joins for 0.3 s (a deployment of several processes
@@ -125,12 +135,12 @@ class SwitchClient {
     return last > 0;
   }
 
-  bool send(const msg::SwitchRequest& r) { return writer_->write(const_cast<msg::SwitchRequest*>(&r)) == true; }
+  bool send(const Request& r) { return writer_->write(const_cast<Request*>(&r)) == true; }
 
   // The reply to (id, client), or nothing within `timeout` s.
-  std::optional<msg::SwitchReply> reply(std::uint64_t id, const std::string& client, double timeout) {
+  std::optional<Reply> reply(std::uint64_t id, const std::string& client, double timeout) {
     const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
-    msg::SwitchReply r;
+    Reply r;
     fdds::SampleInfo info;
     while (Clock::now() < deadline) {
       while (reader_->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK)
@@ -146,6 +156,107 @@ class SwitchClient {
   fdds::DataReader* reader_ = nullptr;
 };
 
+using SwitchClient =
+    ServiceClient<msg::SwitchRequest, msg::SwitchRequestPubSubType, msg::SwitchReply, msg::SwitchReplyPubSubType>;
+using LoadClient =
+    ServiceClient<msg::LoadRequest, msg::LoadRequestPubSubType, msg::LoadReply, msg::LoadReplyPubSubType>;
+
+// Sends the request until its reply comes (the topics are volatile: a request or a reply can miss a
+// process whose discovery of this client is not complete yet; the deployment answers an id once
+// and repeats its reply).
+template <class Client, class Request>
+auto askUntilAnswered(Client& dds, const Request& request, std::uint64_t id, const std::string& client, double timeout)
+    -> decltype(dds.reply(id, client, timeout)) {
+  decltype(dds.reply(id, client, timeout)) reply;
+  if (!dds.send(request)) return reply;
+  const auto give_up = Clock::now() + std::chrono::duration<double>(timeout + 5.0);
+  while (!reply && Clock::now() < give_up) {
+    reply = dds.reply(id, client, std::min(timeout + 0.5, 1.0));
+    if (!reply && !dds.send(request)) break;
+  }
+  return reply;
+}
+
+int parseDomainOption(const Args& args) {
+  if (!args.has("domain")) return 0;
+  const double d = parseNumber(args.get("domain"), "domain");
+  if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
+  return static_cast<int>(d);
+}
+
+double parseTimeoutOption(const Args& args, double fallback) {
+  if (!args.has("timeout")) return fallback;
+  const double timeout = parseNumber(args.get("timeout"), "timeout");
+  if (!(timeout > 0.0) || timeout > 3600.0) throw UsageError("--timeout: expected seconds in (0, 3600]");
+  return timeout;
+}
+
+// singularis switch --load FILE.xml --process NAME [--library LIB] [--timeout S] [--domain N] [--deployment NAME]
+int runLoad(const Args& args) {
+  for (const char* o : {"activate", "deactivate", "strict", "best-effort"})
+    if (args.has(o)) throw UsageError(std::string("--load cannot be combined with --") + o + " (load, then switch)");
+  if (!args.has("process")) throw UsageError("--load needs --process NAME (the process to load the component into)");
+  const std::string file = args.get("load");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw UsageError("--load: cannot read '" + file + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string fragment = ss.str();
+  // An XML declaration of the fragment's file is not part of the fragment.
+  // (Its line is kept, so that the reasons' fragment line numbers are the file's.)
+  if (fragment.compare(0, 5, "<?xml") == 0 && fragment.find("?>") != std::string::npos)
+    fragment.erase(0, fragment.find("?>") + 2);
+  if (fragment.find("<component") == std::string::npos)
+    throw UsageError("--load: '" + file + "' holds no <component> element");
+  if (fragment.size() > msg::MAX_FRAGMENT_LENGTH)
+    throw UsageError("--load: the fragment has " + std::to_string(fragment.size()) + " characters, at most " +
+                     std::to_string(msg::MAX_FRAGMENT_LENGTH));
+  msg::LoadRequest request;
+  request.fragment(fragment.c_str());
+  if (args.get("process").size() > msg::NAME_LENGTH) throw UsageError("--process: name too long");
+  request.process(args.get("process").c_str());
+  if (args.has("library")) {
+    // A library that exists here is named by its absolute path (the deployment resolves the rest).
+    std::string lib = args.get("library");
+    char buf[PATH_MAX];
+    if (lib.find('/') != std::string::npos && ::realpath(lib.c_str(), buf) != nullptr) lib = buf;
+    if (lib.size() > msg::MAX_LIBRARY_LENGTH) throw UsageError("--library: path too long");
+    request.library(lib.c_str());
+  }
+  const double timeout = parseTimeoutOption(args, 5.0);
+  request.timeout(timeout);
+  const int domain = parseDomainOption(args);
+  if (args.has("deployment")) {
+    if (args.get("deployment").size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
+    request.deployment(args.get("deployment").c_str());
+  }
+  const std::string client = "singularis-switch-" + std::to_string(getpid());
+  const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  request.client(client.c_str());
+  request.request_id(id);
+  LoadClient dds(domain, framework::kLoadRequestTopic, framework::kLoadReplyTopic);
+  if (!dds.waitForService(10.0)) {
+    std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
+              << " (is it running? on this domain?)\n";
+    return 1;
+  }
+  const auto reply = askUntilAnswered(dds, request, id, client, timeout);
+  if (!reply) {
+    std::cerr << "singularis switch: no reply within " << timeout + 5.0 << " s\n";
+    return 1;
+  }
+  const std::string where = " (deployment '" + reply->deployment().to_string() + "', process '" +
+                            reply->process().to_string() + "')";
+  if (!reply->done()) {
+    std::cerr << "singularis switch: load refused" << where << ": " << reply->reason().to_string() << "\n";
+    return 1;
+  }
+  std::cout << "loaded '" << reply->component_name().to_string() << "'" << where
+            << ", inactive: singularis switch --activate " << reply->component_name().to_string()
+            << " switches to it\n";
+  return 0;
+}
+
 std::string joined(const std::vector<std::string>& v) {
   std::string s;
   for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
@@ -155,12 +266,16 @@ std::string joined(const std::vector<std::string>& v) {
 }  // namespace
 
 int runSwitchCommand(int argc, char** argv) {
-  const Args args(argc, argv, 2, {"activate", "deactivate", "timeout", "domain", "deployment"},
+  const Args args(argc, argv, 2,
+                  {"activate", "deactivate", "timeout", "domain", "deployment", "load", "process", "library"},
                   {"strict", "best-effort"});
   if (!args.positional().empty())
     throw UsageError("unexpected argument '" + args.positional().front() +
                      "': singularis switch --activate NAME [--deactivate NAME] [--strict|--best-effort] "
-                     "[--timeout S] [--domain N] [--deployment NAME]");
+                     "[--timeout S] [--domain N] [--deployment NAME], or --load FILE.xml --process NAME "
+                     "[--library LIB] [--timeout S] [--domain N]");
+  if (args.has("load")) return runLoad(args);
+  if (args.has("process") || args.has("library")) throw UsageError("--process and --library go with --load FILE.xml");
   if (!args.has("activate"))
     throw UsageError("--activate NAME is required (the controller to switch to; its switch group's active "
                      "member is deactivated at the same cycle)");
@@ -170,18 +285,9 @@ int runSwitchCommand(int argc, char** argv) {
   if (args.has("deactivate"))
     for (const std::string& n : splitNames(args.get("deactivate"), "deactivate")) request.deactivate().push_back(n);
   request.strictness(args.has("best-effort") ? msg::SWITCH_BEST_EFFORT : msg::SWITCH_STRICT);
-  double timeout = 2.0;
-  if (args.has("timeout")) {
-    timeout = parseNumber(args.get("timeout"), "timeout");
-    if (!(timeout > 0.0) || timeout > 3600.0) throw UsageError("--timeout: expected seconds in (0, 3600]");
-  }
+  const double timeout = parseTimeoutOption(args, 2.0);
   request.timeout(timeout);
-  int domain = 0;
-  if (args.has("domain")) {
-    const double d = parseNumber(args.get("domain"), "domain");
-    if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-    domain = static_cast<int>(d);
-  }
+  const int domain = parseDomainOption(args);
   if (args.has("deployment")) {
     if (args.get("deployment").size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
     request.deployment(args.get("deployment").c_str());
@@ -191,25 +297,13 @@ int runSwitchCommand(int argc, char** argv) {
   request.client(client.c_str());
   request.request_id(id);
 
-  SwitchClient dds(domain);
+  SwitchClient dds(domain, framework::kSwitchRequestTopic, framework::kSwitchReplyTopic);
   if (!dds.waitForService(10.0)) {
     std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
               << " (is it running? on this domain?)\n";
     return 1;
   }
-  if (!dds.send(request)) {
-    std::cerr << "singularis switch: the request could not be written\n";
-    return 1;
-  }
-  // The topics are volatile: a request or a reply can miss a process whose discovery of this
-  // client is not complete yet. The request is sent again (same id: the deployment answers it once
-  // and repeats its reply) until a reply comes.
-  std::optional<msg::SwitchReply> reply;
-  const auto give_up = Clock::now() + std::chrono::duration<double>(timeout + 5.0);
-  while (!reply && Clock::now() < give_up) {
-    reply = dds.reply(id, client, std::min(timeout + 0.5, 1.0));
-    if (!reply && !dds.send(request)) break;
-  }
+  const std::optional<msg::SwitchReply> reply = askUntilAnswered(dds, request, id, client, timeout);
   if (!reply) {
     std::cerr << "singularis switch: no reply within " << timeout + 5.0 << " s\n";
     return 1;

@@ -22,16 +22,20 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <filesystem>
+#include <fstream>
 #include <future>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -98,7 +102,88 @@ std::string canonical(const std::string& path) {
 
 constexpr const char* kProcessTopic = "singularis/processes";
 
+// ---- the deployment text, for a component loaded while running ----
+
+// The position of the next start tag `<name` (or end tag, name "/process") at or after `from`,
+// outside comments; npos if none.
+std::size_t findTag(const std::string& t, const std::string& name, std::size_t from) {
+  const std::string open = "<" + name;
+  std::size_t i = from;
+  while (i < t.size()) {
+    const std::size_t lt = t.find('<', i);
+    if (lt == std::string::npos) return std::string::npos;
+    if (t.compare(lt, 4, "<!--") == 0) {
+      const std::size_t e = t.find("-->", lt + 4);
+      if (e == std::string::npos) return std::string::npos;
+      i = e + 3;
+      continue;
+    }
+    if (t.compare(lt, open.size(), open) == 0 && lt + open.size() < t.size()) {
+      const char c = t[lt + open.size()];
+      if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '>' || c == '/') return lt;
+    }
+    i = lt + 1;
+  }
+  return std::string::npos;
+}
+
+// The value of attribute `name` in a start tag's text ("" if absent).
+std::string attributeOf(const std::string& tag, const std::string& name) {
+  const std::regex re("(^|\\s)" + name + "\\s*=\\s*(\"([^\"]*)\"|'([^']*)')");
+  std::smatch m;
+  if (!std::regex_search(tag, m, re)) return {};
+  return m[3].matched ? m[3].str() : m[4].str();
+}
+
+std::string xmlEscape(const std::string& v) {
+  std::string o;
+  for (const char c : v) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+int linesBefore(const std::string& t, std::size_t pos) {
+  const auto end = t.begin() + static_cast<std::ptrdiff_t>(std::min(pos, t.size()));
+  return static_cast<int>(std::count(t.begin(), end, '\n'));
+}
+
 enum Pending : int { kNone = 0, kActivate = 1, kDeactivate = 2 };
+
+// An append-only list of fixed capacity: one thread appends (the new size is published after the
+// element), any thread iterates what has been published, and nothing is ever moved or reallocated,
+// so a member thread may iterate it while the service thread appends a loaded component.
+template <class T, std::size_t N>
+class FixedList {
+ public:
+  bool push_back(T v) {
+    const std::size_t n = size_.load(std::memory_order_relaxed);
+    if (n >= N) return false;
+    items_[n] = std::move(v);
+    size_.store(n + 1, std::memory_order_seq_cst);
+    return true;
+  }
+  std::size_t size() const noexcept { return size_.load(std::memory_order_seq_cst); }
+  T* begin() noexcept { return items_.data(); }
+  T* end() noexcept { return items_.data() + size(); }
+  const T* begin() const noexcept { return items_.data(); }
+  const T* end() const noexcept { return items_.data() + size(); }
+  T& operator[](std::size_t i) noexcept { return items_[i]; }
+  const T& operator[](std::size_t i) const noexcept { return items_[i]; }
+
+ private:
+  std::array<T, N> items_{};
+  std::atomic<std::size_t> size_{0};
+};
+
+// Components a process can hold, declared and loaded.
+constexpr std::size_t kMaxInstances = 256;
 
 // An output's DataWriter.
 class DdsWriter final : public detail::WriterHandle {
@@ -148,6 +233,9 @@ struct Instance {
   std::vector<std::unique_ptr<DdsWriter>> writers;
   std::vector<InputBase*> inputs;          // every input port
   std::vector<InputBase*> trigger_inputs;  // data trigger
+  // A loaded component on the shared executor: the local deliveries its inputs need, added to the
+  // writers' lists by the executor thread when it adopts it.
+  std::vector<std::pair<DdsWriter*, InputBase*>> adopt_feeds;
   std::thread thread;
   std::atomic<bool> stop{false};
   fdds::GuardCondition wake;
@@ -203,7 +291,7 @@ struct SwitchGroup {
   static int activeAt(std::uint64_t w, std::uint64_t cycle) { return cycle >= since(w) ? now(w) : before(w); }
 
   std::string name;
-  std::vector<Instance*> members;
+  FixedList<Instance*, kNone> members;  // a loaded component is appended while the members run
   std::atomic<std::uint64_t> word{0};
   // Service side (under Impl::switch_mutex).
   std::uint64_t switches = 0;
@@ -224,7 +312,7 @@ struct Runtime::Impl {
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
   std::map<std::string, fdds::Topic*> topics;
-  std::vector<std::unique_ptr<Instance>> instances;
+  FixedList<std::unique_ptr<Instance>, kMaxInstances> instances;  // declared, then loaded ones
   std::int64_t epoch_ns = 0;
   double stop_time = 0.0;  // s of deployment time; 0: no limit
   std::thread shared_thread;
@@ -455,11 +543,18 @@ struct Runtime::Impl {
     auto resolve = [&](const std::string& name, const char* what) -> Instance* {
       const ProcessSpec* where = nullptr;
       const ComponentSpec* c = d.findComponent(name, &where);
-      if (c == nullptr) {
+      Instance* loaded = c == nullptr ? findInstance(name) : nullptr;  // loaded into this process
+      const auto elsewhere = loaded_elsewhere.find(name);
+      if (c == nullptr && loaded == nullptr && elsewhere != loaded_elsewhere.end()) {
+        refuse(nullptr, "component '" + name + "' was loaded into process '" + elsewhere->second + "', not into '" +
+                            process->name + "': name components of one process in a request");
+        return nullptr;
+      }
+      if (c == nullptr && loaded == nullptr) {
         refuse(nullptr, "no component '" + name + "' in deployment '" + d.name + "'");
         return nullptr;
       }
-      if (where != process) {
+      if (c != nullptr && where != process) {
         refuse(nullptr, "component '" + name + "' runs in process '" + where->name + "', not in '" + process->name +
                             "': a switch is made by the process that hosts the switch group (name components of one "
                             "process in a request)");
@@ -642,6 +737,9 @@ struct Runtime::Impl {
 
   fdds::DataReader* switch_reader = nullptr;
   fdds::DataWriter* switch_writer = nullptr;
+  fdds::DataReader* load_reader = nullptr;        // LoadRequest
+  fdds::DataWriter* load_writer = nullptr;        // LoadReply
+  fdds::DataReader* load_reply_reader = nullptr;  // every process's LoadReply: what was loaded elsewhere
   std::thread service_thread;
   std::atomic<bool> service_stop{false};
   fdds::GuardCondition service_wake;
@@ -677,11 +775,20 @@ struct Runtime::Impl {
     wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
     switch_reader = subscriber->create_datareader(req, rq, nullptr, fdds::StatusMask::none());
     switch_writer = publisher->create_datawriter(rep, wq, nullptr, fdds::StatusMask::none());
-    if (switch_reader == nullptr || switch_writer == nullptr)
+    fdds::Topic* lreq = topicFor(kLoadRequestTopic, TopicTraits<msg::LoadRequest>::type());
+    fdds::Topic* lrep = topicFor(kLoadReplyTopic, TopicTraits<msg::LoadReply>::type());
+    load_reader = subscriber->create_datareader(lreq, rq, nullptr, fdds::StatusMask::none());
+    load_writer = publisher->create_datawriter(lrep, wq, nullptr, fdds::StatusMask::none());
+    load_reply_reader = subscriber->create_datareader(lrep, rq, nullptr, fdds::StatusMask::none());
+    if (switch_reader == nullptr || switch_writer == nullptr || load_reader == nullptr || load_writer == nullptr ||
+        load_reply_reader == nullptr)
       throw RuntimeError("process '" + process->name + "': Fast DDS could not create the switch service's endpoints");
     fdds::StatusCondition& c = switch_reader->get_statuscondition();
     c.set_enabled_statuses(fdds::StatusMask::data_available());
     service_waitset.attach_condition(c);
+    fdds::StatusCondition& lc = load_reader->get_statuscondition();
+    lc.set_enabled_statuses(fdds::StatusMask::data_available());
+    service_waitset.attach_condition(lc);
     service_waitset.attach_condition(service_wake);
     service_attached = true;
   }
@@ -689,10 +796,14 @@ struct Runtime::Impl {
   // The process that answers a request: the one hosting the first component it names that the
   // deployment knows; the first process when it names none (so that exactly one process replies).
   const ProcessSpec* ownerOf(const msg::SwitchRequest& r) const {
+    std::lock_guard<std::mutex> lock(switch_mutex);
     for (const auto* list : {&r.activate(), &r.deactivate()})
       for (const auto& n : *list) {
         const ProcessSpec* p = nullptr;
         if (d.findComponent(n.to_string(), &p) != nullptr) return p;
+        if (findInstance(n.to_string()) != nullptr) return process;  // loaded here
+        const auto it = loaded_elsewhere.find(n.to_string());
+        if (it != loaded_elsewhere.end() && d.findProcess(it->second) != nullptr) return d.findProcess(it->second);
       }
     return d.processes.empty() ? nullptr : &d.processes.front();
   }
@@ -743,12 +854,66 @@ struct Runtime::Impl {
       log << "singularis: warning: process '" << process->name << "': a switch reply could not be written\n";
   }
 
+  // The components other processes of the deployment have loaded (from their load replies), so
+  // that a switch request naming one is answered by that process only.
+  void learnLoads() {
+    msg::LoadReply r;
+    fdds::SampleInfo info;
+    while (load_reply_reader->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || !r.done() || r.deployment().to_string() != d.name) continue;
+      if (r.process().to_string() == process->name) continue;
+      std::lock_guard<std::mutex> lock(switch_mutex);
+      loaded_elsewhere[r.component_name().to_string()] = r.process().to_string();
+    }
+  }
+
+  std::deque<msg::LoadReply> recent_load_replies;
+
+  // A load request: answered by the process it names (the first process when it names none the
+  // deployment has, so that an unknown process is answered too).
+  void serveLoad(const msg::LoadRequest& r) {
+    if (!r.deployment().to_string().empty() && r.deployment().to_string() != d.name) return;
+    const ProcessSpec* target = d.findProcess(r.process().to_string());
+    if ((target != nullptr ? target : (d.processes.empty() ? nullptr : &d.processes.front())) != process) return;
+    for (msg::LoadReply& old : recent_load_replies)
+      if (old.request_id() == r.request_id() && old.client() == r.client()) {
+        if (load_writer->write(&old, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+          log << "singularis: warning: process '" << process->name << "': a load reply could not be written\n";
+        return;
+      }
+    LoadOutcome o;
+    if (target == nullptr) {
+      std::string names;
+      for (const ProcessSpec& p : d.processes) names += (names.empty() ? "" : ", ") + p.name;
+      o.reason = "no process '" + r.process().to_string() + "' in deployment '" + d.name + "'; its processes: " + names;
+    } else {
+      o = loadComponent(r.fragment().to_string(), r.library().to_string(), r.timeout());
+    }
+    msg::LoadReply reply;
+    reply.request_id(r.request_id());
+    reply.client(r.client());
+    reply.deployment(d.name.substr(0, msg::NAME_LENGTH).c_str());
+    reply.process(process->name.substr(0, msg::NAME_LENGTH).c_str());
+    reply.component_name(o.component.substr(0, msg::NAME_LENGTH).c_str());
+    reply.done(o.done);
+    reply.reason(o.reason.substr(0, msg::REASON_LENGTH).c_str());
+    recent_load_replies.push_back(reply);
+    if (recent_load_replies.size() > 64) recent_load_replies.pop_front();
+    if (load_writer->write(&reply, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+      log << "singularis: warning: process '" << process->name << "': a load reply could not be written\n";
+  }
+
   void runService() {
     fdds::ConditionSeq active;
     const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
     msg::SwitchRequest r;
+    msg::LoadRequest lr;
     fdds::SampleInfo info;
     while (!service_stop.load()) {
+      learnLoads();
+      while (!service_stop.load() && load_reader->take_next_sample(&lr, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) serveLoad(lr);
+      learnLoads();
       while (!service_stop.load() && switch_reader->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK)
         if (info.valid_data) serveOne(r, monotonicNs());
       if (service_stop.load()) break;
@@ -768,6 +933,7 @@ struct Runtime::Impl {
     if (service_thread.joinable()) service_thread.join();
     if (service_attached) {
       service_waitset.detach_condition(switch_reader->get_statuscondition());
+      service_waitset.detach_condition(load_reader->get_statuscondition());
       service_waitset.detach_condition(service_wake);
       service_attached = false;
     }
@@ -787,57 +953,64 @@ struct Runtime::Impl {
   // ---- start ----
 
   void instantiate() {
-    for (const ComponentSpec& spec : process->components) {
-      auto in = std::make_unique<Instance>();
-      in->spec = &spec;
-      const ComponentRegistry::Entry* entry = registry.find(spec.type);
-      if (entry == nullptr)
-        throw RuntimeError(spec.where.str() + ": " + who(*in) + ": unknown component type '" + spec.type + "'");
-      try {
-        in->comp = entry->make();
-      } catch (const std::exception& e) {
-        throw RuntimeError(spec.where.str() + ": " + who(*in) + ": constructing type '" + spec.type +
-                           "' failed: " + e.what());
-      }
-      ComponentContext& ctx = ComponentAccess::context(*in->comp);
-      ctx.name = spec.name;
-      ctx.type = spec.type;
-      ctx.process = process->name;
-      ctx.time_mode = d.time_mode;
-      ctx.period = spec.trigger.kind == TriggerSpec::Kind::kPeriodic ? spec.trigger.period : 0.0;
-      ctx.base_dir = d.base_dir;
-      for (const ParamSetting& s : spec.params) {
-        ParameterBase* p = in->comp->findParameter(s.name);
-        std::string why;
-        if (p == nullptr || !p->set(s.value, why))
-          throw RuntimeError(s.where.str() + ": " + who(*in) + ": parameter '" + s.name +
-                             "': " + (p ? why : std::string("unknown parameter")));
-      }
-      for (PortBase* p : in->comp->ports()) {
-        if (p->direction() == PortDirection::kInput) {
-          auto* input = static_cast<InputBase*>(p);
-          PortAccess::allocate(*input);
-          in->inputs.push_back(input);
-        }
-      }
-      for (const PortBinding& b : spec.bindings) {
-        PortBase* p = in->comp->findPort(b.port);
-        if (p == nullptr || p->direction() != b.direction)
-          throw RuntimeError(b.where.str() + ": " + who(*in, b.port) + ": no such " + toString(b.direction) + " port");
-        PortAccess::bind(*p, b.topic);
-      }
-      if (spec.trigger.kind == TriggerSpec::Kind::kData) {
-        for (const std::string& name : spec.trigger.inputs) {
-          PortBase* p = in->comp->findPort(name);
-          if (p == nullptr || p->direction() != PortDirection::kInput)
-            throw RuntimeError(spec.trigger.where.str() + ": " + who(*in, name) + ": the trigger names no such input");
-          in->trigger_inputs.push_back(static_cast<InputBase*>(p));
-        }
-      }
-      in->period_ns = static_cast<std::int64_t>(spec.trigger.period * 1e9 + 0.5);
-      in->deadline_ns = static_cast<std::int64_t>(spec.trigger.deadline * 1e9 + 0.5);
-      instances.push_back(std::move(in));
+    for (const ComponentSpec& spec : process->components)
+      if (!instances.push_back(makeInstance(spec)))
+        throw RuntimeError(spec.where.str() + ": process '" + process->name + "' has more than " +
+                           std::to_string(kMaxInstances) + " components");
+  }
+
+  // An instance of `spec` with its parameters set and its ports bound (not configured). Throws
+  // RuntimeError naming the component (and port or parameter).
+  std::unique_ptr<Instance> makeInstance(const ComponentSpec& spec) {
+    auto in = std::make_unique<Instance>();
+    in->spec = &spec;
+    const ComponentRegistry::Entry* entry = registry.find(spec.type);
+    if (entry == nullptr)
+      throw RuntimeError(spec.where.str() + ": " + who(*in) + ": unknown component type '" + spec.type + "'");
+    try {
+      in->comp = entry->make();
+    } catch (const std::exception& e) {
+      throw RuntimeError(spec.where.str() + ": " + who(*in) + ": constructing type '" + spec.type +
+                         "' failed: " + e.what());
     }
+    ComponentContext& ctx = ComponentAccess::context(*in->comp);
+    ctx.name = spec.name;
+    ctx.type = spec.type;
+    ctx.process = process->name;
+    ctx.time_mode = d.time_mode;
+    ctx.period = spec.trigger.kind == TriggerSpec::Kind::kPeriodic ? spec.trigger.period : 0.0;
+    ctx.base_dir = d.base_dir;
+    for (const ParamSetting& s : spec.params) {
+      ParameterBase* p = in->comp->findParameter(s.name);
+      std::string why;
+      if (p == nullptr || !p->set(s.value, why))
+        throw RuntimeError(s.where.str() + ": " + who(*in) + ": parameter '" + s.name +
+                           "': " + (p ? why : std::string("unknown parameter")));
+    }
+    for (PortBase* p : in->comp->ports()) {
+      if (p->direction() == PortDirection::kInput) {
+        auto* input = static_cast<InputBase*>(p);
+        PortAccess::allocate(*input);
+        in->inputs.push_back(input);
+      }
+    }
+    for (const PortBinding& b : spec.bindings) {
+      PortBase* p = in->comp->findPort(b.port);
+      if (p == nullptr || p->direction() != b.direction)
+        throw RuntimeError(b.where.str() + ": " + who(*in, b.port) + ": no such " + toString(b.direction) + " port");
+      PortAccess::bind(*p, b.topic);
+    }
+    if (spec.trigger.kind == TriggerSpec::Kind::kData) {
+      for (const std::string& name : spec.trigger.inputs) {
+        PortBase* p = in->comp->findPort(name);
+        if (p == nullptr || p->direction() != PortDirection::kInput)
+          throw RuntimeError(spec.trigger.where.str() + ": " + who(*in, name) + ": the trigger names no such input");
+        in->trigger_inputs.push_back(static_cast<InputBase*>(p));
+      }
+    }
+    in->period_ns = static_cast<std::int64_t>(spec.trigger.period * 1e9 + 0.5);
+    in->deadline_ns = static_cast<std::int64_t>(spec.trigger.deadline * 1e9 + 0.5);
+    return in;
   }
 
   void configure() {
@@ -870,13 +1043,15 @@ struct Runtime::Impl {
   // from the writer's port into the reader's ring in the writer's update (the thread that will run
   // the reader next), as well as to DDS for every other reader (other processes, recorders): a
   // lockstep cycle in one process costs no DDS delivery, and nothing is lost or reordered.
-  bool isLocal(const Instance& in, const PortBinding& b) const {
+  bool isLocal(const Instance& in, const PortBinding& b) const { return isLocal(in, b, d, process); }
+  // The same against `dep`, in which this process is `here` (a loaded component's deployment).
+  bool isLocal(const Instance& in, const PortBinding& b, const Deployment& dep, const ProcessSpec* here) const {
     if (process->executor != "shared" || in.spec->trigger.kind != TriggerSpec::Kind::kData) return false;
     if (b.direction != PortDirection::kInput) return false;
-    const auto writers = d.endpoints(b.topic, PortDirection::kOutput);
+    const auto writers = dep.endpoints(b.topic, PortDirection::kOutput);
     if (writers.empty()) return false;
     for (const Deployment::Endpoint& e : writers)
-      if (e.process != process || e.component->trigger.kind != TriggerSpec::Kind::kData) return false;
+      if (e.process != here || e.component->trigger.kind != TriggerSpec::Kind::kData) return false;
     return true;
   }
 
@@ -1254,11 +1429,27 @@ struct Runtime::Impl {
   fdds::WaitSet shared_waitset;
   fdds::GuardCondition shared_wake;
   bool shared_attached = false;
+  std::atomic<bool> shared_running{false};
+  // A loaded data-triggered component handed to the shared executor: the executor thread adopts it
+  // between two passes (appends it to `shared`, adds its local deliveries to the writers' lists,
+  // which only that thread reads, and waits on its readers too), then clears this.
+  std::atomic<Instance*> adopt{nullptr};
+
+  void adoptLoaded() {
+    Instance* in = adopt.load(std::memory_order_acquire);
+    if (in == nullptr) return;
+    for (const auto& f : in->adopt_feeds) f.first->local.push_back(f.second);
+    for (const DdsReader& r : in->readers) shared_waitset.attach_condition(r.reader->get_statuscondition());
+    shared.push_back(in);
+    shared_wake.set_trigger_value(false);
+    adopt.store(nullptr, std::memory_order_release);
+  }
 
   void runShared() {
     fdds::ConditionSeq active;
     const eprosima::fastrtps::Duration_t timeout(0, 100000000u);
     while (!shared.front()->stop.load(std::memory_order_relaxed)) {
+      adoptLoaded();
       bool ran = false, left = false;
       for (Instance* in : shared) {
         const Pass p = pass(*in);
@@ -1307,6 +1498,22 @@ struct Runtime::Impl {
     }
   }
 
+  // Starts the component's own thread; the future gives the scheduling problems ("" if none).
+  std::future<std::string> startThread(Instance* in) {
+    auto promise = std::make_shared<std::promise<std::string>>();
+    std::future<std::string> ready = promise->get_future();
+    in->thread = std::thread([this, in, promise] {
+      promise->set_value(applyScheduling(*in));
+      if (in->spec->trigger.kind == TriggerSpec::Kind::kPeriodic)
+        runPeriodic(*in);
+      else
+        runData(*in);
+    });
+    const std::string name = in->spec->name.substr(0, 15);
+    pthread_setname_np(in->thread.native_handle(), name.c_str());
+    return ready;
+  }
+
   std::string applyScheduling(const Instance& in) {
     if (!in.spec->scheduling) return {};
     const SchedulingSpec& s = *in.spec->scheduling;
@@ -1341,20 +1548,15 @@ struct Runtime::Impl {
         shared.push_back(in);
         continue;
       }
-      auto promise = std::make_shared<std::promise<std::string>>();
-      ready.push_back(promise->get_future());
+      ready.push_back(startThread(in));
       ready_of.push_back(in);
-      in->thread = std::thread([this, in, promise] {
-        promise->set_value(applyScheduling(*in));
-        if (in->spec->trigger.kind == TriggerSpec::Kind::kPeriodic)
-          runPeriodic(*in);
-        else
-          runData(*in);
-      });
-      const std::string name = in->spec->name.substr(0, 15);
-      pthread_setname_np(in->thread.native_handle(), name.c_str());
     }
     if (!shared.empty()) {
+      // Room for loaded components (adoptLoaded allocates nothing on the executor thread).
+      shared.reserve(kMaxInstances);
+      for (auto& out : instances)
+        for (auto& w : out->writers) w->local.reserve(w->local.size() + 16);
+      shared_running = true;
       for (Instance* in : shared)
         for (const DdsReader& r : in->readers) shared_waitset.attach_condition(r.reader->get_statuscondition());
       shared_waitset.attach_condition(shared_wake);
@@ -1475,6 +1677,319 @@ struct Runtime::Impl {
     return r;
   }
 
+  // ---- loading a component into the running process (never on a real-time thread) ----
+
+  std::string running_text;                   // the deployment file as started, with every component loaded since
+  std::deque<Deployment> loaded_deployments;  // what each loaded component was validated in (owns its spec)
+  std::map<std::string, std::string> loaded_elsewhere;  // loaded by another process: name -> process (switch_mutex)
+  std::size_t loaded_here = 0;
+
+  void readRunningText() {
+    std::ifstream f(d.file, std::ios::binary);
+    if (!f) return;
+    std::stringstream ss;
+    ss << f.rdbuf();
+    running_text = ss.str();
+  }
+
+  void destroyLoadedEndpoints(Instance& in) {
+    if (in.attached) {
+      for (const DdsReader& r : in.readers) in.waitset.detach_condition(r.reader->get_statuscondition());
+      in.waitset.detach_condition(in.wake);
+      in.attached = false;
+    }
+    for (auto& w : in.writers) {
+      PortAccess::setWriter(*w->port, nullptr);
+      if (w->writer != nullptr) publisher->delete_datawriter(w->writer);
+    }
+    for (DdsReader& r : in.readers)
+      if (r.reader != nullptr) subscriber->delete_datareader(r.reader);
+    in.writers.clear();
+    in.readers.clear();
+    in.adopt_feeds.clear();
+  }
+
+  // The loaded component's writers and readers, as createEntities and bindLocalReaders make them for
+  // the declared ones, counted against `nd` (the deployment with the component). On the shared
+  // executor, inputs delivered locally get no reader (their feeds are added when the executor
+  // adopts the component), and its writers feed the process's locally delivered inputs of their topic.
+  // False with `why` when the process cannot connect it.
+  bool createLoadedEndpoints(Instance& in, const Deployment& nd, bool on_executor, std::string& why) {
+    const ProcessSpec* here = nd.findProcess(process->name);
+    for (const PortBinding& b : in.spec->bindings) {
+      if (b.direction != PortDirection::kOutput) continue;
+      PortBase* p = in.comp->findPort(b.port);
+      fdds::Topic* topic = topicFor(b.topic, p->type());
+      auto w = std::make_unique<DdsWriter>();
+      w->port = static_cast<OutputBase*>(p);
+      w->binding = &b;
+      for (auto& x : instances)
+        for (const PortBinding& xb : x->spec->bindings) {
+          if (xb.direction != PortDirection::kInput || xb.topic != b.topic) continue;
+          auto* xp = static_cast<InputBase*>(x->comp->findPort(xb.port));
+          bool dds = false;
+          for (const DdsReader& r : x->readers) dds = dds || r.port == xp;
+          if (dds) continue;
+          if (!on_executor) {
+            why = who(*x, xb.port) + " reads topic '" + b.topic +
+                  "' by the shared executor's local delivery (it has no DDS reader), which a component on a thread "
+                  "of its own cannot feed (load a data-triggered component, or run process '" +
+                  process->name + "' with executor=\"dedicated\")";
+            return false;
+          }
+          w->local.push_back(xp);
+        }
+      w->writer = publisher->create_datawriter_with_profile(topic, b.qos, nullptr, fdds::StatusMask::none());
+      if (w->writer == nullptr) {
+        why = who(in, b.port) + ": Fast DDS could not create a writer on topic '" + b.topic + "' with profile '" +
+              b.qos + "'";
+        return false;
+      }
+      in.writers.push_back(std::move(w));
+    }
+    for (const PortBinding& b : in.spec->bindings) {
+      if (b.direction != PortDirection::kInput) continue;
+      PortBase* p = in.comp->findPort(b.port);
+      auto* port = static_cast<InputBase*>(p);
+      fdds::Topic* topic = topicFor(b.topic, p->type());
+      if (on_executor && isLocal(in, b, nd, here)) {
+        for (auto& x : instances)
+          for (auto& w : x->writers)
+            if (w->binding->topic == b.topic) in.adopt_feeds.emplace_back(w.get(), port);
+        for (auto& w : in.writers)
+          if (w->binding->topic == b.topic) w->local.push_back(port);
+        continue;
+      }
+      DdsReader r;
+      r.port = port;
+      r.binding = &b;
+      r.reader = subscriber->create_datareader_with_profile(topic, b.qos, nullptr, fdds::StatusMask::none());
+      if (r.reader == nullptr) {
+        why = who(in, b.port) + ": Fast DDS could not create a reader on topic '" + b.topic + "' with profile '" +
+              b.qos + "'";
+        return false;
+      }
+      r.expected_writers = static_cast<int>(nd.endpoints(b.topic, PortDirection::kOutput).size());
+      in.readers.push_back(r);
+    }
+    for (auto& w : in.writers) {
+      w->expected_readers = static_cast<int>(nd.endpoints(w->binding->topic, PortDirection::kInput).size()) +
+                            opt.extra_readers - static_cast<int>(w->local.size());
+      const fdds::DataWriterQos q = w->writer->get_qos();
+      if (d.time_mode == TimeMode::kLockstep && q.history().kind == fdds::KEEP_ALL_HISTORY_QOS &&
+          q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS && q.resource_limits().max_samples > 0)
+        w->ack_every = std::max(1, q.resource_limits().max_samples / 4);
+      PortAccess::setWriter(*w->port, w.get());
+    }
+    for (const DdsReader& r : in.readers) {
+      fdds::StatusCondition& c = r.reader->get_statuscondition();
+      c.set_enabled_statuses(fdds::StatusMask::data_available());
+      in.waitset.attach_condition(c);
+    }
+    in.waitset.attach_condition(in.wake);
+    in.attached = true;
+    return true;
+  }
+
+  // What has not matched yet ("" when everything has).
+  std::string unmatched(Instance& in) {
+    std::string msg;
+    for (auto& w : in.writers) {
+      fdds::PublicationMatchedStatus st;
+      w->writer->get_publication_matched_status(st);
+      if (st.current_count >= w->expected_readers) continue;
+      msg += (msg.empty() ? "" : "; ") + std::string("port '") + w->binding->port + "': " +
+             std::to_string(st.current_count) + " of " + std::to_string(w->expected_readers) + " readers of topic '" +
+             w->binding->topic + "' matched";
+      fdds::OfferedIncompatibleQosStatus q;
+      if (w->writer->get_offered_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+        msg += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+    }
+    for (auto& r : in.readers) {
+      fdds::SubscriptionMatchedStatus st;
+      r.reader->get_subscription_matched_status(st);
+      if (st.current_count >= r.expected_writers) continue;
+      msg += (msg.empty() ? "" : "; ") + std::string("port '") + r.binding->port + "': " +
+             std::to_string(st.current_count) + " of " + std::to_string(r.expected_writers) + " writers of topic '" +
+             r.binding->topic + "' matched";
+      fdds::RequestedIncompatibleQosStatus q;
+      if (r.reader->get_requested_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+        msg += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+    }
+    return msg;
+  }
+
+  LoadOutcome loadComponent(const std::string& fragment, const std::string& library, double match_timeout) {
+    std::lock_guard<std::mutex> lock(switch_mutex);
+    LoadOutcome out;
+    auto refuse = [&](const std::string& why) {
+      out.reason = why;
+      return out;
+    };
+    {
+      const std::size_t tag = findTag(fragment, "component", 0);
+      if (tag != std::string::npos)
+        out.component = attributeOf(fragment.substr(tag, fragment.find('>', tag) - tag), "name");
+    }
+    if (!threads_running) return refuse("process '" + process->name + "' is not running");
+    auto taken = [&](const std::string& name) {
+      return findInstance(name) != nullptr || loaded_elsewhere.count(name) != 0 || d.findComponent(name) != nullptr;
+    };
+    if (!out.component.empty() && taken(out.component))
+      return refuse("component name '" + out.component + "' is already used in deployment '" + d.name + "'");
+    if (running_text.empty())
+      return refuse("the deployment file '" + d.file + "' could not be read: a fragment is validated against it");
+    // The running deployment's text with the fragment at the end of this process's element (and the
+    // library as a <plugin>): the validator then makes every check it makes on a file.
+    std::string text = running_text;
+    std::size_t at = std::string::npos;
+    for (std::size_t pos = findTag(text, "process", 0); pos != std::string::npos;
+         pos = findTag(text, "process", pos + 1)) {
+      const std::size_t end = text.find('>', pos);
+      if (end == std::string::npos) break;
+      if (attributeOf(text.substr(pos, end - pos), "name") != process->name) continue;
+      if (text[end - 1] != '/') at = findTag(text, "/process", end);
+      break;
+    }
+    if (at == std::string::npos)
+      return refuse("the element of process '" + process->name + "' was not found in '" + d.file + "'");
+    text.insert(at, fragment + "\n");
+    std::size_t fragment_at = at;
+    int plugin_line = -1;
+    if (!library.empty()) {
+      std::size_t p = std::string::npos;
+      const std::size_t root = findTag(text, "deployment", 0);
+      for (const char* tag : {"topic", "status", "process"}) p = std::min(p, findTag(text, tag, root));
+      if (root == std::string::npos || p == std::string::npos || p > fragment_at)
+        return refuse("no place for the <plugin> element in '" + d.file + "'");
+      const std::string plugin = "<plugin library=\"" + xmlEscape(library) + "\"/>\n";
+      text.insert(p, plugin);
+      fragment_at += plugin.size();
+      plugin_line = 1 + linesBefore(text, p);
+    }
+    const int first = 1 + linesBefore(text, fragment_at);
+    const int last = first + static_cast<int>(std::count(fragment.begin(), fragment.end(), '\n'));
+    ValidateOptions vo;
+    for (const PluginSpec& pl : d.plugins)
+      if (!pl.path.empty()) vo.plugin_path.push_back(std::filesystem::path(pl.path).parent_path().string());
+    ValidationResult v = validateDeploymentText(text, d.file, registry, vo);
+    std::vector<std::string> errors;
+    for (Diagnostic x : v.diagnostics.items()) {
+      if (x.severity != Diagnostic::Severity::kError) continue;
+      if (x.where.line >= first && x.where.line <= last) {
+        x.where.file = "fragment";
+        x.where.line -= first - 1;
+      } else if (x.where.line == plugin_line) {
+        x.where = SourceLocation{"--library", 0, 0};
+      }
+      errors.push_back(x.format());
+    }
+    if (!errors.empty()) return refuse(joinReasons(errors));
+    const ProcessSpec* here = v.deployment.findProcess(process->name);
+    const ComponentSpec* spec = nullptr;
+    int found = 0;
+    if (here != nullptr)
+      for (const ComponentSpec& c : here->components)
+        if (c.where.line >= first && c.where.line <= last) {
+          spec = &c;
+          ++found;
+        }
+    if (spec == nullptr || found != 1 || v.deployment.processes.size() != d.processes.size() ||
+        here->components.size() != process->components.size() + loaded_here + 1)
+      return refuse("the fragment must hold exactly one <component> element, and nothing else");
+    const std::string name = spec->name;
+    out.component = name;
+    if (taken(name))
+      return refuse("component name '" + name + "' is already used in deployment '" + d.name + "'");
+    if (spec->start_active)
+      return refuse("component '" + name + "': a loaded component must be declared state=\"inactive\" (a switch "
+                    "activates it)");
+    if (spec->group.empty())
+      return refuse("component '" + name + "': a loaded component must belong to a switch group (group=\"...\"): "
+                    "a switch activates it");
+    SwitchGroup* g = nullptr;
+    for (auto& x : groups)
+      if (x->name == spec->group) g = x.get();
+    if (g != nullptr && g->members.size() >= static_cast<std::size_t>(SwitchGroup::kNone))
+      return refuse("switch group '" + spec->group + "' has " + std::to_string(SwitchGroup::kNone) +
+                    " members already");
+    if (instances.size() >= kMaxInstances)
+      return refuse("process '" + process->name + "' has " + std::to_string(kMaxInstances) + " components already");
+    const bool on_executor = process->executor == "shared" && spec->trigger.kind == TriggerSpec::Kind::kData;
+    if (on_executor && !shared_running)
+      return refuse("process '" + process->name + "' has executor=\"shared\" but no executor thread runs (it has no "
+                    "data-triggered component)");
+
+    // Instantiate, configure, connect; any failure undoes what was done.
+    loaded_deployments.push_back(std::move(v.deployment));
+    spec = loaded_deployments.back().findComponent(name);
+    std::unique_ptr<Instance> in;
+    auto abandon = [&](const std::string& why) {
+      if (in) {
+        destroyLoadedEndpoints(*in);
+        if (in->state.load() == LifecycleState::kInactive)
+          hook(*in, "onCleanup", [&] { in->comp->onCleanup(); });
+        in.reset();
+      }
+      loaded_deployments.pop_back();
+      return refuse(why + "; not loaded");
+    };
+    try {
+      in = makeInstance(*spec);
+    } catch (const std::exception& e) {
+      return abandon(e.what());
+    }
+    if (!hook(*in, "onConfigure", [&] { in->comp->onConfigure(); })) {
+      const std::string why = who(*in) + " (type " + spec->type + "): " + in->lastError();
+      in.reset();  // in error: no cleanup
+      return abandon(why);
+    }
+    in->state.store(LifecycleState::kInactive);
+    std::string why;
+    try {
+      if (!createLoadedEndpoints(*in, loaded_deployments.back(), on_executor, why)) return abandon(why);
+    } catch (const std::exception& e) {
+      return abandon(e.what());
+    }
+    const double timeout = match_timeout > 0.0 ? match_timeout : 5.0;
+    const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout * 1e9);
+    while (!(why = unmatched(*in)).empty()) {
+      if (monotonicNs() > deadline || service_stop.load())
+        return abandon(who(*in) + ": not every writer and reader matched within " + std::to_string(timeout) +
+                       " s: " + why);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+
+    // Join the switch group inactive (no switch is pending: switches hold switch_mutex until theirs is
+    // fixed), publish the instance, start it.
+    if (g == nullptr) {
+      groups.push_back(std::make_unique<SwitchGroup>());
+      g = groups.back().get();
+      g->name = spec->group;
+      g->word.store(SwitchGroup::pack(0, SwitchGroup::kNone, SwitchGroup::kNone, 0, false));
+    }
+    in->group = g;
+    in->group_index = static_cast<int>(g->members.size());
+    in->group_should = false;
+    g->members.push_back(in.get());
+    Instance* raw = in.get();
+    instances.push_back(std::move(in));
+    ++loaded_here;
+    running_text = text;
+    if (on_executor) {
+      adopt.store(raw, std::memory_order_release);
+      shared_wake.set_trigger_value(true);
+      while (adopt.load(std::memory_order_acquire) != nullptr && !service_stop.load())
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+    } else {
+      const std::string problems = startThread(raw).get();
+      if (!problems.empty())
+        log << "singularis: warning: " << who(*raw) << ": scheduling not applied: " << problems << "\n";
+    }
+    out.done = true;
+    return out;
+  }
+
   // ---- stop ----
 
   void stopThreads() {
@@ -1494,6 +2009,7 @@ struct Runtime::Impl {
       shared_attached = false;
     }
     shared.clear();
+    shared_running = false;
     shared_wake.set_trigger_value(false);
     if (status_thread.joinable()) {
       {
@@ -1535,6 +2051,9 @@ struct Runtime::Impl {
     status_writer = nullptr;
     switch_reader = nullptr;
     switch_writer = nullptr;
+    load_reader = nullptr;
+    load_writer = nullptr;
+    load_reply_reader = nullptr;
     process_writer = nullptr;
     process_reader = nullptr;
     if (participant != nullptr) {
@@ -1569,6 +2088,7 @@ void Runtime::start() {
   if (m.started) return;
   m.started = true;
   try {
+    m.readRunningText();
     m.instantiate();
     m.buildGroups();
     m.configure();
@@ -1694,8 +2214,8 @@ void Runtime::settle(double quiet_s, double max_s) {
 }
 
 namespace {
-bool request(std::vector<std::unique_ptr<Instance>>& instances, const std::string& name, int kind,
-             std::uint64_t at_cycle) {
+template <class List>
+bool request(List& instances, const std::string& name, int kind, std::uint64_t at_cycle) {
   for (auto& in : instances) {
     if (in->spec->name != name) continue;
     const LifecycleState s = in->state.load();
@@ -1719,6 +2239,10 @@ bool Runtime::requestDeactivate(const std::string& component, std::uint64_t at_c
 
 SwitchOutcome Runtime::requestSwitch(const SwitchSpec& spec, std::int64_t arrival_ns) {
   return impl_->requestSwitch(spec, arrival_ns);
+}
+
+LoadOutcome Runtime::loadComponent(const std::string& fragment, const std::string& library, double match_timeout_s) {
+  return impl_->loadComponent(fragment, library, match_timeout_s);
 }
 
 std::vector<SwitchRecord> Runtime::switchLog() const {

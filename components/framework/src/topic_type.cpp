@@ -28,6 +28,8 @@ SINGULARIS_DEFINE_TOPIC_TYPE(TrajectoryGoal)
 SINGULARIS_DEFINE_TOPIC_TYPE(ComponentStatus)
 SINGULARIS_DEFINE_TOPIC_TYPE(SwitchRequest)
 SINGULARIS_DEFINE_TOPIC_TYPE(SwitchReply)
+SINGULARIS_DEFINE_TOPIC_TYPE(LoadRequest)
+SINGULARIS_DEFINE_TOPIC_TYPE(LoadReply)
 SINGULARIS_DEFINE_TOPIC_TYPE(CommandAudit)
 SINGULARIS_DEFINE_TOPIC_TYPE(ProcessState)
 
@@ -39,7 +41,8 @@ const std::vector<const TopicType*>& builtinTopicTypes() {
       &TopicTraits<msg::ModelState>::type(),      &TopicTraits<msg::RegionState>::type(),
       &TopicTraits<msg::TaskReference>::type(),   &TopicTraits<msg::TrajectoryGoal>::type(),
       &TopicTraits<msg::ComponentStatus>::type(), &TopicTraits<msg::SwitchRequest>::type(),
-      &TopicTraits<msg::SwitchReply>::type(),     &TopicTraits<msg::CommandAudit>::type(),
+      &TopicTraits<msg::SwitchReply>::type(),     &TopicTraits<msg::LoadRequest>::type(),
+      &TopicTraits<msg::LoadReply>::type(),       &TopicTraits<msg::CommandAudit>::type(),
       &TopicTraits<msg::ProcessState>::type(),
   };
   return types;

@@ -93,6 +93,13 @@ struct SwitchOutcome {
   std::string reason;                 // why (part of) it was refused; empty when done
 };
 
+// Loading a component into the running process (Runtime::loadComponent).
+struct LoadOutcome {
+  bool done = false;      // loaded, configured, connected and inactive in its switch group
+  std::string component;  // its name (when the fragment could be read)
+  std::string reason;     // why it was refused (nothing changed); empty when done
+};
+
 // One switch that was made.
 struct SwitchRecord {
   std::string group, from, to;
@@ -179,6 +186,20 @@ class Runtime {
   // applied, an onActivate() that throws, no cycle run within the timeout. `arrival_ns`
   // (CLOCK_MONOTONIC; 0: now) is when the request arrived, for the latency.
   SwitchOutcome requestSwitch(const SwitchSpec& spec, std::int64_t arrival_ns = 0);
+  // Loads a component into the running process (the service behind singularis switch --load):
+  // `fragment` is one <component ...> element in the deployment file's syntax, state="inactive"
+  // and group="..." required. It is validated with every check of the validator against the
+  // running deployment (the deployment file with the fragment in this process's element, and
+  // <plugin library="library"/> when a library is named; the messages say "fragment line N"),
+  // its name must be new, then the component is instantiated, configured (an onConfigure that
+  // throws refuses it), its writers and readers are created with the bindings' profiles and
+  // matched within match_timeout_s (<= 0: 5 s), and it joins its switch group inactive, on a
+  // thread of its own or, for a data-triggered component of a process with the shared executor,
+  // on that executor (which adopts it between two passes). requestSwitch can then activate it.
+  // Refused with a reason, nothing changed, on any failure. Thread-safe (one load or switch at a
+  // time); not for a real-time thread.
+  LoadOutcome loadComponent(const std::string& fragment, const std::string& library = "",
+                            double match_timeout_s = 0.0);
   // Every switch made so far, in order, and the process's switch groups.
   std::vector<SwitchRecord> switchLog() const;
   std::vector<SwitchGroupReport> switchGroups() const;
@@ -205,5 +226,8 @@ std::int64_t monotonicNowNs() noexcept;
 // Names of the switch service's topics (types SwitchRequest and SwitchReply of ControllerSwitch.idl).
 inline constexpr const char* kSwitchRequestTopic = "singularis/switch/request";
 inline constexpr const char* kSwitchReplyTopic = "singularis/switch/reply";
+// The load service's topics (types LoadRequest and LoadReply of ControllerSwitch.idl).
+inline constexpr const char* kLoadRequestTopic = "singularis/switch/load";
+inline constexpr const char* kLoadReplyTopic = "singularis/switch/load_reply";
 
 }  // namespace singularis::framework

@@ -1,0 +1,34 @@
+<?xml version="1.0"?>
+<!-- switch.xml on the shared executor (a controller is loaded into it while it runs: test_switch.cpp). -->
+<deployment name="switch_shared" domain="90" time_mode="lockstep">
+  <profiles file="../../../deploy/profiles/singularis-qos.xml"/>
+  <topic name="state" type="JointState"/>
+  <topic name="ref" type="TaskReference"/>
+  <topic name="cmd" type="JointTorqueCommand" command="true"/>
+  <process name="main" participant_profile="singularis_participant" executor="shared">
+    <component type="test_plant" name="plant">
+      <trigger inputs="cmd"/>
+      <param name="cycles" value="300000"/>
+      <input port="cmd" topic="cmd" qos="lockstep_command"/>
+      <output port="state" topic="state" qos="lockstep"/>
+    </component>
+    <component type="test_reference" name="reference">
+      <trigger inputs="state"/>
+      <input port="state" topic="state" qos="lockstep"/>
+      <output port="ref" topic="ref" qos="lockstep"/>
+    </component>
+    <component type="test_controller" name="ctrl_a" group="controllers">
+      <trigger inputs="state ref"/>
+      <input port="state" topic="state" qos="lockstep"/>
+      <input port="ref" topic="ref" qos="lockstep"/>
+      <output port="cmd" topic="cmd" qos="lockstep_command"/>
+    </component>
+    <component type="test_controller" name="ctrl_b" group="controllers" state="inactive">
+      <trigger inputs="state ref"/>
+      <param name="kp" value="5"/>
+      <input port="state" topic="state" qos="lockstep"/>
+      <input port="ref" topic="ref" qos="lockstep"/>
+      <output port="cmd" topic="cmd" qos="lockstep_command"/>
+    </component>
+  </process>
+</deployment>
