@@ -120,11 +120,17 @@ TEST(Runtime, SwitchAtACycleBoundaryGivesOneCommandPerCycle) {
       if (r.name == "plant") return r.last_cycle;
     return std::uint64_t{0};
   };
-  ASSERT_TRUE(waitFor([&] { return plantCycle() >= 50; }, 10.0));
-  const std::uint64_t at = plantCycle() + 2000;
-  ASSERT_TRUE(rt.requestDeactivate("ctrl_a", at));
-  ASSERT_TRUE(rt.requestActivate("ctrl_b", at));
-  ASSERT_EQ(rt.wait(60.0), Runtime::WaitResult::kFinished);
+  ASSERT_TRUE(waitFor([&] { return plantCycle() >= 2000; }, 20.0));
+  // Members of a switch group change hands through requestSwitch: one atomic decision of the
+  // cycle (two separate requestDeactivate/requestActivate calls could leave a cycle to neither).
+  SwitchSpec spec;
+  spec.activate = {"ctrl_b"};
+  spec.deactivate = {"ctrl_a"};
+  spec.timeout = 20.0;
+  const SwitchOutcome o = rt.requestSwitch(spec);
+  ASSERT_TRUE(o.done) << o.reason;
+  const std::uint64_t at = o.effective_cycle;
+  ASSERT_EQ(rt.wait(60.0), Runtime::WaitResult::kFinished) << rt.waitReason();
   auto* plant = dynamic_cast<fwtest::Plant*>(rt.find("plant"));
   auto* b = dynamic_cast<fwtest::Controller*>(rt.find("ctrl_b"));
   ASSERT_NE(plant, nullptr);
