@@ -4,6 +4,7 @@
 // components that throw during start-up.
 #include "singularis/framework/runtime.hpp"
 #include "singularis/msg/ComponentStatusPubSubTypes.h"
+#include "runtime_test_support.hpp"
 #include "test_components.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -31,19 +32,10 @@ namespace fdds = eprosima::fastdds::dds;
 
 std::string path(const std::string& f) { return std::string(FWTEST_DIR) + "/" + f; }
 
-ValidationResult validated(const std::string& file, ComponentRegistry& reg) {
-  ValidateOptions o;
-  o.plugin_path = {FWTEST_PLUGIN_DIR};
-  ValidationResult r = validateDeployment(path(file), reg, o);
-  EXPECT_TRUE(r.ok()) << r.diagnostics.format();
-  return r;
-}
+using fwtest::onDomain;
+using fwtest::validated;
+using fwtest::waitFor;
 
-RuntimeOptions onDomain(int domain) {
-  RuntimeOptions o;
-  o.domain = domain;
-  return o;
-}
 
 // The loop of lockstep_loop.xml computed directly: q0 = [0, 1], ref p_x = 0.5,
 // tau_i = kp (p_x - q_i), q_i += dt tau_i.
@@ -60,15 +52,6 @@ std::vector<double> expectedTau0(int cycles, double kp, double dt) {
   return tau;
 }
 
-template <class Pred>
-bool waitFor(Pred pred, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return pred();
-}
 
 TEST(Runtime, LockstepLoopInOneProcess) {
   ComponentRegistry reg;
@@ -115,12 +98,7 @@ TEST(Runtime, SwitchAtACycleBoundaryGivesOneCommandPerCycle) {
   EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
   EXPECT_FALSE(rt.requestActivate("ctrl_a"));  // already active
   EXPECT_FALSE(rt.requestActivate("nobody"));
-  auto plantCycle = [&] {
-    for (const ComponentReport& r : rt.report())
-      if (r.name == "plant") return r.last_cycle;
-    return std::uint64_t{0};
-  };
-  ASSERT_TRUE(waitFor([&] { return plantCycle() >= 2000; }, 20.0));
+  ASSERT_TRUE(waitFor([&] { return fwtest::lastCycle(rt, "plant") >= 2000; }, 20.0));
   // Members of a switch group change hands through requestSwitch: one atomic decision of the
   // cycle (two separate requestDeactivate/requestActivate calls could leave a cycle to neither).
   SwitchSpec spec;

@@ -5,6 +5,7 @@
 // detection.
 #include "singularis/framework/runtime.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
+#include "runtime_test_support.hpp"
 #include "test_components.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -34,35 +35,10 @@ using namespace singularis::framework;
 namespace fdds = eprosima::fastdds::dds;
 namespace msg = singularis::msg;
 
-ValidationResult validated(const std::string& file, ComponentRegistry& reg) {
-  ValidateOptions o;
-  o.plugin_path = {FWTEST_PLUGIN_DIR};
-  ValidationResult r = validateDeployment(std::string(FWTEST_DIR) + "/" + file, reg, o);
-  EXPECT_TRUE(r.ok()) << r.diagnostics.format();
-  return r;
-}
-
-RuntimeOptions onDomain(int domain) {
-  RuntimeOptions o;
-  o.domain = domain;
-  return o;
-}
-
-template <class Pred>
-bool waitFor(Pred pred, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  }
-  return pred();
-}
-
-std::uint64_t lastCycle(const Runtime& rt, const std::string& name) {
-  for (const ComponentReport& r : rt.report())
-    if (r.name == name) return r.last_cycle;
-  return 0;
-}
+using fwtest::lastCycle;
+using fwtest::onDomain;
+using fwtest::validated;
+using fwtest::waitFor;
 
 SwitchSpec to(std::vector<std::string> activate, std::vector<std::string> deactivate = {}, bool strict = true) {
   SwitchSpec s;

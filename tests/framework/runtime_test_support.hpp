@@ -1,0 +1,48 @@
+// What the runtime tests share: validating a test deployment, a runtime on a test domain, waiting
+// for a condition, and a component's last cycle from the runtime's report.
+#pragma once
+
+#include "singularis/framework/runtime.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <thread>
+
+namespace fwtest {
+
+inline singularis::framework::ValidationResult validated(const std::string& file,
+                                                         singularis::framework::ComponentRegistry& reg) {
+  singularis::framework::ValidateOptions o;
+  o.plugin_path = {FWTEST_PLUGIN_DIR};
+  singularis::framework::ValidationResult r =
+      singularis::framework::validateDeployment(std::string(FWTEST_DIR) + "/" + file, reg, o);
+  EXPECT_TRUE(r.ok()) << r.diagnostics.format();
+  return r;
+}
+
+inline singularis::framework::RuntimeOptions onDomain(int domain) {
+  singularis::framework::RuntimeOptions o;
+  o.domain = domain;
+  return o;
+}
+
+template <class Pred>
+bool waitFor(Pred pred, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return pred();
+}
+
+inline std::uint64_t lastCycle(const singularis::framework::Runtime& rt, const std::string& name) {
+  for (const singularis::framework::ComponentReport& r : rt.report())
+    if (r.name == name) return r.last_cycle;
+  return 0;
+}
+
+}  // namespace fwtest
