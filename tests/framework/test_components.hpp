@@ -64,15 +64,21 @@ class Plant final : public Component {
   Parameter<double> dt_;
 };
 
-// The reference of cycle k: p_x = 0.5 + offset.
+// The reference of cycle k: p_x = 0.5 + offset. With drop_count > 0, the references of cycles
+// [drop_from, drop_from + drop_count) are not written (samples lost on the way, as a reader that
+// fell behind its KEEP_LAST history loses them).
 class Reference final : public Component {
  public:
   Reference() {
     declareInput(state_, "state", "joint state");
     declareOutput(ref_, "ref", "task reference");
     declareParameter(offset_, "offset", 0.0, "added to p_x, m");
+    declareParameter(drop_from_, "drop_from", 0, "first cycle not written", Range<int>::atLeast(0));
+    declareParameter(drop_count_, "drop_count", 0, "cycles not written", Range<int>::atLeast(0));
   }
-  UpdateCode update(const CycleInfo&) noexcept override {
+  UpdateCode update(const CycleInfo& c) noexcept override {
+    const auto from = static_cast<std::uint64_t>(*drop_from_);
+    if (c.cycle >= from && c.cycle < from + static_cast<std::uint64_t>(*drop_count_)) return UpdateCode::kOk;
     ref_.sample().p()[0] = 0.5 + *offset_;
     return ref_.write() ? UpdateCode::kOk : UpdateCode::kError;
   }
@@ -81,6 +87,32 @@ class Reference final : public Component {
   Input<msg::JointState> state_;
   Output<msg::TaskReference> ref_;
   Parameter<double> offset_;
+  Parameter<int> drop_from_;
+  Parameter<int> drop_count_;
+};
+
+// Watches a loop from beside it: triggered by the state and the reference of a cycle, writes
+// nothing, records the cycles it ran.
+class Watch final : public Component {
+ public:
+  Watch() {
+    declareInput(state_, "state", "joint state");
+    declareInput(ref_, "ref", "task reference");
+    declareParameter(capacity_, "capacity", 1000, "cycles recorded at most", Range<int>::atLeast(1));
+  }
+  void onConfigure() override { cycles.reserve(static_cast<std::size_t>(*capacity_)); }
+  UpdateCode update(const CycleInfo& c) noexcept override {
+    if (state_.cycle() != c.cycle || ref_.cycle() != c.cycle) ++mismatched_cycles;
+    if (cycles.size() < cycles.capacity()) cycles.push_back(c.cycle);
+    return UpdateCode::kOk;
+  }
+  std::vector<std::uint64_t> cycles;
+  int mismatched_cycles = 0;
+
+ private:
+  Input<msg::JointState> state_;
+  Input<msg::TaskReference> ref_;
+  Parameter<int> capacity_;
 };
 
 // tau_i = kp (p_x - q_i): needs the state and the reference of the same cycle.
@@ -199,6 +231,7 @@ inline void registerTestComponents(ComponentRegistry& r) {
   r.add<Reference>("test_reference", "constant reference");
   r.add<Controller>("test_controller", "P controller on two inputs");
   r.add<Sink>("test_sink", "records commands");
+  r.add<Watch>("test_watch", "records the cycles of a state and a reference");
   r.add<Source>("test_source", "periodic commands");
   r.add<Thrower>("test_thrower", "throws in a hook");
 }

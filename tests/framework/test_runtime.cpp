@@ -88,6 +88,36 @@ TEST(Runtime, LockstepLoopInOneProcess) {
   EXPECT_NE(formatReport(rt.report()).find("controller"), std::string::npos);
 }
 
+// A component triggered by two inputs, one of which lost the samples of some cycles (before
+// they reached its ring): it skips the cycles that can no longer complete, counts them as missed,
+// and runs on to the end, instead of holding them in its rings for ever.
+TEST(Runtime, CyclesThatCanNoLongerCompleteAreSkipped) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/lossy_watch.xml", reg);
+  Runtime rt(v.deployment, "main", reg, onDomain(97));
+  rt.start();
+  ASSERT_EQ(rt.wait(30.0), Runtime::WaitResult::kFinished) << formatReport(rt.report());
+  // The plant wrote the states of cycles 0..500; the watcher, beside the loop, may still be behind.
+  ASSERT_TRUE(waitFor([&] { return fwtest::lastCycle(rt, "watch") >= 500; }, 10.0)) << formatReport(rt.report());
+  rt.stop();
+  const auto* watch = dynamic_cast<const fwtest::Watch*>(rt.find("watch"));
+  ASSERT_NE(watch, nullptr);
+  ASSERT_FALSE(watch->cycles.empty());
+  EXPECT_EQ(watch->cycles.back(), 500u);
+  for (std::size_t i = 0; i < watch->cycles.size(); ++i) {
+    EXPECT_TRUE(watch->cycles[i] < 100 || watch->cycles[i] >= 150) << watch->cycles[i];
+    if (i > 0) ASSERT_GT(watch->cycles[i], watch->cycles[i - 1]);
+  }
+  EXPECT_EQ(watch->mismatched_cycles, 0);
+  std::uint64_t missed = 0;
+  for (const ComponentReport& r : rt.report())
+    if (r.name == "watch") missed = r.missed_cycles;
+  // Every cycle after the first it ran is either run or counted as missed.
+  EXPECT_EQ(missed, 501 - watch->cycles.front() - watch->cycles.size());
+  EXPECT_GE(missed, 50u);
+}
+
 TEST(Runtime, SwitchAtACycleBoundaryGivesOneCommandPerCycle) {
   ComponentRegistry reg;
   fwtest::registerTestComponents(reg);

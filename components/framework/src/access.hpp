@@ -89,6 +89,19 @@ struct PortAccess {
       if (s.arrival != 0 && s.cycle == cycle) return true;
     return false;
   }
+  // The cycle of the sample that arrived last (0 when none).
+  static std::uint64_t newestCycle(const InputBase& in) noexcept {
+    const std::uint64_t a = in.arrivals_.load(std::memory_order_relaxed);
+    if (a == 0) return 0;
+    const InputBase::Slot& s = in.slots_[in.slotOf(a)];
+    return s.arrival == a ? s.cycle : 0;
+  }
+  // Whether a sample of a cycle in (after, below) is held (any cycle below `below` if !has_after).
+  static bool holdsCycleBelow(const InputBase& in, bool has_after, std::uint64_t after, std::uint64_t below) noexcept {
+    for (const InputBase::Slot& s : in.slots_)
+      if (s.arrival != 0 && (!has_after || s.cycle > after) && s.cycle < below) return true;
+    return false;
+  }
   // The smallest cycle held that is above `after` (any, if !has_after) and that every port in
   // [first, last) also holds.
   template <class It>

@@ -1401,7 +1401,35 @@ struct Runtime::Impl {
       in.last_cycle = *c;
       p.ran = true;
     }
+    if (!p.ran && resync(in)) p.ran = true;  // progress: the caller drains again at once
     return p;
+  }
+
+  // No cycle is complete. Each trigger input receives its cycles in increasing order (one writer,
+  // or the members of a switch group one after the other), so a cycle that one input holds and
+  // another has already passed without it can never complete: the samples of it were lost before
+  // they reached the ring (a component that fell behind its KEEP_LAST readers, typically an inactive
+  // switch-group member on a loaded machine). Held for ever, such cycles would fill the rings and,
+  // with the hold-back of lossless inputs, stop the component for good. Drops every cycle below the
+  // smallest newest cycle of the trigger inputs (counted as missed). Returns true if it dropped any.
+  bool resync(Instance& in) noexcept {
+    if (in.trigger_inputs.size() < 2) return false;
+    std::uint64_t m = 0;
+    bool first = true;
+    for (const InputBase* t : in.trigger_inputs) {
+      if (t->received() == 0) return false;
+      const std::uint64_t n = PortAccess::newestCycle(*t);
+      m = first ? n : std::min(m, n);
+      first = false;
+    }
+    if (m == 0 || (in.has_last && m - 1 <= in.last_cycle)) return false;
+    bool dead = false;
+    for (const InputBase* t : in.trigger_inputs) dead = dead || PortAccess::holdsCycleBelow(*t, in.has_last, in.last_cycle, m);
+    if (!dead) return false;
+    if (in.has_last) ComponentStats::bump(in.stats.missed_cycles, m - 1 - in.last_cycle);
+    in.has_last = true;
+    in.last_cycle = m - 1;
+    return true;
   }
 
   void runData(Instance& in) {
