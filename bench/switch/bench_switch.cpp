@@ -133,13 +133,17 @@ int main(int argc, char** argv) {
   const nlohmann::json m = nlohmann::json::parse(readFile(metrics));
   double max_ratio = 0.0, max_after = 0.0;
   std::vector<double> after;
-  int null_ratio = 0;
+  int null_ratio = 0, with_late = 0;
+  double max_ratio_in_time = 0.0;  // over the switches whose two steps both applied their own cycle's command
   for (const auto& s : m.at("switches")) {
     if (s.at("torque_jump_ratio").is_null()) {
       ++null_ratio;
       continue;
     }
+    const bool late = s.value("late_steps_at_switch", 0) > 0;
+    with_late += late ? 1 : 0;
     max_ratio = std::max(max_ratio, s.at("torque_jump_ratio").get<double>());
+    if (!late) max_ratio_in_time = std::max(max_ratio_in_time, s.at("torque_jump_ratio").get<double>());
     if (!s.at("max_torque_jump_ratio_after").is_null()) after.push_back(s.at("max_torque_jump_ratio_after").get<double>());
   }
   max_after = after.empty() ? 0.0 : *std::max_element(after.begin(), after.end());
@@ -155,9 +159,11 @@ int main(int argc, char** argv) {
               "median %.3f ms, p99 %.3f ms, max %.3f ms (control period 1 ms)\n",
               quantile(latency_cycles, 1.0), quantile(latency_cycles, 0.5), quantile(latency_s, 0.5) * 1e3,
               quantile(latency_s, 0.99) * 1e3, quantile(latency_s, 1.0) * 1e3);
-  std::printf("torque jump ratio at the switch: max %.4f; over the 50 cycles after: median %.2f, max %.2f; "
+  std::printf("torque jump ratio at the switch: max %.4f (%.4f over the %zu switches without a late command at the "
+              "switch step or the one before; %d with one); over the 50 cycles after: median %.2f, max %.2f; "
               "run's largest |dtau|inf %.4f N m\n",
-              max_ratio, quantile(after, 0.5), max_after, m.at("max_torque_jump").get<double>());
+              max_ratio, max_ratio_in_time, m.at("switches").size() - static_cast<std::size_t>(null_ratio + with_late),
+              with_late, quantile(after, 0.5), max_after, m.at("max_torque_jump").get<double>());
   std::remove(metrics.c_str());
   std::remove(log.c_str());
   std::remove(xml.c_str());

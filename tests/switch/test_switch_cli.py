@@ -129,10 +129,16 @@ with tempfile.TemporaryDirectory() as tmp:
                   "latency of %r" % x)
             # (The loaded controller's switches come late in a loaded 2-core run: an audit sample lost
             # around them leaves the ratio undefined, which says nothing about the take-over.)
+            # A command that came late at the switch step or the one before (realtime on a loaded
+            # VM) makes that step keep the previous command, and the jump then spans that many more
+            # cycles' change: the bound scales with the cycles spanned (late_steps_at_switch says how
+            # many; 0 in all but rare runs).
+            check(x.get("late_steps_at_switch") in (0, 1, 2), "late_steps_at_switch of %r" % x)
+            bound = 2.0 * (1 + (x.get("late_steps_at_switch") or 0))
             if x["to"] == "dls2" or x["from"] == "dls2":
-                check(x["torque_jump_ratio"] is None or x["torque_jump_ratio"] <= 2.0, "torque jump of %r" % x)
+                check(x["torque_jump_ratio"] is None or x["torque_jump_ratio"] <= bound, "torque jump of %r" % x)
             else:
-                check(x["torque_jump_ratio"] is not None and x["torque_jump_ratio"] <= 2.0, "torque jump of %r" % x)
+                check(x["torque_jump_ratio"] is not None and x["torque_jump_ratio"] <= bound, "torque jump of %r" % x)
         check(j.get("cycles_with_two_commands") == 0, "two commands in a cycle: %r" % j.get("cycles_with_two_commands"))
         check(isinstance(j.get("cycles_without_command"), int), "cycles_without_command: %r" % j.get("cycles_without_command"))
     else:
