@@ -107,7 +107,9 @@ TEST(Runtime, CyclesThatCanNoLongerCompleteAreSkipped) {
   EXPECT_EQ(watch->cycles.back(), 500u);
   for (std::size_t i = 0; i < watch->cycles.size(); ++i) {
     EXPECT_TRUE(watch->cycles[i] < 100 || watch->cycles[i] >= 150) << watch->cycles[i];
-    if (i > 0) ASSERT_GT(watch->cycles[i], watch->cycles[i - 1]);
+    if (i > 0) {
+      ASSERT_GT(watch->cycles[i], watch->cycles[i - 1]);
+    }
   }
   EXPECT_EQ(watch->mismatched_cycles, 0);
   std::uint64_t missed = 0;
@@ -128,6 +130,10 @@ TEST(Runtime, SwitchAtACycleBoundaryGivesOneCommandPerCycle) {
   EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
   EXPECT_FALSE(rt.requestActivate("ctrl_a"));  // already active
   EXPECT_FALSE(rt.requestActivate("nobody"));
+  // Switch-group members are not handed over one lifecycle call at a time.
+  EXPECT_FALSE(rt.requestActivate("ctrl_b"));
+  EXPECT_FALSE(rt.requestDeactivate("ctrl_a"));
+  EXPECT_EQ(rt.state("ctrl_b"), LifecycleState::kInactive);
   ASSERT_TRUE(waitFor([&] { return fwtest::lastCycle(rt, "plant") >= 2000; }, 20.0));
   // Members of a switch group change hands through requestSwitch: one atomic decision of the
   // cycle (two separate requestDeactivate/requestActivate calls could leave a cycle to neither).

@@ -657,7 +657,7 @@ struct Runtime::Impl {
       SwitchGroup& g = *p.group;
       std::uint64_t w = g.word.load();
       const int active = p.out ? p.out->group_index : SwitchGroup::kNone;
-      // The word follows the states (requestActivate/requestDeactivate may have changed them).
+      // The word follows the states (a member that finished or failed may have changed them).
       if (SwitchGroup::now(w) != active || SwitchGroup::before(w) != active)
         w = SwitchGroup::pack(lastStarted(g) + 1, active, active, 0, false);
       p.requested = lastStarted(g);
@@ -2246,6 +2246,7 @@ template <class List>
 bool request(List& instances, const std::string& name, int kind, std::uint64_t at_cycle) {
   for (auto& in : instances) {
     if (in->spec->name != name) continue;
+    if (in->group != nullptr) return false;  // a switch-group member: requestSwitch only
     const LifecycleState s = in->state.load();
     if (kind == kActivate && s != LifecycleState::kInactive) return false;
     if (kind == kDeactivate && s != LifecycleState::kActive && s != LifecycleState::kFinished) return false;

@@ -172,8 +172,9 @@ class Runtime {
 
   // Lifecycle transitions at a cycle boundary: the component's thread applies it before running
   // the first cycle >= at_cycle (0: the next cycle). Thread-safe; false if the component is
-  // unknown, not in a state that allows it, or a transition is already pending.
-  // (These bypass the switch groups' bookkeeping: for members of a switch group use requestSwitch.)
+  // unknown, not in a state that allows it, a transition is already pending, or it is a member of
+  // a switch group (members change hands only through requestSwitch: two separate calls could
+  // leave a cycle to neither member or give it to both).
   bool requestActivate(const std::string& component, std::uint64_t at_cycle = 0);
   bool requestDeactivate(const std::string& component, std::uint64_t at_cycle = 0);
 
