@@ -118,6 +118,22 @@ struct PortAccess {
     }
     return best;
   }
+  // The largest cycle held that is above `after` (any, if !has_after) and that every port in
+  // [first, last) also holds.
+  template <class It>
+  static std::optional<std::uint64_t> largestCompleteCycle(It first, It last, bool has_after,
+                                                           std::uint64_t after) noexcept {
+    if (first == last) return std::nullopt;
+    std::optional<std::uint64_t> best;
+    for (const InputBase::Slot& s : (*first)->slots_) {
+      if (s.arrival == 0 || (has_after && s.cycle <= after)) continue;
+      if (best && s.cycle <= *best) continue;
+      bool all = true;
+      for (It it = std::next(first); it != last && all; ++it) all = hasCycle(**it, s.cycle);
+      if (all) best = s.cycle;
+    }
+    return best;
+  }
   static std::int64_t selectedSourceNs(const InputBase& in) noexcept {
     return in.selected_ >= 0 ? in.slots_[static_cast<std::size_t>(in.selected_)].source_ns : 0;
   }

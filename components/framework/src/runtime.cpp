@@ -1378,9 +1378,18 @@ struct Runtime::Impl {
   Pass pass(Instance& in) noexcept {
     Pass p;
     p.left = drain(in);
+    // Realtime, inputs that may lose samples: a component that fell behind (a late wake-up, a
+    // loaded machine) runs the newest complete cycle and skips the older ones (counted as missed):
+    // their results would reach the plant too late to be used, and running them would keep it
+    // behind (an incoming switch-group member would then send its first commands late). Lossless
+    // inputs (observers that must see every cycle) and lockstep run every cycle in order.
+    bool latest_only = d.time_mode == TimeMode::kRealtime;
+    for (const InputBase* t : in.trigger_inputs) latest_only = latest_only && !t->options().lossless;
     while (true) {
-      const auto c = PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
-                                                       in.has_last, in.last_cycle);
+      const auto c = latest_only ? PortAccess::largestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
+                                                                    in.has_last, in.last_cycle)
+                                 : PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
+                                                                     in.has_last, in.last_cycle);
       if (!c) break;
       if (in.has_last && *c > in.last_cycle + 1) ComponentStats::bump(in.stats.missed_cycles, *c - in.last_cycle - 1);
       std::int64_t source_ns = 0;

@@ -9,7 +9,9 @@
 // `requested_cycle` and `latency_s` (from the SwitchReply for it, null without one),
 // `torque_jump_ratio` (‖Δτ‖∞ of the applied torque at that step over the median ‖Δτ‖∞ of the 100
 // steps around it, 50 on each side), `max_torque_jump_ratio_after` (the largest such ratio over
-// the 50 steps after it, where a take-over's offset fades out) and `late_steps_at_switch` (how many
+// the 50 steps after it, where a take-over's offset fades out), `command_cycle` (the cycle stamped on
+// the command applied at that step: the incoming controller's first command used; below
+// `effective_cycle` when it reached the plant late) and `late_steps_at_switch` (how many
 // of the two steps the jump spans, the switch step and the one before, applied a command stamped
 // with an earlier cycle than their own: in realtime, a command that came late makes the plant keep
 // the previous one, and the next step then carries two cycles' change; always 0 in lockstep).
@@ -36,13 +38,13 @@ class SwitchFigures {
     applied_.assign(cycles * dof_, 0.0);
     source_of_.assign(cycles, kNoSource);
     have_.assign(cycles, 0);
-    late_.assign(cycles, 0);
+    command_cycle_.assign(cycles, 0);
     replies_.assign(kMaxReplies, Reply{});
     reset();
   }
   void reset() noexcept {
     std::fill(have_.begin(), have_.end(), 0);
-    std::fill(late_.begin(), late_.end(), 0);
+    std::fill(command_cycle_.begin(), command_cycle_.end(), 0);
     std::fill(source_of_.begin(), source_of_.end(), kNoSource);
     sources_used_ = replies_used_ = replies_dropped_ = 0;
     audit_cycle_ = without_ = two_ = 0;
@@ -54,7 +56,7 @@ class SwitchFigures {
     const std::size_t cycle = static_cast<std::size_t>(a.stamp().cycle());
     if (cycle >= have_.size()) return;
     have_[cycle] = 1;
-    late_[cycle] = a.command_cycle() < a.stamp().cycle() ? 1 : 0;
+    command_cycle_[cycle] = a.command_cycle();
     for (std::size_t i = 0; i < dof_; ++i) applied_[cycle * dof_ + i] = a.tau()[i];
     source_of_[cycle] = sourceIndex(a.source().c_str());
     if (!have_totals_ || cycle >= audit_cycle_) {
@@ -123,7 +125,8 @@ class SwitchFigures {
           << "\", \"requested_cycle\": " << (reply ? std::to_string(reply->requested) : "null")
           << ", \"effective_cycle\": " << k << ", \"torque_jump_ratio\": " << number(ratio)
           << ", \"max_torque_jump_ratio_after\": " << number(after)
-          << ", \"late_steps_at_switch\": " << static_cast<int>(late_[k] + late_[k - 1])
+          << ", \"command_cycle\": " << command_cycle_[k]
+          << ", \"late_steps_at_switch\": " << (lateAt(k) ? 1 : 0) + (lateAt(k - 1) ? 1 : 0)
           << ", \"latency_s\": " << (reply ? number(reply->latency) : "null") << "}";
         first = false;
       }
@@ -163,6 +166,9 @@ class SwitchFigures {
     return static_cast<std::uint8_t>(sources_used_++);
   }
 
+  // Step k applied a command stamped with an earlier cycle (it came late; realtime only).
+  bool lateAt(std::size_t k) const { return have_[k] && command_cycle_[k] < k; }
+
   // ‖τ(k) − τ(k−1)‖∞ of the applied torque; < 0 when either step is missing.
   double jumpAt(std::size_t k) const {
     if (k == 0 || k >= have_.size() || !have_[k] || !have_[k - 1]) return -1.0;
@@ -182,7 +188,7 @@ class SwitchFigures {
   std::vector<double> applied_;          // per cycle, dof torques the plant applied
   std::vector<std::uint8_t> source_of_;  // per cycle, index into sources_ (kNoSource: none)
   std::vector<unsigned char> have_;
-  std::vector<unsigned char> late_;      // per cycle, 1: the applied command was stamped with an earlier cycle
+  std::vector<std::uint64_t> command_cycle_;  // per cycle, the cycle stamped on the applied command
   char sources_[kMaxSources][msg::NAME_LENGTH + 1] = {};
   std::size_t sources_used_ = 0;
   std::vector<Reply> replies_;
