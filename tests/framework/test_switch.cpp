@@ -6,6 +6,7 @@
 #include "singularis/framework/runtime.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 #include "runtime_test_support.hpp"
+#include "service_client.hpp"
 #include "test_components.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -174,40 +175,10 @@ TEST(Switch, StrictRefusalsChangeNothing) {
 // A raw DDS client of the switch service, as any DDS application would write it.
 class DdsClient {
  public:
-  explicit DdsClient(int domain) {
-    auto* f = fdds::DomainParticipantFactory::get_instance();
-    part_ = f->create_participant(domain, fdds::PARTICIPANT_QOS_DEFAULT);
-    fdds::TypeSupport rq(new msg::SwitchRequestPubSubType()), rp(new msg::SwitchReplyPubSubType());
-    rq.register_type(part_);
-    rp.register_type(part_);
-    auto* req = part_->create_topic(kSwitchRequestTopic, rq.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    auto* rep = part_->create_topic(kSwitchReplyTopic, rp.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    wq.history().depth = 32;
-    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
-    fdds::DataReaderQos qq = fdds::DATAREADER_QOS_DEFAULT;
-    qq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    qq.history().depth = 32;
-    writer_ = part_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(req, wq);
-    reader_ = part_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(rep, qq);
-  }
-  ~DdsClient() {
-    part_->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(part_);
-  }
+  explicit DdsClient(int domain) : dds_(domain, kSwitchRequestTopic, kSwitchReplyTopic) {}
   // Waits until `n` services matched both ways.
-  bool matched(int n) {
-    return waitFor(
-        [&] {
-          fdds::PublicationMatchedStatus a;
-          fdds::SubscriptionMatchedStatus b;
-          writer_->get_publication_matched_status(a);
-          reader_->get_subscription_matched_status(b);
-          return a.current_count >= n && b.current_count >= n;
-        },
-        10.0);
-  }
+  bool matched(int n) { return dds_.matched(n, 10.0); }
+  // Every process's reply to request `id` (each answering process once).
   std::vector<msg::SwitchReply> ask(std::uint64_t id, std::vector<std::string> activate, double wait_s = 4.0) {
     msg::SwitchRequest r;
     r.request_id(id);
@@ -215,7 +186,7 @@ class DdsClient {
     for (const auto& a : activate) r.activate().push_back(a);
     r.strictness(msg::SWITCH_STRICT);
     r.timeout(2.0);
-    writer_->write(&r);
+    dds_.send(r);
     std::vector<msg::SwitchReply> replies;
     auto end = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                        std::chrono::duration<double>(wait_s));
@@ -223,36 +194,35 @@ class DdsClient {
     while (std::chrono::steady_clock::now() < end) {
       // As singularis switch does: the same request again (answered once, its reply repeated).
       if (replies.empty() && std::chrono::steady_clock::now() > resend) {
-        writer_->write(&r);
+        dds_.send(r);
         resend += std::chrono::seconds(1);
       }
-      msg::SwitchReply p;
-      fdds::SampleInfo info;
-      while (reader_->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && p.request_id() == id) {
-          // After the first reply, 0.3 s more: a second one (from another process) would show.
-          if (replies.empty()) end = std::min(end, std::chrono::steady_clock::now() + std::chrono::milliseconds(300));
-          // A resent request (no reply within 1 s on a loaded machine) is answered again with the
-          // same reply by the same process: count each answering process once, and check that a
-          // repeated reply says the same.
-          bool repeat = false;
-          for (const auto& q : replies)
-            if (q.process() == p.process()) {
-              repeat = true;
-              EXPECT_EQ(q.done(), p.done());
-              EXPECT_EQ(q.effective_cycle(), p.effective_cycle());
-            }
-          if (!repeat) replies.push_back(p);
-        }
+      dds_.takeReplies([&](const msg::SwitchReply& p) {
+        if (p.request_id() != id) return false;
+        // After the first reply, 0.3 s more: a second one (from another process) would show.
+        if (replies.empty()) end = std::min(end, std::chrono::steady_clock::now() + std::chrono::milliseconds(300));
+        // A resent request (no reply within 1 s on a loaded machine) is answered again with the
+        // same reply by the same process: count each answering process once, and check that a
+        // repeated reply says the same.
+        bool repeat = false;
+        for (const auto& q : replies)
+          if (q.process() == p.process()) {
+            repeat = true;
+            EXPECT_EQ(q.done(), p.done());
+            EXPECT_EQ(q.effective_cycle(), p.effective_cycle());
+          }
+        if (!repeat) replies.push_back(p);
+        return false;
+      });
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return replies;
   }
 
  private:
-  fdds::DomainParticipant* part_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
-  fdds::DataReader* reader_ = nullptr;
+  testsupport::ServiceClient<msg::SwitchRequest, msg::SwitchRequestPubSubType, msg::SwitchReply,
+                             msg::SwitchReplyPubSubType>
+      dds_;
 };
 
 // The controllers in another operating-system process than the plant; requests over DDS from a
@@ -447,39 +417,8 @@ TEST(Load, LoadedControllerIsSwitchedToAndRefusalsChangeNothing) {
 // A raw DDS client of the load service.
 class DdsLoadClient {
  public:
-  explicit DdsLoadClient(int domain) {
-    auto* f = fdds::DomainParticipantFactory::get_instance();
-    part_ = f->create_participant(domain, fdds::PARTICIPANT_QOS_DEFAULT);
-    fdds::TypeSupport rq(new msg::LoadRequestPubSubType()), rp(new msg::LoadReplyPubSubType());
-    rq.register_type(part_);
-    rp.register_type(part_);
-    auto* req = part_->create_topic(kLoadRequestTopic, rq.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    auto* rep = part_->create_topic(kLoadReplyTopic, rp.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    wq.history().depth = 32;
-    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
-    fdds::DataReaderQos qq = fdds::DATAREADER_QOS_DEFAULT;
-    qq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    qq.history().depth = 32;
-    writer_ = part_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(req, wq);
-    reader_ = part_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(rep, qq);
-  }
-  ~DdsLoadClient() {
-    part_->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(part_);
-  }
-  bool matched() {
-    return waitFor(
-        [&] {
-          fdds::PublicationMatchedStatus a;
-          fdds::SubscriptionMatchedStatus b;
-          writer_->get_publication_matched_status(a);
-          reader_->get_subscription_matched_status(b);
-          return a.current_count >= 1 && b.current_count >= 1;
-        },
-        10.0);
-  }
+  explicit DdsLoadClient(int domain) : dds_(domain, kLoadRequestTopic, kLoadReplyTopic) {}
+  bool matched() { return dds_.matched(1, 10.0); }
   std::optional<msg::LoadReply> load(std::uint64_t id, const std::string& process, const std::string& fragment) {
     msg::LoadRequest r;
     r.request_id(id);
@@ -489,24 +428,26 @@ class DdsLoadClient {
     r.timeout(5.0);
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     auto resend = std::chrono::steady_clock::now();
+    std::optional<msg::LoadReply> reply;
     while (std::chrono::steady_clock::now() < end) {
       if (std::chrono::steady_clock::now() >= resend) {
-        writer_->write(&r);
+        dds_.send(r);
         resend += std::chrono::seconds(1);
       }
-      msg::LoadReply p;
-      fdds::SampleInfo info;
-      while (reader_->take_next_sample(&p, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && p.request_id() == id && p.client().to_string() == "test") return p;
+      if (dds_.takeReplies([&](const msg::LoadReply& p) {
+            if (p.request_id() != id || p.client().to_string() != "test") return false;
+            reply = p;
+            return true;
+          }))
+        return reply;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return std::nullopt;
   }
 
  private:
-  fdds::DomainParticipant* part_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
-  fdds::DataReader* reader_ = nullptr;
+  testsupport::ServiceClient<msg::LoadRequest, msg::LoadRequestPubSubType, msg::LoadReply, msg::LoadReplyPubSubType>
+      dds_;
 };
 
 // The shared executor: a data-triggered controller loaded over DDS is adopted by the process's
