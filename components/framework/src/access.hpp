@@ -96,38 +96,16 @@ struct PortAccess {
     const InputBase::Slot& s = in.slots_[in.slotOf(a)];
     return s.arrival == a ? s.cycle : 0;
   }
-  // Whether a sample of a cycle in (after, below) is held (any cycle below `below` if !has_after).
-  static bool holdsCycleBelow(const InputBase& in, bool has_after, std::uint64_t after, std::uint64_t below) noexcept {
-    for (const InputBase::Slot& s : in.slots_)
-      if (s.arrival != 0 && (!has_after || s.cycle > after) && s.cycle < below) return true;
-    return false;
-  }
-  // The smallest cycle held that is above `after` (any, if !has_after) and that every port in
-  // [first, last) also holds.
+  // The smallest (or, with `largest`, the largest) cycle held that is above `after` (any, if
+  // !has_after) and that every port in [first, last) also holds.
   template <class It>
-  static std::optional<std::uint64_t> smallestCompleteCycle(It first, It last, bool has_after,
-                                                            std::uint64_t after) noexcept {
+  static std::optional<std::uint64_t> completeCycle(It first, It last, bool has_after, std::uint64_t after,
+                                                    bool largest = false) noexcept {
     if (first == last) return std::nullopt;
     std::optional<std::uint64_t> best;
     for (const InputBase::Slot& s : (*first)->slots_) {
       if (s.arrival == 0 || (has_after && s.cycle <= after)) continue;
-      if (best && s.cycle >= *best) continue;
-      bool all = true;
-      for (It it = std::next(first); it != last && all; ++it) all = hasCycle(**it, s.cycle);
-      if (all) best = s.cycle;
-    }
-    return best;
-  }
-  // The largest cycle held that is above `after` (any, if !has_after) and that every port in
-  // [first, last) also holds.
-  template <class It>
-  static std::optional<std::uint64_t> largestCompleteCycle(It first, It last, bool has_after,
-                                                           std::uint64_t after) noexcept {
-    if (first == last) return std::nullopt;
-    std::optional<std::uint64_t> best;
-    for (const InputBase::Slot& s : (*first)->slots_) {
-      if (s.arrival == 0 || (has_after && s.cycle <= after)) continue;
-      if (best && s.cycle <= *best) continue;
+      if (best && (largest ? s.cycle <= *best : s.cycle >= *best)) continue;
       bool all = true;
       for (It it = std::next(first); it != last && all; ++it) all = hasCycle(**it, s.cycle);
       if (all) best = s.cycle;

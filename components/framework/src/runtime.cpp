@@ -26,6 +26,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -233,6 +234,9 @@ struct Instance {
   std::vector<std::unique_ptr<DdsWriter>> writers;
   std::vector<InputBase*> inputs;          // every input port
   std::vector<InputBase*> trigger_inputs;  // data trigger
+  // Realtime data trigger with no lossless trigger input: a pass runs the newest complete cycle
+  // only (see pass()).
+  bool latest_only = false;
   // A loaded component on the shared executor: the local deliveries its inputs need, added to the
   // writers' lists by the executor thread when it adopts it.
   std::vector<std::pair<DdsWriter*, InputBase*>> adopt_feeds;
@@ -1007,6 +1011,8 @@ struct Runtime::Impl {
           throw RuntimeError(spec.trigger.where.str() + ": " + who(*in, name) + ": the trigger names no such input");
         in->trigger_inputs.push_back(static_cast<InputBase*>(p));
       }
+      in->latest_only = d.time_mode == TimeMode::kRealtime;
+      for (const InputBase* t : in->trigger_inputs) in->latest_only = in->latest_only && !t->options().lossless;
     }
     in->period_ns = static_cast<std::int64_t>(spec.trigger.period * 1e9 + 0.5);
     in->deadline_ns = static_cast<std::int64_t>(spec.trigger.deadline * 1e9 + 0.5);
@@ -1383,13 +1389,9 @@ struct Runtime::Impl {
     // their results would reach the plant too late to be used, and running them would keep it
     // behind (an incoming switch-group member would then send its first commands late). Lossless
     // inputs (observers that must see every cycle) and lockstep run every cycle in order.
-    bool latest_only = d.time_mode == TimeMode::kRealtime;
-    for (const InputBase* t : in.trigger_inputs) latest_only = latest_only && !t->options().lossless;
     while (true) {
-      const auto c = latest_only ? PortAccess::largestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
-                                                                    in.has_last, in.last_cycle)
-                                 : PortAccess::smallestCompleteCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(),
-                                                                     in.has_last, in.last_cycle);
+      const auto c = PortAccess::completeCycle(in.trigger_inputs.begin(), in.trigger_inputs.end(), in.has_last,
+                                               in.last_cycle, in.latest_only);
       if (!c) break;
       if (in.has_last && *c > in.last_cycle + 1) ComponentStats::bump(in.stats.missed_cycles, *c - in.last_cycle - 1);
       std::int64_t source_ns = 0;
@@ -1415,26 +1417,21 @@ struct Runtime::Impl {
   }
 
   // No cycle is complete. Each trigger input receives its cycles in increasing order (one writer,
-  // or the members of a switch group one after the other), so a cycle that one input holds and
-  // another has already passed without it can never complete: the samples of it were lost before
-  // they reached the ring (a component that fell behind its KEEP_LAST readers, typically an inactive
-  // switch-group member on a loaded machine). Held for ever, such cycles would fill the rings and,
-  // with the hold-back of lossless inputs, stop the component for good. Drops every cycle below the
-  // smallest newest cycle of the trigger inputs (counted as missed). Returns true if it dropped any.
+  // or the members of a switch group one after the other), so no cycle below the smallest of the
+  // trigger inputs' newest cycles can complete any more: where one input holds such a cycle,
+  // another has passed it without a sample (lost before it reached the ring: a component that fell
+  // behind its KEEP_LAST readers, typically an inactive switch-group member on a loaded machine).
+  // Held for ever, such cycles would fill the rings and, with the hold-back of lossless inputs,
+  // stop the component for good. Moves the component past them (counted as missed). Returns true
+  // if it moved.
   bool resync(Instance& in) noexcept {
     if (in.trigger_inputs.size() < 2) return false;
-    std::uint64_t m = 0;
-    bool first = true;
+    std::uint64_t m = UINT64_MAX;
     for (const InputBase* t : in.trigger_inputs) {
       if (t->received() == 0) return false;
-      const std::uint64_t n = PortAccess::newestCycle(*t);
-      m = first ? n : std::min(m, n);
-      first = false;
+      m = std::min(m, PortAccess::newestCycle(*t));
     }
     if (m == 0 || (in.has_last && m - 1 <= in.last_cycle)) return false;
-    bool dead = false;
-    for (const InputBase* t : in.trigger_inputs) dead = dead || PortAccess::holdsCycleBelow(*t, in.has_last, in.last_cycle, m);
-    if (!dead) return false;
     if (in.has_last) ComponentStats::bump(in.stats.missed_cycles, m - 1 - in.last_cycle);
     in.has_last = true;
     in.last_cycle = m - 1;
