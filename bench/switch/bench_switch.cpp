@@ -33,17 +33,8 @@ extern char** environ;
 
 namespace {
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
-  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
-  return s;
-}
+using switchtest::readFile;
+using switchtest::replaceAll;
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;

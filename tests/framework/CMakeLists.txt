@@ -32,7 +32,6 @@ add_executable(singularis_framework_tests
   test_switch.cpp
 )
 target_link_libraries(singularis_framework_tests PRIVATE singularis::framework GTest::gtest GTest::gtest_main)
-target_include_directories(singularis_framework_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(singularis_framework_tests PRIVATE
   FWTEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}"

@@ -4,9 +4,9 @@
 // switch across processes (controllers in another process than the plant), and lockstep stall
 // detection.
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/service_client.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 #include "runtime_test_support.hpp"
-#include "service_client.hpp"
 #include "test_components.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -198,7 +198,7 @@ class DdsClient {
         resend += std::chrono::seconds(1);
       }
       dds_.takeReplies([&](const msg::SwitchReply& p) {
-        if (p.request_id() != id) return false;
+        if (p.request_id() != id) return;
         // After the first reply, 0.3 s more: a second one (from another process) would show.
         if (replies.empty()) end = std::min(end, std::chrono::steady_clock::now() + std::chrono::milliseconds(300));
         // A resent request (no reply within 1 s on a loaded machine) is answered again with the
@@ -212,7 +212,6 @@ class DdsClient {
             EXPECT_EQ(q.effective_cycle(), p.effective_cycle());
           }
         if (!repeat) replies.push_back(p);
-        return false;
       });
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -220,9 +219,7 @@ class DdsClient {
   }
 
  private:
-  testsupport::ServiceClient<msg::SwitchRequest, msg::SwitchRequestPubSubType, msg::SwitchReply,
-                             msg::SwitchReplyPubSubType>
-      dds_;
+  SwitchClient dds_;
 };
 
 // The controllers in another operating-system process than the plant; requests over DDS from a
@@ -426,28 +423,11 @@ class DdsLoadClient {
     r.process(process.c_str());
     r.fragment(fragment.c_str());
     r.timeout(5.0);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    auto resend = std::chrono::steady_clock::now();
-    std::optional<msg::LoadReply> reply;
-    while (std::chrono::steady_clock::now() < end) {
-      if (std::chrono::steady_clock::now() >= resend) {
-        dds_.send(r);
-        resend += std::chrono::seconds(1);
-      }
-      if (dds_.takeReplies([&](const msg::LoadReply& p) {
-            if (p.request_id() != id || p.client().to_string() != "test") return false;
-            reply = p;
-            return true;
-          }))
-        return reply;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return std::nullopt;
+    return askUntilAnswered(dds_, r, id, "test", 5.0);
   }
 
  private:
-  testsupport::ServiceClient<msg::LoadRequest, msg::LoadRequestPubSubType, msg::LoadReply, msg::LoadReplyPubSubType>
-      dds_;
+  LoadClient dds_;
 };
 
 // The shared executor: a data-triggered controller loaded over DDS is adopted by the process's

@@ -3,7 +3,6 @@
 # against the realtime controller swap split over three processes.
 add_executable(test_switch_soak test_switch_soak.cpp)
 target_link_libraries(test_switch_soak PRIVATE singularis::framework nlohmann_json::nlohmann_json GTest::gtest_main)
-target_include_directories(test_switch_soak PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_switch_soak PRIVATE
   SOAK_PLUGIN_DIR="${CMAKE_LIBRARY_OUTPUT_DIRECTORY}"
   SOAK_DEPLOY_DIR="${PROJECT_SOURCE_DIR}/deploy"

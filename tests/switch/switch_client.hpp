@@ -1,19 +1,32 @@
-// A client of a deployment's switch service (idl/ControllerSwitch.idl) over DDS: a request is
-// sent again every second until its reply comes. Used by the soak test and the realtime benchmark.
+// A client of a deployment's switch service (idl/ControllerSwitch.idl) over DDS, on the
+// framework's service client (what `singularis switch` uses): numbered requests, each sent again
+// until its reply comes; and the two text helpers both use to rewrite the shipped deployment.
+// Used by the soak test and the realtime benchmark.
 #pragma once
 
-#include "service_client.hpp"
-#include "singularis/framework/runtime.hpp"
-#include "singularis/msg/ControllerSwitchPubSubTypes.h"
+#include "singularis/framework/service_client.hpp"
 
-#include <chrono>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 namespace switchtest {
 
 namespace msg = singularis::msg;
+
+inline std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+  return s;
+}
 
 class SwitchClient {
  public:
@@ -24,9 +37,9 @@ class SwitchClient {
   // Until `n` switch services matched both ways (false after `timeout` s).
   bool matched(int n, double timeout = 20.0) { return dds_.matched(n, timeout); }
 
-  // Sends the request and waits for its reply (nothing after `timeout` s).
+  // Sends the request until its reply comes (nothing after `timeout` + 5 s).
   std::optional<msg::SwitchReply> ask(const std::vector<std::string>& activate, const std::vector<std::string>& deactivate,
-                                      bool strict = true, double timeout = 10.0) {
+                                      bool strict = true, double timeout = 5.0) {
     msg::SwitchRequest r;
     r.request_id(++id_);
     r.client(name_.c_str());
@@ -34,32 +47,13 @@ class SwitchClient {
     for (const auto& a : deactivate) r.deactivate().push_back(a);
     r.strictness(strict ? msg::SWITCH_STRICT : msg::SWITCH_BEST_EFFORT);
     r.timeout(2.0);
-    dds_.send(r);
-    const auto start = std::chrono::steady_clock::now();
-    auto resend = start + std::chrono::seconds(1);
-    std::optional<msg::SwitchReply> reply;
-    while (std::chrono::steady_clock::now() - start < std::chrono::duration<double>(timeout)) {
-      if (dds_.takeReplies([&](const msg::SwitchReply& p) {
-            if (p.request_id() != id_ || p.client().to_string() != name_) return false;
-            reply = p;
-            return true;
-          }))
-        return reply;
-      if (std::chrono::steady_clock::now() > resend) {
-        dds_.send(r);
-        resend += std::chrono::seconds(1);
-      }
-      dds_.waitForReply(0.001);
-    }
-    return std::nullopt;
+    return singularis::framework::askUntilAnswered(dds_, r, id_, name_, timeout);
   }
 
  private:
   std::string name_;
   std::uint64_t id_ = 0;
-  testsupport::ServiceClient<msg::SwitchRequest, msg::SwitchRequestPubSubType, msg::SwitchReply,
-                             msg::SwitchReplyPubSubType>
-      dds_;
+  singularis::framework::SwitchClient dds_;
 };
 
 }  // namespace switchtest

@@ -26,19 +26,10 @@
 
 namespace {
 
+using switchtest::readFile;
+using switchtest::replaceAll;
+
 using namespace singularis::framework;
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
-  for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
-  return s;
-}
 
 TEST(SwitchSoak, ThousandRandomSwitchesInLockstep) {
   const std::string deploy_file = std::string(SOAK_DEPLOY_DIR) + "/controller-swap-lockstep.xml";

@@ -20,6 +20,7 @@
 #include "commands.hpp"
 
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/service_client.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -65,117 +66,9 @@ std::vector<std::string> splitNames(const std::string& text, const std::string& 
   return out;
 }
 
-// The DDS side of the client: one participant, a request writer and a reply reader with the
-// service's QoS (reliable, volatile, keep last 32).
-template <class Request, class RequestType, class Reply, class ReplyType>
-class ServiceClient {
- public:
-  ServiceClient(int domain, const char* request_topic, const char* reply_topic) {
-    auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
-    pqos.name("singularis/switch-client");
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
-    if (participant_ == nullptr) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-    fdds::TypeSupport req_type(new RequestType());
-    fdds::TypeSupport rep_type(new ReplyType());
-    if (req_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
-        rep_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("cannot register the switch types");
-    fdds::Topic* req = participant_->create_topic(request_topic, req_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Topic* rep = participant_->create_topic(reply_topic, rep_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Publisher* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::Subscriber* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (req == nullptr || rep == nullptr || pub == nullptr || sub == nullptr)
-      throw std::runtime_error("cannot create the switch topics");
-    fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    wq.history().depth = 32;
-    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
-    fdds::DataReaderQos rq = sub->get_default_datareader_qos();
-    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    rq.history().depth = 32;
-    writer_ = pub->create_datawriter(req, wq);
-    reader_ = sub->create_datareader(rep, rq);
-    if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("cannot create the switch writer or reader");
-  }
-  ~ServiceClient() {
-    if (participant_ != nullptr) {
-      participant_->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-    }
-  }
-  ServiceClient(const ServiceClient&) = delete;
-  ServiceClient& operator=(const ServiceClient&) = delete;
-
-  // Waits until the request writer and the reply reader have matched a deployment's switch
-  // service, then until no further process joins for 0.3 s (a deployment of several processes
-  // has a service in each). False if nothing matched within `timeout` s.
-  bool waitForService(double timeout) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
-    int last = -1;
-    auto stable_since = Clock::now();
-    while (Clock::now() < deadline) {
-      fdds::PublicationMatchedStatus pw;
-      fdds::SubscriptionMatchedStatus sr;
-      writer_->get_publication_matched_status(pw);
-      reader_->get_subscription_matched_status(sr);
-      const int n = pw.current_count > 0 && sr.current_count > 0 ? pw.current_count : 0;
-      if (n != last) {
-        last = n;
-        stable_since = Clock::now();
-      } else if (n > 0 && Clock::now() - stable_since > std::chrono::milliseconds(300)) {
-        return true;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return last > 0;
-  }
-
-  bool send(const Request& r) { return writer_->write(const_cast<Request*>(&r)) == true; }
-
-  // The reply to (id, client), or nothing within `timeout` s.
-  std::optional<Reply> reply(std::uint64_t id, const std::string& client, double timeout) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout);
-    Reply r;
-    fdds::SampleInfo info;
-    while (Clock::now() < deadline) {
-      while (reader_->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && r.request_id() == id && r.client().to_string() == client) return r;
-      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50000000u));
-    }
-    return std::nullopt;
-  }
-
- private:
-  fdds::DomainParticipant* participant_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
-  fdds::DataReader* reader_ = nullptr;
-};
-
-using SwitchClient =
-    ServiceClient<msg::SwitchRequest, msg::SwitchRequestPubSubType, msg::SwitchReply, msg::SwitchReplyPubSubType>;
-using LoadClient =
-    ServiceClient<msg::LoadRequest, msg::LoadRequestPubSubType, msg::LoadReply, msg::LoadReplyPubSubType>;
-
-// Sends the request until its reply comes (the topics are volatile: a request or a reply can miss a
-// process whose discovery of this client is not complete yet; the deployment answers an id once
-// and repeats its reply).
-template <class Client, class Request>
-auto askUntilAnswered(Client& dds, const Request& request, std::uint64_t id, const std::string& client, double timeout)
-    -> decltype(dds.reply(id, client, timeout)) {
-  decltype(dds.reply(id, client, timeout)) reply;
-  if (!dds.send(request)) return reply;
-  const auto give_up = Clock::now() + std::chrono::duration<double>(timeout + 5.0);
-  while (!reply && Clock::now() < give_up) {
-    reply = dds.reply(id, client, std::min(timeout + 0.5, 1.0));
-    if (!reply && !dds.send(request)) break;
-  }
-  return reply;
-}
+using framework::askUntilAnswered;
+using framework::LoadClient;
+using framework::SwitchClient;
 
 int parseDomainOption(const Args& args) {
   if (!args.has("domain")) return 0;
