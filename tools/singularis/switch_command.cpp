@@ -23,15 +23,6 @@
 #include "singularis/framework/service_client.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -43,14 +34,12 @@
 #include <iostream>
 #include <sstream>
 #include <string>
-#include <thread>
+#include <utility>
 #include <vector>
 
 namespace singularis::cli {
 namespace {
-namespace fdds = eprosima::fastdds::dds;
 namespace msg = singularis::msg;
-using Clock = std::chrono::steady_clock;
 
 std::vector<std::string> splitNames(const std::string& text, const std::string& option) {
   std::vector<std::string> out;
@@ -82,6 +71,35 @@ double parseTimeoutOption(const Args& args, double fallback) {
   const double timeout = parseNumber(args.get("timeout"), "timeout");
   if (!(timeout > 0.0) || timeout > 3600.0) throw UsageError("--timeout: expected seconds in (0, 3600]");
   return timeout;
+}
+
+// The part of a switch and a load request that is the same: --timeout (default `fallback_timeout`),
+// --domain, --deployment, this client's name and a fresh request id; then finds the service and
+// sends the request until its reply comes. Says why on stderr and returns nothing when no
+// deployment answers or no reply comes.
+template <class Client, class Request>
+auto ask(const Args& args, Request& request, double fallback_timeout, const char* request_topic,
+         const char* reply_topic) -> decltype(std::declval<Client&>().reply(0, std::string(), 0.0)) {
+  const double timeout = parseTimeoutOption(args, fallback_timeout);
+  request.timeout(timeout);
+  const int domain = parseDomainOption(args);
+  if (args.has("deployment")) {
+    if (args.get("deployment").size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
+    request.deployment(args.get("deployment").c_str());
+  }
+  const std::string client = "singularis-switch-" + std::to_string(getpid());
+  const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  request.client(client.c_str());
+  request.request_id(id);
+  Client dds(domain, request_topic, reply_topic);
+  if (!dds.waitForService(10.0)) {
+    std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
+              << " (is it running? on this domain?)\n";
+    return std::nullopt;
+  }
+  auto reply = askUntilAnswered(dds, request, id, client, timeout);
+  if (!reply) std::cerr << "singularis switch: no reply within " << timeout + 5.0 << " s\n";
+  return reply;
 }
 
 // singularis switch --load FILE.xml --process NAME [--library LIB] [--timeout S] [--domain N] [--deployment NAME]
@@ -116,28 +134,8 @@ int runLoad(const Args& args) {
     if (lib.size() > msg::MAX_LIBRARY_LENGTH) throw UsageError("--library: path too long");
     request.library(lib.c_str());
   }
-  const double timeout = parseTimeoutOption(args, 5.0);
-  request.timeout(timeout);
-  const int domain = parseDomainOption(args);
-  if (args.has("deployment")) {
-    if (args.get("deployment").size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
-    request.deployment(args.get("deployment").c_str());
-  }
-  const std::string client = "singularis-switch-" + std::to_string(getpid());
-  const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-  request.client(client.c_str());
-  request.request_id(id);
-  LoadClient dds(domain, framework::kLoadRequestTopic, framework::kLoadReplyTopic);
-  if (!dds.waitForService(10.0)) {
-    std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
-              << " (is it running? on this domain?)\n";
-    return 1;
-  }
-  const auto reply = askUntilAnswered(dds, request, id, client, timeout);
-  if (!reply) {
-    std::cerr << "singularis switch: no reply within " << timeout + 5.0 << " s\n";
-    return 1;
-  }
+  const auto reply = ask<LoadClient>(args, request, 5.0, framework::kLoadRequestTopic, framework::kLoadReplyTopic);
+  if (!reply) return 1;
   const std::string where = " (deployment '" + reply->deployment().to_string() + "', process '" +
                             reply->process().to_string() + "')";
   if (!reply->done()) {
@@ -178,29 +176,9 @@ int runSwitchCommand(int argc, char** argv) {
   if (args.has("deactivate"))
     for (const std::string& n : splitNames(args.get("deactivate"), "deactivate")) request.deactivate().push_back(n);
   request.strictness(args.has("best-effort") ? msg::SWITCH_BEST_EFFORT : msg::SWITCH_STRICT);
-  const double timeout = parseTimeoutOption(args, 2.0);
-  request.timeout(timeout);
-  const int domain = parseDomainOption(args);
-  if (args.has("deployment")) {
-    if (args.get("deployment").size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
-    request.deployment(args.get("deployment").c_str());
-  }
-  const std::string client = "singularis-switch-" + std::to_string(getpid());
-  const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
-  request.client(client.c_str());
-  request.request_id(id);
-
-  SwitchClient dds(domain, framework::kSwitchRequestTopic, framework::kSwitchReplyTopic);
-  if (!dds.waitForService(10.0)) {
-    std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
-              << " (is it running? on this domain?)\n";
-    return 1;
-  }
-  const std::optional<msg::SwitchReply> reply = askUntilAnswered(dds, request, id, client, timeout);
-  if (!reply) {
-    std::cerr << "singularis switch: no reply within " << timeout + 5.0 << " s\n";
-    return 1;
-  }
+  const std::optional<msg::SwitchReply> reply =
+      ask<SwitchClient>(args, request, 2.0, framework::kSwitchRequestTopic, framework::kSwitchReplyTopic);
+  if (!reply) return 1;
   std::vector<std::string> activated, deactivated;
   for (const auto& n : reply->activated()) activated.push_back(n.to_string());
   for (const auto& n : reply->deactivated()) deactivated.push_back(n.to_string());
