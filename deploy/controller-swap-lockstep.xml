@@ -12,6 +12,9 @@
 <deployment name="controller-swap-lockstep" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
+  <!-- The scenario names the robot, its start, the controlled point, the moves and the plant and
+       sensor settings, once for every component. -->
+  <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
   <topic name="joint_state" type="JointState"/>
   <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>
@@ -24,7 +27,6 @@
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
@@ -32,30 +34,23 @@
     </component>
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="lockstep"/>
       <output port="model" topic="model_state" qos="lockstep"/>
     </component>
     <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <output port="regions" topic="region_state" qos="lockstep"/>
     </component>
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
-      <param name="law" value="paper"/>
-      <param name="replan" value="auto"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="command" topic="torque" qos="lockstep_command"/>
       <output port="ref" topic="task_reference" qos="lockstep"/>
     </component>
     <component type="osc_controller" name="paper" group="controllers">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="paper"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="lockstep"/>
@@ -66,7 +61,6 @@
     </component>
     <component type="osc_controller" name="dls" group="controllers" state="inactive">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="dls"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="lockstep"/>
@@ -77,7 +71,6 @@
     </component>
     <component type="osc_controller" name="reduced_null" group="controllers" state="inactive">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="reduced-null"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="lockstep"/>
@@ -88,8 +81,6 @@
     </component>
     <component type="metrics" name="metrics">
       <trigger inputs="truth cmd ref regions audit"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
-      <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
       <input port="cmd" topic="torque" qos="lockstep_observer"/>
       <input port="ref" topic="task_reference" qos="lockstep_observer"/>

@@ -14,6 +14,9 @@
 <deployment name="controller-swap" domain="0" time_mode="realtime" match_timeout="10">
   <profiles file="profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
+  <!-- The scenario names the robot, its start, the controlled point, the moves and the plant and
+       sensor settings, once for every component. -->
+  <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
   <topic name="joint_state" type="JointState"/>
   <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>
@@ -26,7 +29,6 @@
   <process name="plant" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger period="0.001"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
       <param name="command_timeout" value="0.005"/>
       <input port="cmd" topic="torque" qos="rt_command"/>
       <output port="state" topic="joint_state" qos="rt_state"/>
@@ -37,15 +39,11 @@
   <process name="estimation" participant_profile="singularis_participant" executor="shared">
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="rt_state"/>
       <output port="model" topic="model_state" qos="rt_state"/>
     </component>
     <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <input port="model" topic="model_state" qos="rt_state"/>
       <output port="regions" topic="region_state" qos="rt_state"/>
     </component>
@@ -53,16 +51,13 @@
   <process name="control" participant_profile="singularis_participant" executor="shared">
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
-      <param name="law" value="paper"/>
-      <param name="replan" value="auto"/>
       <input port="model" topic="model_state" qos="rt_state"/>
       <input port="regions" topic="region_state" qos="rt_state"/>
+      <input port="command" topic="torque" qos="rt_command"/>
       <output port="ref" topic="task_reference" qos="rt_state"/>
     </component>
     <component type="osc_controller" name="paper" group="controllers">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="paper"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="rt_state"/>
@@ -73,7 +68,6 @@
     </component>
     <component type="osc_controller" name="dls" group="controllers" state="inactive">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="dls"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="rt_state"/>
@@ -84,7 +78,6 @@
     </component>
     <component type="osc_controller" name="reduced_null" group="controllers" state="inactive">
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="reduced-null"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="rt_state"/>
@@ -95,8 +88,6 @@
     </component>
     <component type="metrics" name="metrics">
       <trigger inputs="truth cmd ref regions audit"/>
-      <param name="scenario" value="scenarios/wrist-shuttle.xml"/>
-      <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="rt_observer"/>
       <input port="cmd" topic="torque" qos="rt_observer"/>
       <input port="ref" topic="task_reference" qos="rt_observer"/>

@@ -11,6 +11,9 @@
 <deployment name="ur5e-wrist-crossing-split" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
+  <!-- The scenario names the robot, its start, the controlled point, the moves and the plant and
+       sensor settings, once for every component. -->
+  <param name="scenario" value="scenarios/ur5e-wrist-crossing.xml"/>
   <topic name="joint_state" type="JointState"/>
   <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>
@@ -22,7 +25,6 @@
   <process name="plant" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
-      <param name="scenario" value="scenarios/ur5e-wrist-crossing.xml"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
@@ -32,16 +34,11 @@
   <process name="estimation" participant_profile="singularis_participant" executor="shared">
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="robots/ur5e.urdf"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="lockstep"/>
       <output port="model" topic="model_state" qos="lockstep"/>
     </component>
     <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="robots/ur5e.urdf"/>
-      <param name="model" value="svd"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <output port="regions" topic="region_state" qos="lockstep"/>
     </component>
@@ -49,16 +46,13 @@
   <process name="control" participant_profile="singularis_participant" executor="shared">
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
-      <param name="scenario" value="scenarios/ur5e-wrist-crossing.xml"/>
-      <param name="law" value="paper"/>
-      <param name="replan" value="auto"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="command" topic="torque" qos="lockstep_command"/>
       <output port="ref" topic="task_reference" qos="lockstep"/>
     </component>
     <component type="osc_controller" name="controller">
       <trigger inputs="model regions ref"/>
-      <param name="urdf" value="robots/ur5e.urdf"/>
       <param name="law" value="paper"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <input port="regions" topic="region_state" qos="lockstep"/>
@@ -67,8 +61,6 @@
     </component>
     <component type="metrics" name="metrics">
       <trigger inputs="truth cmd ref regions audit"/>
-      <param name="scenario" value="scenarios/ur5e-wrist-crossing.xml"/>
-      <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
       <input port="cmd" topic="torque" qos="lockstep_observer"/>
       <input port="ref" topic="task_reference" qos="lockstep_observer"/>

@@ -9,6 +9,9 @@
 <deployment name="wrist-crossing" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
+  <!-- The scenario names the robot, its start, the controlled point, the moves and the plant and
+       sensor settings, once for every component. -->
+  <param name="scenario" value="scenarios/wrist-crossing.xml"/>
   <topic name="joint_state" type="JointState"/>
   <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>
@@ -20,7 +23,6 @@
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
-      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
@@ -28,30 +30,23 @@
     </component>
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="lockstep"/>
       <output port="model" topic="model_state" qos="lockstep"/>
     </component>
     <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <output port="regions" topic="region_state" qos="lockstep"/>
     </component>
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
-      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
-      <param name="law" value="paper"/>
-      <param name="replan" value="auto"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <input port="regions" topic="region_state" qos="lockstep"/>
+      <input port="command" topic="torque" qos="lockstep_command"/>
       <output port="ref" topic="task_reference" qos="lockstep"/>
     </component>
     <component type="osc_controller" name="controller">
       <trigger inputs="model regions ref"/>
-      <param name="urdf" value="robots/puma560.urdf"/>
       <param name="law" value="paper"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <input port="regions" topic="region_state" qos="lockstep"/>
@@ -60,8 +55,6 @@
     </component>
     <component type="metrics" name="metrics">
       <trigger inputs="truth cmd ref regions audit"/>
-      <param name="scenario" value="scenarios/wrist-crossing.xml"/>
-      <param name="law" value="paper"/>
       <input port="truth" topic="joint_state_truth" qos="lockstep_observer"/>
       <input port="cmd" topic="torque" qos="lockstep_observer"/>
       <input port="ref" topic="task_reference" qos="lockstep_observer"/>

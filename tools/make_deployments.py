@@ -9,6 +9,9 @@ The graph (what `singularis sim` computes in one loop):
   plant --joint_state--> kinematics --model_state--> regions --region_state--> trajectory, controller
   trajectory --task_reference--> controller --torque--> plant
   plant --joint_state_truth, command_audit--> metrics <-- torque, task_reference, region_state (observer)
+  controller --torque--> trajectory (the active controller's law decides the exit re-planning)
+The scenario is named once, as a deployment parameter: every component takes the robot, the
+controlled point, the region thresholds and the plant settings from it.
 The controller swap has three controllers in one switch group on the torque topic (one active),
 each also reading joint_state (the torque the plant applied, for a bumpless take-over), and its
 metrics component reads the switch replies.
@@ -25,43 +28,16 @@ SWAP_CONTROLLERS = [("paper", "paper"), ("dls", "dls"), ("reduced_null", "reduce
 SWAP_SCENARIO = "wrist-shuttle"
 
 
-def region_params(scenario):
-    """The scenario's <regions> thresholds as region_detector parameters (the detector's defaults
-    are the shipped thresholds; a scenario that sets its own must reach the deployment too)."""
-    import xml.etree.ElementTree as ET
-    root = ET.parse(os.path.join(ROOT, "deploy", "scenarios", scenario + ".xml")).getroot()
-    e = root.find("regions")
-    if e is None:
-        return ""
-    names = {"model": "model", "wrist": "wrist", "elbow": "elbow", "shoulder": "shoulder",
-             "hysteresis": "hysteresis", "svd": "svd_threshold"}
-    return "".join('\n      <param name="%s" value="%s"/>' % (names[k], v) for k, v in e.attrib.items())
-
-
-def robot_param(scenario):
-    """The scenario's robot (<robot urdf>, relative to the scenario file) relative to deploy/, for
-    the components that load it themselves (the plant takes it from the scenario)."""
-    import xml.etree.ElementTree as ET
-    path = os.path.join(ROOT, "deploy", "scenarios", scenario + ".xml")
-    e = ET.parse(path).getroot().find("robot")
-    if e is None:
-        return "robots/puma560.urdf"
-    full = os.path.normpath(os.path.join(os.path.dirname(path), e.get("urdf")))
-    return os.path.relpath(full, os.path.join(ROOT, "deploy"))
-
-
 def components(scenario, mode):
     lock = mode == "lockstep"
     st = "lockstep" if lock else "rt_state"
     cmd = "lockstep_command" if lock else "rt_command"
     obs = "lockstep_observer" if lock else "rt_observer"
-    sc = f"scenarios/{scenario}.xml"
     plant_trigger = '<trigger inputs="cmd"/>' if lock else '<trigger period="0.001"/>'
     plant_extra = "" if lock else '\n      <param name="command_timeout" value="0.005"/>'
     return {
         "plant": f"""    <component type="ode_plant" name="plant">
-      {plant_trigger}
-      <param name="scenario" value="{sc}"/>{plant_extra}
+      {plant_trigger}{plant_extra}
       <input port="cmd" topic="torque" qos="{cmd}"/>
       <output port="state" topic="joint_state" qos="{st}"/>
       <output port="truth" topic="joint_state_truth" qos="{st}"/>
@@ -69,30 +45,23 @@ def components(scenario, mode):
     </component>""",
         "kinematics": f"""    <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="{robot_param(scenario)}"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="{st}"/>
       <output port="model" topic="model_state" qos="{st}"/>
     </component>""",
         "regions": f"""    <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="{robot_param(scenario)}"/>{region_params(scenario)}
       <input port="model" topic="model_state" qos="{st}"/>
       <output port="regions" topic="region_state" qos="{st}"/>
     </component>""",
         "trajectory": f"""    <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
-      <param name="scenario" value="{sc}"/>
-      <param name="law" value="{LAW}"/>
-      <param name="replan" value="auto"/>
       <input port="model" topic="model_state" qos="{st}"/>
       <input port="regions" topic="region_state" qos="{st}"/>
+      <input port="command" topic="torque" qos="{cmd}"/>
       <output port="ref" topic="task_reference" qos="{st}"/>
     </component>""",
         "controller": f"""    <component type="osc_controller" name="controller">
       <trigger inputs="model regions ref"/>
-      <param name="urdf" value="{robot_param(scenario)}"/>
       <param name="law" value="{LAW}"/>
       <input port="model" topic="model_state" qos="{st}"/>
       <input port="regions" topic="region_state" qos="{st}"/>
@@ -101,8 +70,6 @@ def components(scenario, mode):
     </component>""",
         "metrics": f"""    <component type="metrics" name="metrics">
       <trigger inputs="truth cmd ref regions audit"/>
-      <param name="scenario" value="{sc}"/>
-      <param name="law" value="{LAW}"/>
       <input port="truth" topic="joint_state_truth" qos="{obs}"/>
       <input port="cmd" topic="torque" qos="{obs}"/>
       <input port="ref" topic="task_reference" qos="{obs}"/>
@@ -122,7 +89,6 @@ def swap_controllers(mode):
         state = "" if i == 0 else ' state="inactive"'
         out.append(f"""    <component type="osc_controller" name="{name}" group="controllers"{state}>
       <trigger inputs="model regions ref state"/>
-      <param name="urdf" value="{robot_param(SWAP_SCENARIO)}"/>
       <param name="law" value="{law}"/>
       <param name="transfer_time" value="0.3"/>
       <input port="model" topic="model_state" qos="{st}"/>
@@ -187,6 +153,9 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
      Written by tools/make_deployments.py. -->
 <deployment name="{name}" domain="0" time_mode="{mode}" match_timeout="10">
 {profiles}  <plugin library="singularis_components"/>
+  <!-- The scenario names the robot, its start, the controlled point, the moves and the plant and
+       sensor settings, once for every component. -->
+  <param name="scenario" value="scenarios/{scenario}.xml"/>
   <topic name="joint_state" type="JointState"/>
   <topic name="joint_state_truth" type="JointState"/>
   <topic name="model_state" type="ModelState"/>

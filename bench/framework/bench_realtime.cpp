@@ -78,7 +78,6 @@ FloorResult runFloor(double seconds, int fifo) {
 
 std::string deploymentXml(const Options& o) {
   const std::string data = BENCH_DATA_DIR;
-  const std::string urdf = data + "/deploy/robots/puma560.urdf";
   const std::string scenario = data + "/deploy/scenarios/" + o.scenario + ".xml";
   const std::string sched =
       o.fifo > 0 ? "      <scheduling priority=\"" + std::to_string(o.fifo) + "\" policy=\"fifo\"/>\n" : "";
@@ -98,6 +97,7 @@ std::string deploymentXml(const Options& o) {
                   "  <profiles file=\"" BENCH_PROFILES_DIR "/no-intraprocess.xml\"/>\n"
                   "  <profiles file=\"" BENCH_PROFILES_DIR "/singularis-qos.xml\"/>\n"
                   "  <plugin library=\"singularis_components\"/>\n"
+                  "  <param name=\"scenario\" value=\"" + scenario + "\"/>\n"
                   "  <topic name=\"joint_state\" type=\"JointState\"/>\n"
                   "  <topic name=\"model_state\" type=\"ModelState\"/>\n"
                   "  <topic name=\"region_state\" type=\"RegionState\"/>\n"
@@ -107,20 +107,19 @@ std::string deploymentXml(const Options& o) {
   // On the shared executor the data-triggered components have no thread of their own to schedule.
   const std::string dsched = o.executor == "shared" ? std::string() : sched;
   x += "    <component type=\"ode_plant\" name=\"plant\">\n      <trigger period=\"0.001\"/>\n" + sched +
-       param("scenario", scenario) + param("duration", duration.str()) +
+       param("duration", duration.str()) +
        in("cmd", "torque", "rt_command") + out("state", "joint_state", "rt_state") + "    </component>\n";
   x += "    <component type=\"kinematics\" name=\"kinematics\">\n      <trigger inputs=\"state\"/>\n" + dsched +
-       param("urdf", urdf) + param("frame", "flange") + param("offset", "0 0 0") +
        in("state", "joint_state", "rt_state") + out("model", "model_state", "rt_state") + "    </component>\n";
   x += "    <component type=\"region_detector\" name=\"regions\">\n      <trigger inputs=\"model\"/>\n" + dsched +
-       param("urdf", urdf) + in("model", "model_state", "rt_state") + out("regions", "region_state", "rt_state") +
+       in("model", "model_state", "rt_state") + out("regions", "region_state", "rt_state") +
        "    </component>\n";
   x += "    <component type=\"trajectory\" name=\"trajectory\">\n      <trigger inputs=\"model regions\"/>\n" + dsched +
-       param("scenario", scenario) + param("law", o.law) + param("replan", "auto") +
        in("model", "model_state", "rt_state") + in("regions", "region_state", "rt_state") +
+       in("command", "torque", "rt_command") +
        out("ref", "task_reference", "rt_state") + "    </component>\n";
   x += "    <component type=\"osc_controller\" name=\"controller\">\n      <trigger inputs=\"model regions ref\"/>\n" +
-       dsched + param("urdf", urdf) + param("law", o.law) + in("model", "model_state", "rt_state") +
+       dsched + param("law", o.law) + in("model", "model_state", "rt_state") +
        in("regions", "region_state", "rt_state") + in("ref", "task_reference", "rt_state") +
        out("cmd", "torque", "rt_command") + "    </component>\n";
   return x + "  </process>\n</deployment>\n";

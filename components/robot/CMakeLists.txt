@@ -2,6 +2,7 @@
 # thin adapters over the pure libraries, in one plugin that the framework loads by name
 # (<plugin library="singularis_components"/>).
 add_library(singularis_components MODULE
+  src/robot_component.cpp
   src/kinematics.cpp
   src/region_detector.cpp
   src/osc_controller.cpp

@@ -19,14 +19,15 @@ TEST(Idl, EveryStructIsListed) {
   std::vector<std::string> names;
   for (const msg::IdlType& t : msg::idlTypes()) names.push_back(t.name);
   for (const char* n :
-       {"singularis::msg::CycleStamp", "singularis::msg::JointState", "singularis::msg::JointTorqueCommand",
+       {"singularis::msg::CycleStamp", "singularis::msg::JointState", "singularis::msg::ReplanPolicy",
+        "singularis::msg::JointTorqueCommand",
         "singularis::msg::ModelState", "singularis::msg::Region", "singularis::msg::RegionState",
         "singularis::msg::TaskReference", "singularis::msg::TrajectoryGoal", "singularis::msg::ComponentStatus",
         "singularis::msg::SwitchRequest", "singularis::msg::SwitchReply", "singularis::msg::LoadRequest",
         "singularis::msg::LoadReply", "singularis::msg::CommandAudit",
         "singularis::msg::ProcessState"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
-  EXPECT_EQ(names.size(), 15u);
+  EXPECT_EQ(names.size(), 16u);
 }
 
 TEST(Idl, TextIsSelfContainedAndOrdered) {

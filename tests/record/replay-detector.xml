@@ -6,21 +6,18 @@
 <deployment name="replay-detector" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="../../deploy/profiles/singularis-qos.xml"/>
   <plugin library="singularis_components"/>
+  <param name="scenario" value="../../deploy/scenarios/wrist-crossing.xml"/>
   <topic name="joint_state" type="JointState" external="true"/>
   <topic name="model_state" type="ModelState"/>
   <topic name="region_state" type="RegionState"/>
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
-      <param name="urdf" value="../../deploy/robots/puma560.urdf"/>
-      <param name="frame" value="flange"/>
-      <param name="offset" value="0 0 0"/>
       <input port="state" topic="joint_state" qos="lockstep_observer"/>
       <output port="model" topic="model_state" qos="lockstep"/>
     </component>
     <component type="region_detector" name="regions">
       <trigger inputs="model"/>
-      <param name="urdf" value="../../deploy/robots/puma560.urdf"/>
       <input port="model" topic="model_state" qos="lockstep"/>
       <output port="regions" topic="region_state" qos="lockstep"/>
     </component>

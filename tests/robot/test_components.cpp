@@ -17,7 +17,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
+#include <utility>
 
 namespace singularis {
 namespace {
@@ -94,12 +96,10 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
   // The component side.
   ComponentHarness kin(registry, "kinematics"), det(registry, "region_detector"), osc(registry, "osc_controller"),
       trj(registry, "trajectory"), plt(registry, "ode_plant");
-  kin.set("frame", sc.frame);
+  // The scenario names the robot, the controlled point, the thresholds and the plant for all.
+  for (ComponentHarness* h : {&kin, &det, &osc, &trj, &plt}) h->set("scenario", "wrist-crossing");
   osc.set("law", law);
   osc.set("friction_compensation", sc.friction ? "true" : "false");
-  trj.set("scenario", "wrist-crossing");
-  trj.set("law", law);
-  plt.set("scenario", "wrist-crossing");  // friction and sensors: the scenario's
   for (ComponentHarness* h : {&kin, &det, &osc, &trj, &plt}) {
     h->configure();
     h->activate();
@@ -191,6 +191,10 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
     for (int i = 0; i < n; ++i) ASSERT_NEAR(mc.tau()[i], tau[i], kTol);
     ASSERT_EQ(mc.removed_directions(), cs.removed_directions);
     ASSERT_EQ(std::string(mc.source()), "under_test");
+    // The command states its law's re-planning, which the trajectory follows from the next cycle.
+    ASSERT_EQ(std::string(mc.law()), law);
+    ASSERT_EQ(mc.replan().enabled(), generator.replan().enabled);
+    trj.push("command", mc);
     // ode_plant steps on the command of cycle k
     plt.push("cmd", mc);
     // ... and says it is done after the scenario's last step.
@@ -207,6 +211,80 @@ INSTANTIATE_TEST_SUITE_P(AllLaws, RobotComponentsWithLaw, ::testing::ValuesIn(co
                              if (c == '-') c = '_';
                            return id;
                          });
+
+// The component chain closed through the plant (kinematics, detector, osc_controller with `law`,
+// trajectory with replan=auto, ode_plant) on a scenario. From cycle `switch_cycle` on, the trajectory
+// is handed each command with the re-planning policy of `then_law` (what a switch to a controller
+// of that law puts on the command topic). Returns the trajectory's re-plans before and after.
+std::pair<int, int> replansAcrossPolicyChange(const ComponentRegistry& registry, const std::string& scenario,
+                                              const std::string& law, const std::string& then_law,
+                                              std::uint64_t switch_cycle) {
+  const Scenario sc = loadScenario(scenario);
+  ControllerConfig then_cfg;
+  EXPECT_TRUE(parseController(then_law, then_cfg));
+  const ReplanConfig then = replanConfigFor(then_cfg);
+  ComponentHarness kin(registry, "kinematics"), det(registry, "region_detector"), osc(registry, "osc_controller"),
+      trj(registry, "trajectory"), plt(registry, "ode_plant");
+  for (ComponentHarness* h : {&kin, &det, &osc, &trj, &plt}) h->set("scenario", scenario);
+  osc.set("law", law);
+  for (ComponentHarness* h : {&kin, &det, &osc, &trj, &plt}) {
+    h->configure();
+    h->activate();
+  }
+  const auto cycles = static_cast<std::uint64_t>(std::lround(sc.runDuration() / sc.dt));
+  std::uint32_t replans = 0, before = 0;
+  for (std::uint64_t k = 0; k < cycles; ++k) {
+    const double t = static_cast<double>(k) * sc.dt;
+    kin.push("state", plt.written<msg::JointState>("state").back());
+    plt.clearWritten();
+    EXPECT_EQ(kin.update(k, t), UpdateCode::kOk);
+    det.push("model", kin.written<msg::ModelState>("model").back());
+    EXPECT_EQ(det.update(k, t), UpdateCode::kOk);
+    trj.push("model", kin.written<msg::ModelState>("model").back());
+    trj.push("regions", det.written<msg::RegionState>("regions").back());
+    EXPECT_EQ(trj.update(k, t), UpdateCode::kOk);
+    osc.push("model", kin.written<msg::ModelState>("model").back());
+    osc.push("regions", det.written<msg::RegionState>("regions").back());
+    osc.push("ref", trj.written<msg::TaskReference>("ref").back());
+    EXPECT_EQ(osc.update(k, t), UpdateCode::kOk);
+    replans = trj.written<msg::TaskReference>("ref").back().replans();
+    if (k < switch_cycle) before = replans;
+    msg::JointTorqueCommand cmd = osc.written<msg::JointTorqueCommand>("cmd").back();
+    for (ComponentHarness* h : {&kin, &det, &osc, &trj}) h->clearWritten();
+    plt.push("cmd", cmd);
+    if (k + 1 >= switch_cycle) {
+      cmd.law(then_law);
+      cmd.replan().enabled(then.enabled);
+      cmd.replan().from_desired(then.anchor == ReplanConfig::Anchor::SingularDirection);
+      cmd.replan().only_when_ahead(then.only_when_ahead);
+      cmd.replan().min_duration(then.min_duration);
+      cmd.replan().max_speed(then.max_speed);
+    }
+    trj.push("command", cmd);
+    const UpdateCode code = plt.update(k, t);
+    if (code == UpdateCode::kFinished) break;
+    EXPECT_EQ(code, UpdateCode::kOk);
+  }
+  return {static_cast<int>(before), static_cast<int>(replans - before)};
+}
+
+// The trajectory re-plans as the controller in charge asks on its command: the blend law re-plans
+// at the shoulder crossing's type-1 exit; with the policy of a law that does not re-plan (dls) on
+// the commands from the start, or from before the exit, the same run does not re-plan; a policy
+// change after the exit leaves the re-plan already made.
+TEST(RobotComponents, TrajectoryFollowsTheActiveControllersReplanning) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  const std::uint64_t never = std::numeric_limits<std::uint64_t>::max();
+  const auto own = replansAcrossPolicyChange(registry, "shoulder-crossing", "blend", "blend", never);
+  ASSERT_GT(own.first, 0) << "blend does not re-plan on the shoulder crossing: the test covers nothing";
+  EXPECT_EQ(replansAcrossPolicyChange(registry, "shoulder-crossing", "blend", "dls", 0), std::make_pair(0, 0));
+  EXPECT_EQ(replansAcrossPolicyChange(registry, "shoulder-crossing", "dls", "dls", never).first, 0);
+  // dls's commands at first, blend's from cycle 1: as if switched to blend before any exit.
+  const auto switched = replansAcrossPolicyChange(registry, "shoulder-crossing", "dls", "blend", 1);
+  EXPECT_EQ(switched.first, 0);
+  EXPECT_GT(switched.second, 0) << "after the switch to blend's policy the trajectory did not re-plan";
+}
 
 // Realtime mode: without a fresh command the plant repeats the last one, then holds, as
 // Plant::stepNoCommand does.
@@ -269,6 +347,42 @@ TEST(RobotComponents, BadParametersAreRejected) {
       ADD_FAILURE() << "configure accepted 'friction' beside a scenario";
     } catch (const std::exception& e) {
       EXPECT_NE(std::string(e.what()).find("parameter 'friction': given by the scenario"), std::string::npos) << e.what();
+    }
+  }
+  // The robot is named once: with a scenario, a urdf, a controlled point or a region threshold set
+  // as well must be the scenario's, else configure refuses, naming the parameter and the scenario.
+  const auto refused = [&](const char* type, const char* parameter, const std::string& value, const char* why) {
+    ComponentHarness h(registry, type);
+    h.set("scenario", "ur5e-wrist-crossing");
+    h.set(parameter, value);
+    try {
+      h.configure();
+      ADD_FAILURE() << type << " accepted " << parameter << "=" << value << " beside the scenario";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("ur5e-wrist-crossing"), std::string::npos) << e.what();
+    }
+  };
+  const std::string puma = loadScenario("wrist-crossing").urdf, ur5e = loadScenario("ur5e-wrist-crossing").urdf;
+  for (const char* type : {"kinematics", "region_detector", "osc_controller", "ode_plant", "trajectory", "metrics"})
+    refused(type, "urdf", puma, "parameter 'urdf'");
+  refused("kinematics", "frame", "link3", "parameter 'frame'");
+  refused("region_detector", "model", "puma", "parameter 'model'");
+  refused("region_detector", "svd_threshold", "0.05", "parameter 'svd_threshold'");
+  {
+    // The scenario's own robot, named again, is accepted.
+    ComponentHarness h(registry, "kinematics");
+    h.set("scenario", "ur5e-wrist-crossing");
+    h.set("urdf", ur5e);
+    EXPECT_NO_THROW(h.configure());
+  }
+  {
+    ComponentHarness trj(registry, "trajectory");
+    try {
+      trj.configure();
+      ADD_FAILURE() << "trajectory configured without a scenario";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("needs a scenario"), std::string::npos) << e.what();
     }
   }
   ComponentHarness osc(registry, "osc_controller");

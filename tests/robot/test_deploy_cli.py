@@ -108,8 +108,8 @@ elif mode == "failures":
         # A component whose configure throws (the scenario file does not exist: the value parses, so
         # validation passes): exit 1, the message names the process and the component, no metrics file.
         bad = os.path.join(tmp, "bad-configure.xml")
-        t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>\n      <input port="cmd"'
-                         % deploy_dir, '<param name="scenario" value="/no/such/scenario.xml"/>\n      <input port="cmd"', 1)
+        t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
+                         '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
         check(t != text, "bad-configure case does not apply")
         open(bad, "w").write(t)
         m = os.path.join(tmp, "bad.json")

@@ -25,9 +25,18 @@ cases = [
     # (replace, by, expected fragment of the one error)
     ('<param name="law" value="paper"/>\n      <input port="model"', '<param name="law" value="pepper"/>\n      <input port="model"',
      "component 'controller'"),
-    ('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
-     '<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>\n      <param name="dtt" value="0.001"/>' % deploy_dir,
+    ('<trigger inputs="cmd"/>', '<trigger inputs="cmd"/>\n      <param name="dtt" value="0.001"/>',
      "component 'plant'"),
+    # The scenario is named once: a component that names another one is refused, naming both places.
+    ('<trigger inputs="model regions"/>',
+     '<trigger inputs="model regions"/>\n      <param name="scenario" value="%s/scenarios/wrist-hold.xml"/>' % deploy_dir,
+     "component 'trajectory' parameter 'scenario': '%s/scenarios/wrist-hold.xml' disagrees with" % deploy_dir),
+    # A deployment parameter that no component takes.
+    ('<param name="scenario"', '<param name="robot" value="x.urdf"/>\n  <param name="scenario"',
+     "deployment parameter 'robot': no component of the deployment declares"),
+    # The trajectory follows the active controller's law through its command input.
+    ('      <input port="command" topic="torque" qos="lockstep_command"/>\n', '',
+     "component 'trajectory' port 'command'"),
     ('<input port="cmd" topic="torque" qos="lockstep_command"/>', '<input port="cmd" topic="torque" qos="no_such_profile"/>',
      "no_such_profile"),
     ('<component type="kinematics"', '<component type="kinematic"', "unknown component type 'kinematic'"),

@@ -38,9 +38,9 @@ TEST(SwitchSoak, ThousandRandomSwitchesInLockstep) {
   text = replaceAll(text, "\"scenarios/wrist-shuttle.xml\"", std::string("\"") + SOAK_DIR + "/shuttle-240s.xml\"");
   const std::string metrics_file = "/tmp/singularis-soak-" + std::to_string(getpid()) + ".json";
   // The metrics component writes its JSON at the end (as `singularis deploy --metrics` sets it).
-  text = replaceAll(text, "<param name=\"law\" value=\"paper\"/>\n      <input port=\"truth\"",
-                    "<param name=\"law\" value=\"paper\"/>\n      <param name=\"file\" value=\"" + metrics_file +
-                        "\"/>\n      <input port=\"truth\"");
+  text = replaceAll(text, "<trigger inputs=\"truth cmd ref regions audit\"/>",
+                    "<trigger inputs=\"truth cmd ref regions audit\"/>\n      <param name=\"file\" value=\"" +
+                        metrics_file + "\"/>");
   ASSERT_NE(text.find(metrics_file), std::string::npos);
   ComponentRegistry reg;
   ValidateOptions vo;

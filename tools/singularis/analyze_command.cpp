@@ -17,6 +17,7 @@
 #include "singularis/robot/switch_figures.hpp"
 #include "singularis/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -73,13 +74,12 @@ int runAnalyzeCommand(int argc, char** argv) {
   for (const mcap::Metadata& m : reader.metadata()) {
     if (m.name != "singularis.deployment") continue;
     if (scenario_name.empty() && m.metadata.count("scenario")) scenario_name = m.metadata.at("scenario");
-    if (controller.empty() && m.metadata.count("controller")) controller = m.metadata.at("controller");
   }
-  if (scenario_name.empty() || controller.empty())
-    throw UsageError(path + ": the recording does not say which scenario and controller it ran (no metrics "
-                            "component in its deployment): give --scenario NAME and --controller LAW");
+  if (scenario_name.empty())
+    throw UsageError(path + ": the recording does not say which scenario it ran (its deployment names no "
+                            "scenario parameter): give --scenario NAME");
   const Scenario sc = loadScenario(scenario_name);
-  controllerConfigFor(controller, sc);  // validates the name
+  if (!controller.empty()) controllerConfigFor(controller, sc);  // validates the name
 
   const std::string truth_topic = args.getOr("truth-topic", "joint_state_truth");
   const std::string cmd_topic = args.getOr("command-topic", "torque");
@@ -170,6 +170,19 @@ int runAnalyzeCommand(int argc, char** argv) {
     row.blend = c.cmd->blend();
     row.held = c.cmd->held();
     row.replanned = c.ref->replanned();
+  }
+  if (controller.empty()) {
+    // The laws of the recorded commands, in order of first appearance (as the metrics component
+    // names them): "paper", or "paper,dls" after a switch.
+    std::vector<std::string> laws;
+    for (const auto& [k, c] : cycles)
+      if (c.cmd) {
+        const std::string law = c.cmd->law().c_str();
+        if (!law.empty() && std::find(laws.begin(), laws.end(), law) == laws.end()) laws.push_back(law);
+      }
+    for (const std::string& l : laws) controller += (controller.empty() ? "" : ",") + l;
+    if (controller.empty())
+      throw UsageError(path + ": the recorded commands do not name their control law: give --controller LAW");
   }
   const std::size_t gaps = robot::fillGaps(samples, have, sc.dt);
   for (std::uint64_t k = 0; k < last; ++k) result.cycles[k].sample = samples[k];

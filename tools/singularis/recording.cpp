@@ -45,17 +45,13 @@ DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> do
   md["name"] = d.name;
   md["time_mode"] = d.time_mode == framework::TimeMode::kLockstep ? "lockstep" : "realtime";
   md["domain"] = std::to_string(out.domain);
-  for (const framework::ProcessSpec& p : d.processes)
-    for (const framework::ComponentSpec& c : p.components) {
-      if (c.type != "metrics") continue;
-      for (const framework::ParamSetting& s : c.params) {
-        if (s.name == "scenario") {
-          // As the component resolves it: a path relative to the deployment's directory, or a name.
-          const std::filesystem::path rel = std::filesystem::path(d.base_dir) / s.value;
-          md["scenario"] = std::filesystem::exists(rel) ? rel.string() : s.value;
-        }
-        if (s.name == "law") md["controller"] = s.value;
-      }
+  // The deployment-wide parameters (the scenario, for singularis analyze), values as written.
+  for (const framework::ParamSetting& s : d.params) md["param." + s.name] = s.value;
+  for (const framework::ParamSetting& s : d.params)
+    if (s.name == "scenario") {
+      // As the components resolve it: a path relative to the deployment's directory, or a name.
+      const std::filesystem::path rel = std::filesystem::path(d.base_dir) / s.value;
+      md["scenario"] = std::filesystem::exists(rel) ? rel.string() : s.value;
     }
   std::ifstream in(file);
   std::ostringstream text;

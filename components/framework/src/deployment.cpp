@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -116,6 +117,8 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     p.where = doc.where(e, "library");
     d.plugins.push_back(std::move(p));
   }
+  for (const xmlNode* e : detail::children(root, "param"))
+    d.params.push_back({detail::attribute(e, "name"), detail::attribute(e, "value"), doc.where(e), doc.where(e, "value")});
   for (const xmlNode* e : detail::children(root, "topic")) {
     TopicSpec t;
     t.name = detail::attribute(e, "name");
@@ -219,12 +222,14 @@ class Checker {
   void run() {
     loadProfiles();
     loadPlugins();
+    readDeploymentParameters();
     checkTopics();
     checkStatus();
     checkProcesses();
     checkSwitchGroups();
     for (ProcessSpec& p : d_.processes)
       for (ComponentSpec& c : p.components) checkComponent(c);
+    checkDeploymentParametersUsed();
     for (const TopicSpec& t : d_.topics) checkTopicGraph(t);
   }
 
@@ -365,7 +370,87 @@ class Checker {
     checkScheduling(c);
   }
 
-  void checkParameters(const ComponentSpec& c, Component& comp) {
+  // A deployment-wide parameter: its first explicit value (the deployment's own, else the first
+  // component that sets it) and the names of the components that declare it.
+  struct WideValue {
+    std::string value;
+    SourceLocation where;
+    std::string who;           // "the deployment" or "component 'NAME'"
+    bool from_deployment = false;
+    bool declared = false;     // some component declares it deployment-wide
+  };
+
+  void readDeploymentParameters() {
+    for (const ParamSetting& s : d_.params) {
+      auto [it, fresh] = wide_.emplace(s.name, WideValue{s.value, s.value_where, "the deployment", true, false});
+      if (!fresh) diag_.parameterError(s.where, "", s.name, "set twice under <deployment> (first at " + it->second.where.str() + ")");
+    }
+  }
+
+  // Two values of a string parameter name the same thing: the same text, or (file parameters) the
+  // same existing file relative to the deployment's directory.
+  bool sameValue(const ParameterBase& p, const std::string& a, const std::string& b) const {
+    if (a == b) return true;
+    if (p.kind() != ParameterKind::kString || a.empty() || b.empty()) return false;
+    const auto resolve = [&](const std::string& v) {
+      return v[0] == '/' ? std::filesystem::path(v) : std::filesystem::path(d_.base_dir) / v;
+    };
+    std::error_code ec;
+    return std::filesystem::equivalent(resolve(a), resolve(b), ec) && !ec;
+  }
+
+  // Deployment-wide parameters of one component: its own setting must agree with the deployment's
+  // and with every other component's; an unset one takes the deployment's value (added to the
+  // component's params, so that the runtime and every reader of the deployment see it).
+  void checkDeploymentWide(ComponentSpec& c, Component& comp) {
+    for (ParameterBase* p : comp.parameters()) {
+      if (!p->deploymentWide()) continue;
+      const ParamSetting* own = nullptr;
+      for (const ParamSetting& s : c.params)
+        if (s.name == p->name()) own = &s;
+      auto it = wide_.find(p->name());
+      if (own != nullptr) {
+        if (it == wide_.end()) {
+          wide_.emplace(p->name(), WideValue{own->value, own->value_where, "component '" + c.name + "'", false, true});
+        } else if (!sameValue(*p, own->value, it->second.value)) {
+          diag_.parameterError(own->value_where, c.name, p->name(),
+                               "'" + own->value + "' disagrees with '" + it->second.value + "' set by " + it->second.who +
+                                   " at " + it->second.where.str() +
+                                   ": a deployment-wide parameter has one value; set it once under <deployment>");
+        }
+        if (it != wide_.end()) it->second.declared = true;
+        continue;
+      }
+      if (it == wide_.end()) continue;
+      it->second.declared = true;
+      if (!it->second.from_deployment) continue;
+      std::string why;
+      if (!p->set(it->second.value, why)) {
+        diag_.parameterError(it->second.where, c.name, p->name(), std::string(toString(p->kind())) + " value " + why);
+        continue;
+      }
+      const ParamSetting* dep = nullptr;
+      for (const ParamSetting& s : d_.params)
+        if (s.name == p->name()) dep = &s;
+      c.params.push_back(*dep);
+    }
+  }
+
+  void checkDeploymentParametersUsed() {
+    for (const ParamSetting& s : d_.params) {
+      const auto it = wide_.find(s.name);
+      if (it == wide_.end() || !it->second.from_deployment || it->second.declared) continue;
+      if (it->second.where.str() != s.value_where.str()) continue;  // a repeated setting, reported already
+      const std::set<std::string>& names = wide_declared_;
+      diag_.parameterError(s.where, "", s.name,
+                           "no component of the deployment declares a deployment-wide parameter '" + s.name + "'" +
+                               (names.empty() ? std::string(" (none declares any)")
+                                              : "; the deployment-wide parameters of its components: " +
+                                                    joinNames(std::vector<std::string>(names.begin(), names.end()))));
+    }
+  }
+
+  void checkParameters(ComponentSpec& c, Component& comp) {
     std::map<std::string, SourceLocation> seen;
     for (const ParamSetting& s : c.params) {
       ParameterBase* p = comp.findParameter(s.name);
@@ -385,6 +470,9 @@ class Checker {
       if (!p->set(s.value, why))
         diag_.parameterError(s.value_where, c.name, s.name, std::string(toString(p->kind())) + " value " + why);
     }
+    for (const ParameterBase* p : comp.parameters())
+      if (p->deploymentWide()) wide_declared_.insert(p->name());
+    checkDeploymentWide(c, comp);
     for (const ParameterBase* p : comp.parameters())
       if (p->required() && !p->isSet())
         diag_.parameterError(
@@ -582,6 +670,8 @@ class Checker {
   std::map<const PortBinding*, const TopicType*> port_types_;
   std::set<const PortBinding*> command_ports_;
   std::set<const PortBinding*> invalid_;  // reported already: left out of the topic graph
+  std::map<std::string, WideValue> wide_;    // deployment-wide parameters by name
+  std::set<std::string> wide_declared_;      // names declared deployment-wide by some component
 };
 
 }  // namespace

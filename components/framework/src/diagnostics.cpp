@@ -19,6 +19,8 @@ std::string Diagnostic::format() const {
     if (!port.empty()) s += " port '" + port + "'";
     if (!parameter.empty()) s += " parameter '" + parameter + "'";
     s += ": ";
+  } else if (!parameter.empty()) {
+    s += "deployment parameter '" + parameter + "': ";
   }
   s += message;
   return s;

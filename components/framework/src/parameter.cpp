@@ -249,6 +249,13 @@ void Component::declareParameter(EnumParameter& p, std::string name, std::string
   addParameter(p, std::move(name), std::move(description), ParameterKind::kEnum, false);
 }
 
+void Component::declareDeploymentWide(ParameterBase& p) {
+  bool mine = false;
+  for (const ParameterBase* q : parameters_) mine = mine || q == &p;
+  if (!mine) throw std::logic_error("declareDeploymentWide: parameter '" + p.name() + "' is not declared by this component");
+  p.deployment_wide_ = true;
+}
+
 void Component::addParameter(ParameterBase& p, std::string name, std::string description, ParameterKind kind,
                              bool required) {
   if (!isIdentifier(name)) throw std::logic_error("parameter name '" + name + "' is not an identifier");

@@ -183,4 +183,20 @@ inline void toMsg(const VectorX& tau, const ControllerStatus& cs, msg::JointTorq
   for (int k = 0; k < 6; ++k) m.error()[k] = cs.error[k];
 }
 
+// The re-planning a law asks of the trajectory, on the command (ReplanPolicy).
+inline void toMsg(const ReplanConfig& c, msg::ReplanPolicy& m) {
+  m.enabled(c.enabled);
+  m.from_desired(c.anchor == ReplanConfig::Anchor::SingularDirection);
+  m.only_when_ahead(c.only_when_ahead);
+  m.min_duration(c.min_duration);
+  m.max_speed(c.max_speed);
+}
+inline void fromMsg(const msg::ReplanPolicy& m, ReplanConfig& c) {
+  c.enabled = m.enabled();
+  c.anchor = m.from_desired() ? ReplanConfig::Anchor::SingularDirection : ReplanConfig::Anchor::Measured;
+  c.only_when_ahead = m.only_when_ahead();
+  c.min_duration = m.min_duration();
+  c.max_speed = m.max_speed();
+}
+
 }  // namespace singularis::robot

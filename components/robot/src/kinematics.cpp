@@ -1,6 +1,6 @@
 // kinematics: JointState in -> ModelState out (computeModelState at the measured q, q̇).
-#include "common.hpp"
 #include "conversions.hpp"
+#include "robot_component.hpp"
 
 #include <optional>
 
@@ -8,20 +8,32 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class Kinematics final : public Component {
+class Kinematics final : public RobotComponent {
  public:
   Kinematics() {
     declareInput(state_, "state", "measured joint state (rad, rad/s)");
     declareOutput(model_out_, "model", "model state of the controlled point at the measured state");
-    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
-    declareParameter(frame_, "frame", std::string("flange"), "frame of the controlled point");
-    declareParameter(offset_, "offset", std::string("0 0 0"), "controlled point in that frame, \"x y z\", m");
+    declareParameter(frame_, "frame", std::string("flange"), "frame of the controlled point (with a scenario: its)");
+    declareParameter(offset_, "offset", std::string("0 0 0"),
+                     "controlled point in that frame, \"x y z\", m (with a scenario: its)");
   }
 
   void onConfigure() override {
-    model_.emplace(loadModel(context(), *urdf_));
-    frame_index_ = model_->frameIndex(*frame_);
+    loadRobot();
+    model_.emplace(buildRobot());
+    std::string frame = *frame_;
     offset_value_ = parseVector3(*offset_, "offset");
+    if (const auto& sc = scenario()) {
+      // The controlled point is the scenario's; setting it here as well must agree.
+      if (frame_.isSet() && frame != sc->frame)
+        throw std::invalid_argument("parameter 'frame': '" + frame + "' is not the scenario's controlled point ('" +
+                                    sc->frame + "', " + sc->file + ")");
+      if (offset_.isSet() && (offset_value_ - sc->offset).norm() > 1e-12)
+        throw std::invalid_argument("parameter 'offset': '" + *offset_ + "' is not the scenario's offset (" + sc->file + ")");
+      frame = sc->frame;
+      offset_value_ = sc->offset;
+    }
+    frame_index_ = model_->frameIndex(frame);
     data_.emplace(*model_);
     const int n = model_->dof();
     ms_ = ModelState(n);
@@ -42,7 +54,7 @@ class Kinematics final : public Component {
  private:
   Input<msg::JointState> state_;
   Output<msg::ModelState> model_out_;
-  Parameter<std::string> urdf_, frame_, offset_;
+  Parameter<std::string> frame_, offset_;
   std::optional<Model> model_;
   std::optional<Data> data_;
   int frame_index_ = 0;

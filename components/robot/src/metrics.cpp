@@ -15,8 +15,8 @@
 // deployment's switch replies on `switches`): see singularis/robot/switch_figures.hpp, shared with
 // `singularis analyze`; the per-cycle sample and the gap filling are singularis/robot/cycle_sample.hpp.
 
-#include "common.hpp"
 #include "conversions.hpp"
+#include "robot_component.hpp"
 
 #include "singularis/control/metrics.hpp"
 #include "singularis/control/scenario.hpp"
@@ -25,6 +25,7 @@
 #include "singularis/sim/simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -37,7 +38,33 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class MetricsRecorder final : public Component {
+// The control laws whose commands the run applied, in order of first appearance (the controller's
+// name in the metrics: "paper", or "paper,dls" after a switch). Fixed storage: noting a law in
+// update() does not allocate.
+class LawNames {
+ public:
+  void note(const char* law) noexcept {
+    const std::size_t n = std::strlen(law);
+    if (n == 0 || n >= kLength) return;
+    for (std::size_t i = 0; i < count_; ++i)
+      if (std::strcmp(law, names_[i].data()) == 0) return;
+    if (count_ == kMax) return;
+    std::memcpy(names_[count_].data(), law, n + 1);
+    ++count_;
+  }
+  std::string label() const {
+    std::string s;
+    for (std::size_t i = 0; i < count_; ++i) s += (i ? "," : "") + std::string(names_[i].data());
+    return s;
+  }
+
+ private:
+  static constexpr std::size_t kMax = 8, kLength = 64;
+  std::array<std::array<char, kLength>, kMax> names_{};
+  std::size_t count_ = 0;
+};
+
+class MetricsRecorder final : public RobotComponent {
  public:
   MetricsRecorder() {
     declareInput(truth_in_, "truth", "true joint state (the plant's `truth` output)", PortOptions::losslessInput(64));
@@ -50,18 +77,16 @@ class MetricsRecorder final : public Component {
     PortOptions replies = PortOptions::optionalInput();
     replies.depth = 256;
     declareInput(replies_in_, "switches", "the deployment's switch replies (topic singularis/switch/reply)", replies);
-    declareParameter(scenario_, "scenario", std::string("wrist-crossing"),
-                     "scenario (name or path): robot, controlled point, goal, duration");
-    declareParameter(law_, "law", "paper", controlLawNames(), "the controller's name in the metrics");
     declareParameter(file_, "file", std::string(), "where the metrics JSON is written at the end (empty: nowhere)");
   }
 
   const std::optional<Metrics>& metrics() const { return metrics_; }
 
   void onConfigure() override {
-    scenario_value_ = loadScenario(context().resolvePath(*scenario_));
+    loadRobot();
+    scenario_value_ = requireScenario();
     const Scenario& sc = scenario_value_;
-    model_.emplace(buildModelFromUrdfFile(sc.urdf));
+    model_.emplace(buildRobot());
     data_.emplace(*model_);
     const int n = model_->dof();
     frame_ = model_->frameIndex(sc.frame);
@@ -80,6 +105,7 @@ class MetricsRecorder final : public Component {
 
   void onActivate() override {
     std::fill(have_.begin(), have_.end(), 0);
+    laws_ = {};
     switches_.reset();
     overflow_ = 0;
     metrics_.reset();
@@ -95,6 +121,7 @@ class MetricsRecorder final : public Component {
                          ref_in_.get(), regions_in_.get(), J_, samples_[cycle.cycle]))
       return UpdateCode::kError;
     have_[cycle.cycle] = 1;
+    if (cmd_in_.valid()) laws_.note(cmd_in_.get().law().c_str());
     replies_in_.forEachNew([this](const msg::SwitchReply& r) { switches_.recordReply(r); });
     if (audit_in_.valid() && audit_in_.cycle() == cycle.cycle) switches_.recordAudit(audit_in_.get());
     return UpdateCode::kOk;
@@ -111,7 +138,7 @@ class MetricsRecorder final : public Component {
     std::vector<CycleSample> samples(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(last));
     std::vector<unsigned char> have(have_.begin(), have_.begin() + static_cast<std::ptrdiff_t>(last));
     const std::size_t gaps = fillGaps(samples, have, scenario_value_.dt);
-    metrics_ = computeMetrics(metricsInputFor(scenario_value_, *model_, law_.value(), samples));
+    metrics_ = computeMetrics(metricsInputFor(scenario_value_, *model_, laws_.label(), samples));
     if (gaps > 0 || last < samples_.size())
       std::cerr << "singularis: metrics '" << context().name << "': " << recorded << " of " << samples_.size()
                 << " cycles recorded, " << gaps << " gaps filled, " << overflow_ << " past the scenario's end\n";
@@ -136,8 +163,8 @@ class MetricsRecorder final : public Component {
   Input<msg::RegionState> regions_in_;
   Input<msg::CommandAudit> audit_in_;
   Input<msg::SwitchReply> replies_in_;
-  Parameter<std::string> scenario_, file_;
-  EnumParameter law_;
+  Parameter<std::string> file_;
+  LawNames laws_;
   Scenario scenario_value_;
   std::optional<Model> model_;
   std::optional<Data> data_;

@@ -20,8 +20,8 @@
 // The optional `audit` output (CommandAudit) carries, per step, the applied command's source,
 // cycle and torque, the count of its cycle and the running totals (what the metrics component
 // turns into the run's switch figures).
-#include "common.hpp"
 #include "conversions.hpp"
+#include "robot_component.hpp"
 
 #include "singularis/control/scenario.hpp"
 #include "singularis/model/sensors.hpp"
@@ -37,7 +37,7 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class OdePlant final : public Component {
+class OdePlant final : public RobotComponent {
  public:
   OdePlant() {
     const PlantConfig d;
@@ -49,9 +49,6 @@ class OdePlant final : public Component {
     declareOutput(state_out_, "state", "measured joint state (encoder q, estimated q̇, applied torque)");
     declareOutput(truth_out_, "truth", "ground truth: the same joint state with the exact q and q̇ (for metrics and "
                   "tests; no controller should read it)");
-    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
-    declareParameter(scenario_, "scenario", std::string(),
-                     "scenario (name or path) giving the initial state, the payload and the duration (empty: none)");
     declareParameter(q0_, "q0", std::string(), "initial joint angles, rad, space-separated (without scenario; empty: 0)");
     declareParameter(dt_, "dt", d.dt, "step, s", Range<double>::above(0.0));
     declareParameter(friction_, "friction", d.friction, "viscous and Coulomb joint friction");
@@ -74,10 +71,10 @@ class OdePlant final : public Component {
   }
 
   void onConfigure() override {
-    std::optional<Scenario> sc;
-    if (!scenario_->empty()) sc = loadScenario(context().resolvePath(*scenario_));
+    loadRobot();
+    const std::optional<Scenario>& sc = scenario();
     // The robot: the scenario's (<robot urdf>, the PUMA by default) when there is one.
-    Model model = sc ? buildModelFromUrdfFile(sc->urdf) : loadModel(context(), *urdf_);
+    Model model = buildRobot();
     const int n = model.dof();
     VectorX q0 = VectorX::Zero(n), qd0 = VectorX::Zero(n);
     double duration = *duration_;
@@ -93,7 +90,7 @@ class OdePlant final : public Component {
     sensors.noise_counts = *noise_;
     if (sc) {
       for (const ParameterBase* p : std::initializer_list<const ParameterBase*>{
-               &urdf_, &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
+               &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
         if (p->isSet())
           throw std::invalid_argument("parameter '" + p->name() + "': given by the scenario (" + sc->file +
                                       "); set it there, or drop the scenario");
@@ -256,7 +253,7 @@ class OdePlant final : public Component {
   std::uint64_t settled_upto_ = 0;
   std::uint64_t without_ = 0, two_ = 0, source_changes_ = 0, stragglers_ = 0;
   char last_source_[msg::NAME_LENGTH + 1] = {};
-  Parameter<std::string> urdf_, scenario_, q0_;
+  Parameter<std::string> q0_;
   EnumParameter velocity_;
   Parameter<double> dt_, encoder_counts_, velocity_bandwidth_, noise_, command_timeout_, duration_;
   Parameter<bool> friction_, limits_;

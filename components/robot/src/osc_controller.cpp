@@ -12,8 +12,8 @@
 // (industrial bumpless transfer: the incoming controller starts from the actuator's value).
 // Without `state` bound, or with transfer_time 0, the new law's torque is used at once.
 // A controller activated when the deployment starts does not fade: there is nothing to take over.
-#include "common.hpp"
 #include "conversions.hpp"
+#include "robot_component.hpp"
 
 #include <memory>
 #include <optional>
@@ -22,7 +22,7 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class OscController final : public Component {
+class OscController final : public RobotComponent {
  public:
   OscController() {
     const ControllerConfig d;
@@ -32,7 +32,6 @@ class OscController final : public Component {
     declareInput(state_in_, "state", "joint state from the plant (its tau_applied starts a bumpless take-over)",
                  PortOptions::optionalInput());
     declareOutput(cmd_out_, "cmd", "joint torque command, N m", PortOptions::commandOutput());
-    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
     declareParameter(law_, "law", controlLawName(d.law), controlLawNames(), "control law");
     declareParameter(kp_position_, "kp_position", d.kp_position.x(), "position stiffness, 1/s^2", Range<double>::atLeast(0.0));
     declareParameter(kv_position_, "kv_position", d.kv_position.x(), "position damping, 1/s", Range<double>::atLeast(0.0));
@@ -52,7 +51,8 @@ class OscController final : public Component {
   }
 
   void onConfigure() override {
-    model_.emplace(loadModel(context(), *urdf_));
+    loadRobot();
+    model_.emplace(buildRobot());
     ControllerConfig cfg;
     if (!parseControlLaw(law_.value(), cfg.law)) throw std::invalid_argument("unknown law '" + law_.value() + "'");
     cfg.kp_position = Vector3d::Constant(*kp_position_);
@@ -71,6 +71,9 @@ class OscController final : public Component {
     tau_applied_ = VectorX::Zero(dof_);
     offset_ = VectorX::Zero(dof_);
     cmd_out_.sample().source(name());
+    // The trajectory's exit re-planner follows the active controller's law (replan=auto).
+    cmd_out_.sample().law(law_.value());
+    toMsg(replanConfigFor(cfg), cmd_out_.sample().replan());
   }
   void onActivate() override {
     controller_->reset();
@@ -114,7 +117,6 @@ class OscController final : public Component {
   Input<msg::TaskReference> ref_in_;
   Input<msg::JointState> state_in_;
   Output<msg::JointTorqueCommand> cmd_out_;
-  Parameter<std::string> urdf_;
   EnumParameter law_;
   Parameter<double> kp_position_, kv_position_, kp_orientation_, kv_orientation_, null_damping_, torque_limit_fraction_;
   Parameter<bool> friction_compensation_;

@@ -1,6 +1,6 @@
 // region_detector: ModelState in -> RegionState out (makeSingularityModel's detector).
-#include "common.hpp"
 #include "conversions.hpp"
+#include "robot_component.hpp"
 
 #include "singularis/control/regions.hpp"
 
@@ -11,13 +11,12 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class RegionDetectorComponent final : public Component {
+class RegionDetectorComponent final : public RobotComponent {
  public:
   RegionDetectorComponent() {
     const RegionDetectorConfig d;
     declareInput(model_in_, "model", "model state");
     declareOutput(regions_out_, "regions", "singular regions: factors, activity, directions");
-    declareParameter(urdf_, "urdf", std::string(defaultUrdf()), "robot description (URDF file)");
     declareParameter(model_, "model", singularityModelName(d.model), {"puma", "svd"},
                      "singularity model: the PUMA's analytic factors (an error on a robot they do not fit) or "
                      "the generic SVD of J");
@@ -31,7 +30,8 @@ class RegionDetectorComponent final : public Component {
   }
 
   void onConfigure() override {
-    const Model model = loadModel(context(), *urdf_);
+    loadRobot();
+    const Model model = buildRobot();
     RegionDetectorConfig cfg;
     parseSingularityModel(model_.value(), cfg.model);
     cfg.wrist = *wrist_;
@@ -39,6 +39,23 @@ class RegionDetectorComponent final : public Component {
     cfg.shoulder = *shoulder_;
     cfg.hysteresis = *hysteresis_;
     cfg.svd_threshold = *svd_threshold_;
+    if (const auto& sc = scenario()) {
+      // The scenario's <regions> (its defaults when it has none): a parameter set here as well must
+      // agree with it.
+      const RegionDetectorConfig& s = sc->regions;
+      const auto agree = [&](const ParameterBase& p, bool same) {
+        if (p.isSet() && !same)
+          throw std::invalid_argument("parameter '" + p.name() + "': " + p.valueText() + " is not the scenario's (" +
+                                      sc->file + " <regions>); set it there");
+      };
+      agree(model_, cfg.model == s.model);
+      agree(wrist_, cfg.wrist == s.wrist);
+      agree(elbow_, cfg.elbow == s.elbow);
+      agree(shoulder_, cfg.shoulder == s.shoulder);
+      agree(hysteresis_, cfg.hysteresis == s.hysteresis);
+      agree(svd_threshold_, cfg.svd_threshold == s.svd_threshold);
+      cfg = s;
+    }
     detector_ = makeSingularityModel(model, cfg);
     dof_ = model.dof();
     ms_ = ModelState(dof_);
@@ -59,7 +76,6 @@ class RegionDetectorComponent final : public Component {
  private:
   Input<msg::ModelState> model_in_;
   Output<msg::RegionState> regions_out_;
-  Parameter<std::string> urdf_;
   EnumParameter model_;
   Parameter<double> wrist_, elbow_, shoulder_, hysteresis_, svd_threshold_;
   std::unique_ptr<SingularityModel> detector_;

@@ -3,10 +3,14 @@
 //
 // The trajectory starts at the controlled point's pose at the scenario's initial joint state
 // (as `singularis sim` starts it from the plant's state before the first cycle, unquantised).
-#include "common.hpp"
+//
+// Exit re-planning follows the active controller (replan=auto): every controller states on its
+// command the re-planning its law wants (JointTorqueCommand.replan), and the trajectory, reading the
+// command topic on its optional `command` input, uses the newest command's. Across a controller
+// switch it therefore re-plans as the controller now in charge does. Before the first command (the
+// first cycle) nothing is re-planned; no exit can happen then.
 #include "conversions.hpp"
-
-#include "singularis/control/scenario.hpp"
+#include "robot_component.hpp"
 
 #include <optional>
 
@@ -14,27 +18,26 @@ namespace singularis::robot {
 namespace {
 using namespace framework;
 
-class Trajectory final : public Component {
+class Trajectory final : public RobotComponent {
  public:
   Trajectory() {
     declareInput(model_in_, "model", "model state");
     declareInput(regions_in_, "regions", "singular regions");
+    declareInput(cmd_in_, "command",
+                 "the controllers' command topic: the active controller's law decides the exit re-planning "
+                 "(replan=auto)");
     declareOutput(ref_out_, "ref", "task reference");
-    declareParameter(scenario_, "scenario", std::string("wrist-crossing"),
-                     "scenario (name or path) giving the robot, start state, controlled point and moves");
-    declareParameter(replan_, "replan", "auto", {"auto", "on", "off"},
-                     "exit re-planning (auto: as the control law `law` does)");
-    declareParameter(law_, "law", "paper", controlLawNames(), "control law that `replan=auto` follows");
+    declareParameter(replan_, "replan", "auto", {"auto", "paper", "off"},
+                     "exit re-planning: as the active controller's law asks (auto), always the paper's, or never");
   }
 
   void onConfigure() override {
-    const Scenario sc = loadScenario(context().resolvePath(*scenario_));
-    ControlLaw law = ControlLaw::Paper;
-    parseControlLaw(law_.value(), law);
-    ReplanConfig rcfg = replanConfigFor(law);
-    if (replan_.value() != "auto") rcfg.enabled = replan_.value() == "on";
+    loadRobot();
+    const Scenario& sc = requireScenario();
+    ReplanConfig rcfg;  // auto: nothing until the first command; off: never
+    if (replan_.value() == "paper") rcfg = replanConfigFor(ControlLaw::Paper);
     generator_.emplace(rcfg);
-    const Model model = buildModelFromUrdfFile(sc.urdf);
+    const Model model = buildRobot();
     Data data(model);
     ModelState ms0(model.dof());
     computeModelState(model, data, sc.q0, sc.qd0, model.frameIndex(sc.frame), sc.offset, ms0);
@@ -52,6 +55,10 @@ class Trajectory final : public Component {
     if (m.dof() != dof_ || regions_in_.get().dof() != dof_) return UpdateCode::kError;
     fromMsg(m, ms_);
     fromMsg(regions_in_.get(), rs_);
+    if (replan_.index() == 0 && cmd_in_.valid()) {
+      fromMsg(cmd_in_.get().replan(), replan_cfg_);
+      generator_->setReplan(replan_cfg_);
+    }
     generator_->update(cycle.time, ms_, rs_, ref_, gs_);
     toMsg(ref_, gs_, ref_out_.sample());
     return ref_out_.write() ? UpdateCode::kOk : UpdateCode::kError;
@@ -60,9 +67,10 @@ class Trajectory final : public Component {
  private:
   Input<msg::ModelState> model_in_;
   Input<msg::RegionState> regions_in_;
+  Input<msg::JointTorqueCommand> cmd_in_;
   Output<msg::TaskReference> ref_out_;
-  Parameter<std::string> scenario_;
-  EnumParameter replan_, law_;
+  EnumParameter replan_;
+  ReplanConfig replan_cfg_;
   std::optional<TrajectoryGenerator> generator_;
   Pose X_WE0_;
   std::vector<Move> moves_;

@@ -64,6 +64,9 @@ class TrajectoryGenerator {
   void start(double t0, const Pose& X_WE0, const std::vector<Move>& moves);
   // Real-time: no allocation. Re-plans on a type-1 exit (if enabled) from the measured state.
   void update(double t, const ModelState& ms, const RegionState& rs, TaskReference& out, GeneratorStatus& status);
+  // The re-planning from now on (the trajectory follows the active controller's). Real-time.
+  void setReplan(const ReplanConfig& cfg) noexcept { cfg_ = cfg; }
+  const ReplanConfig& replan() const noexcept { return cfg_; }
   // Bumpless take-over (controller switch): restart the current move from the measured state.
   void restartFrom(double t, const ModelState& ms);
 

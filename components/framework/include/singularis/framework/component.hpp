@@ -151,6 +151,12 @@ class Component {
   // An enum parameter: one of `choices`; the default must be one of them.
   void declareParameter(EnumParameter& p, std::string name, std::string default_value, std::vector<std::string> choices,
                         std::string description);
+  // Marks a declared parameter as deployment-wide: a setting that describes the whole deployment
+  // (the robot's URDF, the scenario) rather than this component. The deployment names it once
+  // (<param name= value=> under <deployment>) and the validator gives that value to every
+  // component that declares it; a component that sets it itself must agree with the deployment's
+  // value and with every other component's, else the deployment is refused.
+  void declareDeploymentWide(ParameterBase& p);
 
  private:
   friend struct detail::ComponentAccess;

@@ -104,6 +104,9 @@ struct Deployment {
   double match_timeout = 10.0;     // s to wait for every writer and reader to match
   std::vector<ProfileFileSpec> profile_files;
   std::vector<PluginSpec> plugins;
+  // Deployment-wide parameters (<param> under <deployment>): after validation, every component that
+  // declares the parameter deployment-wide and does not set it has it in its own params as well.
+  std::vector<ParamSetting> params;
   std::vector<TopicSpec> topics;
   std::vector<ProcessSpec> processes;
   StatusSpec status;

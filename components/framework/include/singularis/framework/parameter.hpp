@@ -44,6 +44,9 @@ class ParameterBase {
   bool required() const { return required_; }
   // Set by the deployment (not left at its default).
   bool isSet() const { return set_; }
+  // Deployment-wide (Component::declareDeploymentWide): a <param> under <deployment> sets it for
+  // every component that declares it, and every component's value must agree.
+  bool deploymentWide() const { return deployment_wide_; }
   // The default as text ("" for a required parameter), the accepted values in words
   // ("[0, 10]", "> 0", "one of osc|dls|paper", "true|false", "any text") and the current value.
   std::string defaultText() const { return default_text_; }
@@ -69,6 +72,7 @@ class ParameterBase {
   ParameterKind kind_ = ParameterKind::kString;
   bool required_ = false;
   bool set_ = false;
+  bool deployment_wide_ = false;
 };
 
 // A parameter of type T: double, int, bool or std::string.
