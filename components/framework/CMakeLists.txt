@@ -30,6 +30,9 @@ add_library(singularis_framework SHARED
   src/deployment.cpp
   src/runtime.cpp
   src/testing.cpp
+  src/parameter_override.cpp
+  src/child_process.cpp
+  src/supervisor.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
 )
 add_library(singularis::framework ALIAS singularis_framework)
@@ -37,5 +40,5 @@ target_include_directories(singularis_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DI
                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(singularis_framework
   PUBLIC singularis::idl fastrtps fastcdr
-  PRIVATE LibXml2::LibXml2 ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE LibXml2::LibXml2 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_features(singularis_framework PUBLIC cxx_std_17)

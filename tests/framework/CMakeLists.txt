@@ -49,3 +49,14 @@ target_link_libraries(singularis_framework_rt_tests PRIVATE singularis::framewor
 target_compile_definitions(singularis_framework_rt_tests PRIVATE
   FWTEST_PROFILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/profiles")
 gtest_discover_tests(singularis_framework_rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+# The process supervisor over real child processes: the built singularis program running the
+# processes of supervised/three_processes.xml (toy plugin components), and shell children.
+add_executable(singularis_supervisor_tests test_supervisor.cpp)
+target_link_libraries(singularis_supervisor_tests PRIVATE singularis::framework GTest::gtest GTest::gtest_main)
+target_compile_definitions(singularis_supervisor_tests PRIVATE
+  FWTEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}"
+  FWTEST_SINGULARIS="$<TARGET_FILE:singularis>")
+add_dependencies(singularis_supervisor_tests singularis singularis_test_toys)
+gtest_discover_tests(singularis_supervisor_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -91,6 +91,11 @@ elif mode == "failures":
                          ([good, "--duration", "-1"], "--duration"),
                          ([good, "--domain", "300"], "--domain"),
                          ([good, "--bogus"], "bogus"),
+                         ([good, "--set", "plant"], "'plant': expected COMPONENT.PARAMETER=VALUE"),
+                         ([good, "--set", "nobody.x=1"], "no component 'nobody' (its components: plant, kinematics"),
+                         ([good, "--set", "plant.nope=1"], "component 'plant' (ode_plant) has no parameter 'nope'"),
+                         ([good, "--set", "metrics.law=nolaw"],
+                          "component 'metrics' parameter 'law': 'nolaw' is not one of"),
                          ([], "expected one deployment file")]:
         r = run(*args)
         check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))
@@ -102,8 +107,18 @@ elif mode == "failures":
         check(t != text, "could not remove the metrics component")
         open(no_metrics, "w").write(t)
         r = run(no_metrics, "--metrics", os.path.join(tmp, "m.json"), "--domain", str(domain))
-        check(r.returncode == 2 and "no component of type 'metrics'" in r.stderr,
+        check(r.returncode == 2 and "no component of %s declares the run's result file" % no_metrics in r.stderr,
               "no metrics component: exit %d, %r" % (r.returncode, r.stderr))
+
+        # Two components that declare the run's result file: --metrics cannot choose, says which.
+        two = os.path.join(tmp, "two-metrics.xml")
+        m = re.search(r'    <component type="metrics".*?</component>\n', text, flags=re.S).group(0)
+        open(two, "w").write(text.replace(m, m + m.replace('name="metrics"', 'name="metrics2"')))
+        r = run(two, "--metrics", os.path.join(tmp, "m.json"), "--domain", str(domain))
+        check(r.returncode == 2 and "2 components of %s declare the run's result file, expected one: 'metrics' "
+              "(metrics, parameter 'file', process 'main'), 'metrics2'" % two in r.stderr,
+              "two metrics components: exit %d, %r" % (r.returncode, r.stderr))
+        check(not os.path.exists(os.path.join(tmp, "m.json")), "a metrics file was written by a refused run")
 
         # A component whose configure throws (the scenario file does not exist: the value parses, so
         # validation passes): exit 1, the message names the process and the component, no metrics file.

@@ -8,7 +8,7 @@
 namespace singularis::cli {
 
 Args::Args(int argc, char** argv, int first, const std::vector<std::string>& options,
-           const std::vector<std::string>& flags) {
+           const std::vector<std::string>& flags, const std::vector<std::string>& repeatable) {
   auto listed = [](const std::vector<std::string>& v, const std::string& s) {
     return std::find(v.begin(), v.end(), s) != v.end();
   };
@@ -26,7 +26,13 @@ Args::Args(int argc, char** argv, int first, const std::vector<std::string>& opt
       inline_value = true;
     }
     if (values_.count(name)) throw UsageError("option --" + name + " given twice");
-    if (listed(flags, name)) {
+    if (listed(repeatable, name)) {
+      if (!inline_value) {
+        if (i + 1 >= argc) throw UsageError("option --" + name + " needs a value");
+        value = argv[++i];
+      }
+      repeated_[name].push_back(value);
+    } else if (listed(flags, name)) {
       if (inline_value) throw UsageError("option --" + name + " takes no value");
       values_[name] = "";
     } else if (listed(options, name)) {
@@ -39,6 +45,7 @@ Args::Args(int argc, char** argv, int first, const std::vector<std::string>& opt
       std::string valid;
       for (const auto& o : options) valid += " --" + o;
       for (const auto& f : flags) valid += " --" + f;
+      for (const auto& r : repeatable) valid += " --" + r;
       throw UsageError("unknown option --" + name + " (valid:" + valid + ")");
     }
   }
@@ -48,6 +55,11 @@ const std::string& Args::get(const std::string& name) const {
   auto it = values_.find(name);
   if (it == values_.end()) throw UsageError("option --" + name + " is required");
   return it->second;
+}
+
+std::vector<std::string> Args::getAll(const std::string& name) const {
+  auto it = repeated_.find(name);
+  return it == repeated_.end() ? std::vector<std::string>{} : it->second;
 }
 
 std::string Args::getOr(const std::string& name, const std::string& fallback) const {

@@ -21,17 +21,21 @@ inline constexpr int kUsageExit = 2;
 // Options of the form --name value or --flag; flags are listed in `flags`.
 class Args {
  public:
-  // Throws UsageError for an unknown option, a missing value or a repeated option.
+  // Throws UsageError for an unknown option, a missing value or a repeated option (except the
+  // options listed in `repeatable`, which may be given any number of times: getAll()).
   Args(int argc, char** argv, int first, const std::vector<std::string>& options,
-       const std::vector<std::string>& flags);
+       const std::vector<std::string>& flags, const std::vector<std::string>& repeatable = {});
 
-  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  bool has(const std::string& name) const { return values_.count(name) > 0 || repeated_.count(name) > 0; }
+  // Every value of a repeatable option, in command-line order (empty if not given).
+  std::vector<std::string> getAll(const std::string& name) const;
   const std::string& get(const std::string& name) const;  // throws if absent
   std::string getOr(const std::string& name, const std::string& fallback) const;
   const std::vector<std::string>& positional() const { return positional_; }
 
  private:
   std::map<std::string, std::string> values_;
+  std::map<std::string, std::vector<std::string>> repeated_;
   std::vector<std::string> positional_;
 };
 

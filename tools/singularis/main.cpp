@@ -17,7 +17,7 @@ void usage(std::ostream& out) {
          "  sim     a scenario against the plant, direct calls (--scenario NAME --controller NAME | --compare)\n"
          "  validate  check a deployment file as a whole (FILE.xml [--domain N])\n"
          "  deploy  run a deployment: every process, or one (FILE.xml [--process NAME] [--domain N]\n"
-         "          [--duration S] [--metrics FILE] [--record OUT.mcap] [--quiet])\n"
+         "          [--duration S] [--metrics FILE] [--set COMPONENT.PARAM=VALUE]... [--record OUT.mcap] [--quiet])\n"
          "  switch  switch controllers of a running deployment (--activate NAME [--deactivate NAME] [--strict|--best-effort] [--timeout S] [--domain N]),\n"
          "          or load one into it, inactive (--load FILE.xml --process NAME [--library LIB])\n"
          "  record  record DDS topics to MCAP until Ctrl-C (-o FILE [--topics A,B|--all] [--domain N]\n"

@@ -29,6 +29,16 @@ const char* toString(ParameterKind kind) {
   return "?";
 }
 
+const char* toString(ParameterRole role) {
+  switch (role) {
+    case ParameterRole::kNone:
+      return "none";
+    case ParameterRole::kResultFile:
+      return "result file";
+  }
+  return "?";
+}
+
 bool ParameterBase::set(std::string_view text, std::string& error) {
   if (!parse(text, error)) return false;
   set_ = true;
@@ -236,6 +246,17 @@ void Component::declareRequiredParameter(Parameter<T>& p, std::string name, std:
   addParameter(p, std::move(name), std::move(description), kind, true);
 }
 
+void Component::declareParameter(Parameter<std::string>& p, std::string name, std::string default_value,
+                                 std::string description, ParameterRole role) {
+  if (role != ParameterRole::kNone)
+    for (const ParameterBase* q : parameters_)
+      if (q->role() == role)
+        throw std::logic_error("parameter '" + name + "': parameter '" + q->name() + "' already has the role " +
+                               toString(role));
+  declareParameter<std::string>(p, std::move(name), std::move(default_value), std::move(description));
+  p.role_ = role;
+}
+
 void Component::declareParameter(EnumParameter& p, std::string name, std::string default_value,
                                  std::vector<std::string> choices, std::string description) {
   if (choices.empty()) throw std::logic_error("parameter '" + name + "': an enum needs at least one choice");
@@ -257,6 +278,7 @@ void Component::addParameter(ParameterBase& p, std::string name, std::string des
   p.description_ = std::move(description);
   p.kind_ = kind;
   p.required_ = required;
+  p.role_ = ParameterRole::kNone;
   p.set_ = false;
   parameters_.push_back(&p);
 }

@@ -4,8 +4,8 @@
 // true q and q̇ from the plant's `truth` output, the commanded τ, the reference, the region
 // factors and activity the controllers saw) into storage sized at configure time, and when the
 // deployment stops it computes the metrics of the method (components/control/metrics.hpp) and
-// writes them to `file` (`singularis deploy --metrics FILE` sets it). Nothing is allocated, locked
-// or printed per cycle.
+// writes them to `file` (declared as the run's result file: `singularis deploy --metrics FILE`
+// sets it). Nothing is allocated, locked or printed per cycle.
 //
 // A cycle that never completed (realtime: a sample lost or a command that never came) is
 // interpolated between its neighbours, so that the samples stay uniformly spaced, and counted
@@ -53,7 +53,8 @@ class MetricsRecorder final : public Component {
     declareParameter(scenario_, "scenario", std::string("wrist-crossing"),
                      "scenario (name or path): robot, controlled point, goal, duration");
     declareParameter(law_, "law", "paper", controlLawNames(), "the controller's name in the metrics");
-    declareParameter(file_, "file", std::string(), "where the metrics JSON is written at the end (empty: nowhere)");
+    declareParameter(file_, "file", std::string(), "where the metrics JSON is written at the end (empty: nowhere)",
+                     ParameterRole::kResultFile);
   }
 
   const std::optional<Metrics>& metrics() const { return metrics_; }

@@ -148,6 +148,11 @@ class Component {
                         std::string description, Range<T> range = {});
   template <class T>
   void declareRequiredParameter(Parameter<T>& p, std::string name, std::string description, Range<T> range = {});
+  // A string parameter with a role (ParameterRole) that the tools around a deployment know, e.g.
+  //   declareParameter(file_, "file", std::string(), "where the run's result is written", ParameterRole::kResultFile);
+  // A component declares each role at most once (else std::logic_error).
+  void declareParameter(Parameter<std::string>& p, std::string name, std::string default_value, std::string description,
+                        ParameterRole role);
   // An enum parameter: one of `choices`; the default must be one of them.
   void declareParameter(EnumParameter& p, std::string name, std::string default_value, std::vector<std::string> choices,
                         std::string description);

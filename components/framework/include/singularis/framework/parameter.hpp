@@ -18,6 +18,18 @@ namespace singularis::framework {
 enum class ParameterKind { kDouble, kInt, kBool, kString, kEnum };
 const char* toString(ParameterKind kind);  // "double", "int", "bool", "string", "enum"
 
+// What a parameter means to the tools that run a deployment, declared with the parameter so that
+// no tool needs to know a component's type or parameter names (parametersWithRole() in
+// parameter_override.hpp finds them).
+enum class ParameterRole {
+  kNone,
+  // A string parameter: the file in which the component writes the run's result (a JSON document)
+  // when the run ends; empty: nowhere. `singularis deploy --metrics FILE` sets it, on whichever
+  // component declares it (at most one per deployment).
+  kResultFile,
+};
+const char* toString(ParameterRole role);  // "none", "result file"
+
 // An inclusive (or exclusive) interval for a double or int parameter; either end may be open.
 template <class T>
 struct Range {
@@ -40,6 +52,7 @@ class ParameterBase {
   const std::string& name() const { return name_; }
   const std::string& description() const { return description_; }
   ParameterKind kind() const { return kind_; }
+  ParameterRole role() const { return role_; }
   // No default: the deployment must set it.
   bool required() const { return required_; }
   // Set by the deployment (not left at its default).
@@ -67,6 +80,7 @@ class ParameterBase {
   friend class Component;
   std::string name_, description_, default_text_;
   ParameterKind kind_ = ParameterKind::kString;
+  ParameterRole role_ = ParameterRole::kNone;
   bool required_ = false;
   bool set_ = false;
 };

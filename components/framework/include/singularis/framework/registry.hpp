@@ -25,7 +25,7 @@
 namespace singularis::framework {
 
 // Bumped when the Component, port or registry layout changes incompatibly.
-inline constexpr int kPluginAbiVersion = 2;  // 2: Component::onTakeOver
+inline constexpr int kPluginAbiVersion = 3;  // 2: Component::onTakeOver; 3: ParameterBase::role()
 
 // A plugin that cannot be found or loaded, or a registration conflict; the message names the library.
 class PluginError : public std::runtime_error {

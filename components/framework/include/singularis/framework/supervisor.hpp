@@ -1,0 +1,131 @@
+// The process supervisor: runs the processes of a deployment as child processes, watches them,
+// stops them, and gathers what each one reports.
+//
+//   Supervisor s;                                        // makes its private directory
+//   for (const ProcessSpec& p : deployment.processes)
+//     s.start(p.name, "/proc/self/exe", {"singularis", "deploy", file, "--process", p.name,
+//                                        "--report-out", s.reportFile(p.name)});
+//   s.wait();                                            // until every process has ended
+//   SupervisorResult r = s.result();                     // statuses, merged reports, failures
+//
+// The policy, applied while wait() runs:
+//   * a process that ends with a non-zero status or by a signal is a failure ("process 'x' failed
+//     (killed by signal 9 (Killed))") and every other process is sent SIGTERM;
+//   * fail(process, why) records a failure found otherwise (a monitor of liveliness or deadlines)
+//     and stops the others the same way;
+//   * requestStop() (or options.cancelled returning true, e.g. after SIGINT) sends SIGTERM to every
+//     process: not a failure;
+//   * after one process has ended cleanly, the others get options.follow_timeout to end (they hear
+//     of it over DDS) before they are sent SIGTERM;
+//   * a process still running options.stop_timeout after SIGTERM is killed (SIGKILL) and that is a
+//     failure ("process 'x' did not stop within 10 s of SIGTERM: killed").
+// Each child writes its report (writeProcessReport) to reportFile(its name) in the private
+// directory; result() reads and merges them and adds a failure for every component that ended in
+// Error. The directory and whatever is in it are removed when the Supervisor is destroyed; so is
+// every child still running (SIGKILL).
+#pragma once
+
+#include "singularis/framework/child_process.hpp"
+#include "singularis/framework/runtime.hpp"
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace singularis::framework {
+
+struct SupervisorOptions {
+  double follow_timeout = 15.0;  // s the others get after one process ended cleanly
+  double stop_timeout = 10.0;    // s from SIGTERM to SIGKILL
+  double poll_period = 0.01;     // s between two looks at the children
+  // Polled by wait(): true asks for a stop (requestStop()).
+  std::function<bool()> cancelled;
+  // Prefix of the line a child prints when it cannot be executed.
+  std::string program = "singularis deploy";
+};
+
+struct ProcessOutcome {
+  std::string name;
+  int wait_status = 0;  // waitpid() status (describeExit())
+  bool has_report = false;
+  // The reason its report gives ("finished", "stopped by SIGTERM", ...), or why there is none:
+  // "no report (killed by signal 9 (Killed))", "unreadable report (...)".
+  std::string reason;
+};
+
+struct SupervisorResult {
+  std::vector<ProcessOutcome> processes;    // in start order
+  std::vector<ComponentReport> components;  // every report, merged in start order
+  // The failures in the order they were found: processes that failed (ended badly, were killed
+  // after the stop timeout, or were declared failed with fail()), then components in Error.
+  std::vector<std::string> failures;
+  bool stop_requested = false;  // requestStop() or options.cancelled
+  bool ok() const { return failures.empty(); }
+  const ProcessOutcome* find(const std::string& process) const;
+  // One line per process: "  NAME: REASON\n".
+  std::string formatReasons() const;
+};
+
+class Supervisor {
+ public:
+  explicit Supervisor(SupervisorOptions options = {});
+  ~Supervisor();
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  // The private directory (for the reports, and for files the caller wants removed at the end).
+  const std::string& directory() const { return dir_.path(); }
+  // Where process `name` must write its report.
+  std::string reportFile(const std::string& name) const;
+
+  // Starts process `name`: `executable` with `args` (args[0] is its argv[0]). Throws
+  // std::runtime_error if fork() fails or the name is already used.
+  void start(const std::string& name, const std::string& executable, std::vector<std::string> args);
+  pid_t pid(const std::string& name) const;  // -1 if unknown
+
+  enum class WaitResult { kEnded, kTimeout };
+  // Applies the policy above until every process has ended (kEnded) or `timeout_s` has passed
+  // (kTimeout; negative: no timeout).
+  WaitResult wait(double timeout_s = -1.0);
+  // Sends SIGTERM to every running process; SIGKILL follows after stop_timeout (in wait()).
+  void requestStop();
+  // Records that process `name` failed because of `why` and stops the others.
+  void fail(const std::string& name, const std::string& why);
+  bool anyRunning() const;
+
+  // After wait() returned kEnded: each process's status and reason, the merged reports and the
+  // failures. Removes the report files.
+  SupervisorResult result();
+
+ private:
+  struct Child {
+    std::string name;
+    ChildProcess process;
+    bool killed = false;  // by the stop timeout (already a failure)
+  };
+  void stopAll(std::chrono::steady_clock::time_point now);
+
+  SupervisorOptions options_;
+  TemporaryDirectory dir_;
+  std::vector<Child> children_;
+  std::vector<std::string> failures_;
+  bool stopping_ = false, stop_requested_ = false, any_ended_ = false, killed_ = false;
+  std::chrono::steady_clock::time_point stop_sent_{}, first_end_{};
+};
+
+// The child's side: writes a process's report and the reason it ended (JSON, written to a
+// temporary file then renamed, so that a reader never sees half of it). Throws std::runtime_error
+// if the file cannot be written.
+void writeProcessReport(const std::string& path, const std::vector<ComponentReport>& report,
+                        const std::string& reason);
+
+struct ProcessReport {
+  std::string reason;
+  std::vector<ComponentReport> components;
+};
+// Reads what writeProcessReport wrote. Throws std::runtime_error: the file cannot be read, or
+// what is wrong with its content.
+ProcessReport readProcessReport(const std::string& path);
+
+}  // namespace singularis::framework

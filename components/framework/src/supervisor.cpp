@@ -1,0 +1,249 @@
+#include "singularis/framework/supervisor.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace singularis::framework {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string seconds(double s) {
+  std::ostringstream o;
+  o << s;
+  return o.str();
+}
+
+nlohmann::json toJson(const ComponentReport& r) {
+  nlohmann::json c;
+  c["name"] = r.name;
+  c["type"] = r.type;
+  c["process"] = r.process;
+  c["state"] = toString(r.state);
+  c["cycles"] = r.cycles;
+  c["exec"] = {r.exec_median, r.exec_p99, r.exec_max};
+  c["jitter"] = {r.jitter_median, r.jitter_p99, r.jitter_max};
+  c["deadline_misses"] = r.deadline_misses;
+  c["missed_cycles"] = r.missed_cycles;
+  c["update_errors"] = r.update_errors;
+  c["writes"] = r.writes;
+  c["write_failures"] = r.write_failures;
+  c["samples_received"] = r.samples_received;
+  c["samples_overwritten"] = r.samples_overwritten;
+  c["last_cycle"] = r.last_cycle;
+  c["activations"] = r.activations;
+  c["group"] = r.group;
+  c["state_since_cycle"] = r.state_since_cycle;
+  c["active_since_cycle"] = r.active_since_cycle;
+  c["error"] = r.error;
+  c["counters"] = nlohmann::json::array();
+  for (const auto& [k, v] : r.counters) c["counters"].push_back({k, v});
+  return c;
+}
+
+ComponentReport fromJson(const nlohmann::json& c) {
+  ComponentReport r;
+  r.name = c.at("name");
+  r.type = c.at("type");
+  r.process = c.at("process");
+  const std::string state = c.at("state");
+  bool known = false;
+  for (LifecycleState s : {LifecycleState::kUnconfigured, LifecycleState::kInactive, LifecycleState::kActive,
+                           LifecycleState::kFinished, LifecycleState::kError})
+    if (state == toString(s)) {
+      r.state = s;
+      known = true;
+    }
+  if (!known) throw std::runtime_error("component '" + r.name + "': unknown state '" + state + "'");
+  r.cycles = c.at("cycles");
+  r.exec_median = c.at("exec").at(0);
+  r.exec_p99 = c.at("exec").at(1);
+  r.exec_max = c.at("exec").at(2);
+  r.jitter_median = c.at("jitter").at(0);
+  r.jitter_p99 = c.at("jitter").at(1);
+  r.jitter_max = c.at("jitter").at(2);
+  r.deadline_misses = c.at("deadline_misses");
+  r.missed_cycles = c.at("missed_cycles");
+  r.update_errors = c.at("update_errors");
+  r.writes = c.at("writes");
+  r.write_failures = c.at("write_failures");
+  r.samples_received = c.at("samples_received");
+  r.samples_overwritten = c.at("samples_overwritten");
+  r.last_cycle = c.at("last_cycle");
+  r.activations = c.at("activations");
+  r.group = c.at("group");
+  r.state_since_cycle = c.at("state_since_cycle");
+  r.active_since_cycle = c.at("active_since_cycle");
+  r.error = c.at("error");
+  for (const auto& kv : c.at("counters")) r.counters.emplace_back(kv.at(0).get<std::string>(), kv.at(1).get<double>());
+  return r;
+}
+
+}  // namespace
+
+void writeProcessReport(const std::string& path, const std::vector<ComponentReport>& report,
+                        const std::string& reason) {
+  nlohmann::json j;
+  j["reason"] = reason;
+  j["components"] = nlohmann::json::array();
+  for (const ComponentReport& r : report) j["components"].push_back(toJson(r));
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump() << "\n";
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write the report '" + path + "'");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write the report '" + path + "'");
+  }
+}
+
+ProcessReport readProcessReport(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text.str());
+    ProcessReport r;
+    r.reason = j.at("reason").get<std::string>();
+    for (const auto& c : j.at("components")) r.components.push_back(fromJson(c));
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+}
+
+const ProcessOutcome* SupervisorResult::find(const std::string& process) const {
+  for (const ProcessOutcome& p : processes)
+    if (p.name == process) return &p;
+  return nullptr;
+}
+
+std::string SupervisorResult::formatReasons() const {
+  std::string s;
+  for (const ProcessOutcome& p : processes) s += "  " + p.name + ": " + p.reason + "\n";
+  return s;
+}
+
+Supervisor::Supervisor(SupervisorOptions options) : options_(std::move(options)), dir_("singularis-deploy") {}
+
+Supervisor::~Supervisor() = default;  // ~ChildProcess kills what still runs, then ~TemporaryDirectory
+
+std::string Supervisor::reportFile(const std::string& name) const { return dir_.path() + "/" + name + ".report.json"; }
+
+void Supervisor::start(const std::string& name, const std::string& executable, std::vector<std::string> args) {
+  for (const Child& c : children_)
+    if (c.name == name) throw std::runtime_error("a process named '" + name + "' is already supervised");
+  std::remove(reportFile(name).c_str());
+  Child c{name, ChildProcess::start(executable, std::move(args), options_.program + ": cannot start process '" + name + "'"),
+          false};
+  children_.push_back(std::move(c));
+}
+
+pid_t Supervisor::pid(const std::string& name) const {
+  for (const Child& c : children_)
+    if (c.name == name) return c.process.pid();
+  return -1;
+}
+
+bool Supervisor::anyRunning() const {
+  for (const Child& c : children_)
+    if (c.process.running()) return true;
+  return false;
+}
+
+void Supervisor::stopAll(Clock::time_point now) {
+  if (stopping_) return;
+  stopping_ = true;
+  stop_sent_ = now;
+  for (const Child& c : children_) c.process.signal(SIGTERM);
+}
+
+void Supervisor::requestStop() {
+  stop_requested_ = true;
+  stopAll(Clock::now());
+}
+
+void Supervisor::fail(const std::string& name, const std::string& why) {
+  failures_.push_back("process '" + name + "' failed (" + why + ")");
+  stopAll(Clock::now());
+}
+
+Supervisor::WaitResult Supervisor::wait(double timeout_s) {
+  const Clock::time_point start = Clock::now();
+  while (true) {
+    for (Child& c : children_) {
+      if (!c.process.running() || c.process.poll()) continue;
+      const Clock::time_point now = Clock::now();
+      if (!any_ended_) first_end_ = now;
+      any_ended_ = true;
+      if (!c.process.succeeded() && !c.killed) {
+        failures_.push_back("process '" + c.name + "' failed (" + describeExit(c.process.waitStatus()) + ")");
+        stopAll(now);
+      }
+    }
+    if (!anyRunning()) return WaitResult::kEnded;
+    const Clock::time_point now = Clock::now();
+    if (!stopping_ && options_.cancelled && options_.cancelled()) requestStop();
+    // A process that ended cleanly tells the others over DDS; give them time to follow.
+    if (any_ended_ && !stopping_ && now - first_end_ > std::chrono::duration<double>(options_.follow_timeout))
+      stopAll(now);
+    if (stopping_ && !killed_ && now - stop_sent_ > std::chrono::duration<double>(options_.stop_timeout)) {
+      for (Child& c : children_)
+        if (c.process.running()) {
+          c.killed = true;
+          failures_.push_back("process '" + c.name + "' did not stop within " + seconds(options_.stop_timeout) +
+                              " s of SIGTERM: killed");
+          c.process.signal(SIGKILL);
+        }
+      killed_ = true;
+    }
+    if (timeout_s >= 0.0 && now - start >= std::chrono::duration<double>(timeout_s)) return WaitResult::kTimeout;
+    std::this_thread::sleep_for(std::chrono::duration<double>(options_.poll_period));
+  }
+}
+
+SupervisorResult Supervisor::result() {
+  if (anyRunning()) throw std::logic_error("Supervisor::result() while processes are running: wait() first");
+  SupervisorResult r;
+  r.failures = failures_;
+  r.stop_requested = stop_requested_;
+  for (const Child& c : children_) {
+    ProcessOutcome o;
+    o.name = c.name;
+    o.wait_status = c.process.waitStatus();
+    const std::string file = reportFile(c.name);
+    std::ifstream probe(file);
+    if (!probe) {
+      o.reason = "no report (" + describeExit(o.wait_status) + ")";
+    } else {
+      try {
+        ProcessReport p = readProcessReport(file);
+        o.has_report = true;
+        o.reason = p.reason;
+        for (ComponentReport& cr : p.components) r.components.push_back(std::move(cr));
+      } catch (const std::exception& e) {
+        o.reason = std::string("unreadable report (") + e.what() + ")";
+      }
+    }
+    std::remove(file.c_str());
+    r.processes.push_back(std::move(o));
+  }
+  for (const ComponentReport& c : r.components)
+    if (c.state == LifecycleState::kError)
+      r.failures.push_back("process '" + c.process + "' component '" + c.name + "' (" + c.type + ") failed: " + c.error);
+  return r;
+}
+
+}  // namespace singularis::framework
