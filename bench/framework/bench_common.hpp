@@ -3,6 +3,8 @@
 // trigger (drain with take_next_sample until none remain, then wait on data-available).
 #pragma once
 
+#include "singularis/framework/participant.hpp"
+
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -83,23 +85,12 @@ inline Summary summarize(std::vector<std::int64_t> v) {
 
 // One participant (a profile of the deployment's files, already loaded by the validator), one
 // publisher, one subscriber; topics, writers and readers created with the same profile names the
-// deployment uses. Everything is deleted in the destructor.
+// deployment uses. Everything is deleted in the destructor (framework::DdsParticipant).
 class RawDds {
  public:
-  RawDds(int domain, const std::string& participant_profile) {
-    auto* f = fdds::DomainParticipantFactory::get_instance();
-    participant_ = f->create_participant_with_profile(domain, participant_profile);
-    if (participant_ == nullptr) throw std::runtime_error("raw: cannot create participant '" + participant_profile + "'");
-    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (publisher_ == nullptr || subscriber_ == nullptr) throw std::runtime_error("raw: cannot create publisher/subscriber");
-  }
-  ~RawDds() {
-    if (participant_ != nullptr) {
-      participant_->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-    }
-  }
+  RawDds(int domain, const std::string& participant_profile)
+      : dds_(domain, options(participant_profile)), participant_(dds_.get()), publisher_(dds_.publisher()),
+        subscriber_(dds_.subscriber()) {}
   RawDds(const RawDds&) = delete;
   RawDds& operator=(const RawDds&) = delete;
 
@@ -125,6 +116,14 @@ class RawDds {
   }
 
  private:
+  static singularis::framework::ParticipantOptions options(const std::string& profile) {
+    singularis::framework::ParticipantOptions o;
+    o.profile = profile;
+    o.context = "raw";
+    return o;
+  }
+
+  singularis::framework::DdsParticipant dds_;  // deletes everything it contains
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -11,6 +11,7 @@
 // blocks to a file in the same directory, fflush and fsync excluded from neither.
 //
 //   build/bin/bench_record [--messages N] [--dir DIR] [--domain D]
+#include "singularis/framework/participant.hpp"
 #include "singularis/mcap/reader.hpp"
 #include "singularis/msg/JointStatePubSubTypes.h"
 #include "singularis/msg/ModelStatePubSubTypes.h"
@@ -39,14 +40,15 @@ using Clock = std::chrono::steady_clock;
 
 template <class T, class PubSub>
 int publish(int domain, const std::string& topic_name, long n) {
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
-  pqos.wire_protocol().builtin.discovery_config.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 20000000u);
-  auto* p = factory->create_participant(domain, pqos);
+  singularis::framework::ParticipantOptions po;
+  po.quick_discovery = true;  // announcements 20 ms apart: the recorder discovers it at once
+  po.context = "bench_record publisher";
+  singularis::framework::DdsParticipant dds(domain, po);  // deletes everything it contains
+  auto* p = dds.get();
   fdds::TypeSupport ts(new PubSub());
   ts.register_type(p);
   auto* topic = p->create_topic(topic_name, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-  auto* pub = p->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  auto* pub = dds.publisher();
   fdds::DataWriterQos q = pub->get_default_datawriter_qos();
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
@@ -75,8 +77,6 @@ int publish(int domain, const std::string& topic_name, long n) {
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("%.9f\n", s);
   std::fflush(stdout);
-  p->delete_contained_entities();
-  factory->delete_participant(p);
   return 0;
 }
 

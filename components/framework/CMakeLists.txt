@@ -28,7 +28,17 @@ add_library(singularis_framework SHARED
   src/xml_document.cpp
   src/qos.cpp
   src/deployment.cpp
+  src/participant.cpp
   src/runtime.cpp
+  src/runtime/instance.cpp
+  src/runtime/dds_entities.cpp
+  src/runtime/switch_groups.cpp
+  src/runtime/executor.cpp
+  src/runtime/barrier.cpp
+  src/runtime/status.cpp
+  src/runtime/loader.cpp
+  src/runtime/service.cpp
+  src/runtime/report.cpp
   src/testing.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
 )

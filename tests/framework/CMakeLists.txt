@@ -30,6 +30,7 @@ add_executable(singularis_framework_tests
   test_plugin.cpp
   test_harness.cpp
   test_switch.cpp
+  test_participant.cpp
 )
 target_link_libraries(singularis_framework_tests PRIVATE singularis::framework GTest::gtest GTest::gtest_main)
 target_compile_definitions(singularis_framework_tests PRIVATE

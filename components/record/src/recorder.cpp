@@ -3,7 +3,7 @@
 #include "singularis/mcap/writer.hpp"
 #include "singularis/msg/idl_text.hpp"
 #include "singularis/record/raw_type.hpp"
-#include "participant.hpp"
+#include "singularis/framework/participant.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
@@ -75,7 +75,8 @@ struct Recorder::Impl : public fdds::DomainParticipantListener {
   RecorderOptions opt;
   std::ostream& log;
   mcap::Writer file;
-  fdds::DomainParticipant* participant = nullptr;
+  std::unique_ptr<framework::DdsParticipant> dds;
+  fdds::DomainParticipant* participant = nullptr;  // dds's
   fdds::Subscriber* subscriber = nullptr;
   std::map<std::string, std::unique_ptr<Track>> tracks;  // by topic
   std::set<std::string> registered_types;
@@ -264,14 +265,13 @@ void Recorder::start() {
   m.file.open(m.opt.output, wo);
   for (const mcap::Metadata& md : m.opt.metadata) m.file.add_metadata(md.name, md.metadata);
 
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  const fdds::DomainParticipantQos pqos = detail::toolParticipantQos("singularis/record");
-  m.participant = factory->create_participant(static_cast<fdds::DomainId_t>(m.opt.domain), pqos, &m,
-                                              fdds::StatusMask::none());
-  if (m.participant == nullptr)
-    throw std::runtime_error("Fast DDS could not create a participant on domain " + std::to_string(m.opt.domain));
-  m.subscriber = m.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (m.subscriber == nullptr) throw std::runtime_error("Fast DDS could not create a subscriber");
+  framework::ParticipantOptions po;
+  po.name = "singularis/record";
+  po.quick_discovery = true;
+  po.listener = &m;
+  m.dds = std::make_unique<framework::DdsParticipant>(m.opt.domain, po);
+  m.participant = m.dds->get();
+  m.subscriber = m.dds->subscriber();
   m.waitset.attach_condition(m.wake);
   for (const KnownTopic& t : m.opt.known)
     if (m.opt.filter.accepts(t.name)) m.addTopic(t);
@@ -314,11 +314,9 @@ void Recorder::stop() {
     m.waitset.detach_condition(t->reader->get_statuscondition());
   }
   m.waitset.detach_condition(m.wake);
-  if (m.participant != nullptr) {
-    m.participant->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
-    m.participant = nullptr;
-  }
+  m.dds.reset();
+  m.participant = nullptr;
+  m.subscriber = nullptr;
   m.file.close();
 }
 

@@ -1,6 +1,6 @@
 #include "singularis/record/replayer.hpp"
 
-#include "participant.hpp"
+#include "singularis/framework/participant.hpp"
 #include "singularis/mcap/reader.hpp"
 #include "singularis/framework/topic_type.hpp"
 
@@ -69,18 +69,12 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
     }
   if (chosen.empty()) throw std::runtime_error(o.input + ": no recorded topic matches " + o.filter.describe());
 
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  const fdds::DomainParticipantQos pqos = detail::toolParticipantQos("singularis/replay");
-  fdds::DomainParticipant* participant = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), pqos);
-  if (participant == nullptr) throw std::runtime_error("Fast DDS could not create a participant");
-  struct Cleanup {
-    fdds::DomainParticipant* p;
-    ~Cleanup() {
-      p->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
-    }
-  } cleanup{participant};
-  fdds::Publisher* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  framework::ParticipantOptions po;
+  po.name = "singularis/replay";
+  po.quick_discovery = true;
+  framework::DdsParticipant dds(o.domain, po);  // deleted, with every entity, at the end of the replay
+  fdds::DomainParticipant* participant = dds.get();
+  fdds::Publisher* publisher = dds.publisher();
   std::map<std::uint16_t, Out> outs;
   std::set<std::string> types;
   for (const auto& [id, ch] : chosen) {

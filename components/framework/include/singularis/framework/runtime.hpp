@@ -28,6 +28,10 @@
 // each cycle c, who is active at c from that word alone (c >= k: the incoming member, else the
 // outgoing one), so the outgoing member computes every cycle before k and the incoming one every
 // cycle from k on: one command per cycle, never zero, never two, with no lock on the cycle path.
+//
+// Runtime is a facade: the objects that own the DDS entities, the threads, the switch groups, the
+// services, the loader and the status publisher are in src/runtime/ (their dependency order is in
+// src/runtime/context.hpp and components/framework/README.md).
 #pragma once
 
 #include "singularis/framework/deployment.hpp"

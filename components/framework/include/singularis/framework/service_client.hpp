@@ -5,18 +5,18 @@
 // thread (it creates DDS entities and blocks).
 #pragma once
 
+#include "singularis/framework/participant.hpp"
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/topic_type.hpp"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -32,49 +32,19 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-// The DDS side of the client: one participant, a request writer and a reply reader with the
-// service's QoS (reliable, volatile, keep last 32).
+// The DDS side of the client: one participant (participant.hpp), a request writer and a reply
+// reader with the services' QoS (serviceWriterQos / serviceReaderQos: reliable, volatile, keep last 32).
 template <class Request, class RequestType, class Reply, class ReplyType>
 class ServiceClient {
 
  public:
-  ServiceClient(int domain, const char* request_topic, const char* reply_topic) {
-    auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
-    pqos.name("singularis/switch-client");
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain), pqos);
-    if (participant_ == nullptr) throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain));
-    fdds::TypeSupport req_type(new RequestType());
-    fdds::TypeSupport rep_type(new ReplyType());
-    if (req_type.register_type(participant_) != ReturnCode_t::RETCODE_OK ||
-        rep_type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("cannot register the switch types");
-    fdds::Topic* req = participant_->create_topic(request_topic, req_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Topic* rep = participant_->create_topic(reply_topic, rep_type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::Publisher* pub = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::Subscriber* sub = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (req == nullptr || rep == nullptr || pub == nullptr || sub == nullptr)
-      throw std::runtime_error("cannot create the switch topics");
-    fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    wq.history().depth = 32;
-    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20000000u);
-    fdds::DataReaderQos rq = sub->get_default_datareader_qos();
-    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    rq.history().depth = 32;
-    writer_ = pub->create_datawriter(req, wq);
-    reader_ = sub->create_datareader(rep, rq);
+  ServiceClient(int domain, const char* request_topic, const char* reply_topic)
+      : participant_(domain, clientOptions()) {
+    fdds::Topic* req = participant_.topic(request_topic, TopicTraits<Request>::type());
+    fdds::Topic* rep = participant_.topic(reply_topic, TopicTraits<Reply>::type());
+    writer_ = participant_.publisher()->create_datawriter(req, serviceWriterQos(participant_));
+    reader_ = participant_.subscriber()->create_datareader(rep, serviceReaderQos(participant_));
     if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("cannot create the switch writer or reader");
-  }
-  ~ServiceClient() {
-    if (participant_ != nullptr) {
-      participant_->delete_contained_entities();
-      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-    }
   }
   ServiceClient(const ServiceClient&) = delete;
   ServiceClient& operator=(const ServiceClient&) = delete;
@@ -143,7 +113,14 @@ class ServiceClient {
   }
 
  private:
-  fdds::DomainParticipant* participant_ = nullptr;
+  static ParticipantOptions clientOptions() {
+    ParticipantOptions o;
+    o.name = "singularis/switch-client";
+    o.context = "switch client";
+    return o;
+  }
+
+  DdsParticipant participant_;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
 };

@@ -1,0 +1,294 @@
+#include "dds_entities.hpp"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+namespace singularis::framework::rt {
+
+using detail::PortAccess;
+
+namespace {
+
+const char* policyName(fdds::QosPolicyId_t id) {
+  switch (id) {
+    case fdds::RELIABILITY_QOS_POLICY_ID:
+      return "reliability";
+    case fdds::DURABILITY_QOS_POLICY_ID:
+      return "durability";
+    case fdds::DEADLINE_QOS_POLICY_ID:
+      return "deadline";
+    case fdds::LIVELINESS_QOS_POLICY_ID:
+      return "liveliness";
+    case fdds::OWNERSHIP_QOS_POLICY_ID:
+      return "ownership";
+    case fdds::PARTITION_QOS_POLICY_ID:
+      return "partition";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID:
+      return "data representation";
+    case fdds::DESTINATIONORDER_QOS_POLICY_ID:
+      return "destination order";
+    case fdds::PRESENTATION_QOS_POLICY_ID:
+      return "presentation";
+    default:
+      return "another policy";
+  }
+}
+
+}  // namespace
+
+void DdsEntities::open() {
+  const ProcessSpec& p = *ctx_.process;
+  for (const ProfileFileSpec& f : ctx_.d.profile_files)
+    if (!loadProfileFile(f.path))
+      throw RuntimeError(f.where.str() + ": Fast DDS could not load the QoS profile file '" + f.file + "'");
+  ParticipantOptions o;
+  o.name = "singularis/" + (ctx_.d.name.empty() ? std::string("deployment") : ctx_.d.name) + "/" + p.name;
+  o.profile = p.participant_profile;
+  o.context = p.where.str() + ": " + ctx_.name();
+  try {
+    participant_ = std::make_unique<DdsParticipant>(ctx_.domain, o);
+    participant_->publisher();
+    participant_->subscriber();
+  } catch (const DdsSetupError& e) {
+    participant_.reset();
+    throw RuntimeError(e.what());
+  }
+}
+
+fdds::Publisher* DdsEntities::publisher() { return participant_->publisher(); }
+fdds::Subscriber* DdsEntities::subscriber() { return participant_->subscriber(); }
+
+fdds::Topic* DdsEntities::topic(const std::string& name, const TopicType& type) {
+  try {
+    return participant_->topic(name, type);
+  } catch (const DdsSetupError& e) {
+    throw RuntimeError(e.what());
+  }
+}
+
+bool DdsEntities::isLocal(const Instance& in, const PortBinding& b, const Deployment& dep,
+                          const ProcessSpec* here) const {
+  if (ctx_.process->executor != "shared" || in.spec->trigger.kind != TriggerSpec::Kind::kData) return false;
+  if (b.direction != PortDirection::kInput) return false;
+  const auto writers = dep.endpoints(b.topic, PortDirection::kOutput);
+  if (writers.empty()) return false;
+  for (const Deployment::Endpoint& e : writers)
+    if (e.process != here || e.component->trigger.kind != TriggerSpec::Kind::kData) return false;
+  return true;
+}
+
+std::unique_ptr<DdsWriter> DdsEntities::makeWriter(Instance& in, const PortBinding& b, const Deployment& dep,
+                                                   const std::string& where) {
+  PortBase* p = in.comp->findPort(b.port);
+  fdds::Topic* t = topic(b.topic, p->type());
+  auto w = std::make_unique<DdsWriter>();
+  w->port = static_cast<OutputBase*>(p);
+  w->binding = &b;
+  w->writer = publisher()->create_datawriter_with_profile(t, b.qos, nullptr, fdds::StatusMask::none());
+  if (w->writer == nullptr)
+    throw RuntimeError(where + who(ctx_, in, b.port) + ": Fast DDS could not create a writer on topic '" + b.topic +
+                       "' with profile '" + b.qos + "'");
+  w->expected_readers = static_cast<int>(dep.endpoints(b.topic, PortDirection::kInput).size()) + ctx_.opt.extra_readers;
+  return w;
+}
+
+DdsReader DdsEntities::makeReader(Instance& in, const PortBinding& b, const Deployment& dep,
+                                  const std::string& where) {
+  PortBase* p = in.comp->findPort(b.port);
+  fdds::Topic* t = topic(b.topic, p->type());
+  DdsReader r;
+  r.port = static_cast<InputBase*>(p);
+  r.binding = &b;
+  r.reader = subscriber()->create_datareader_with_profile(t, b.qos, nullptr, fdds::StatusMask::none());
+  if (r.reader == nullptr)
+    throw RuntimeError(where + who(ctx_, in, b.port) + ": Fast DDS could not create a reader on topic '" + b.topic +
+                       "' with profile '" + b.qos + "'");
+  r.expected_writers = static_cast<int>(dep.endpoints(b.topic, PortDirection::kOutput).size());
+  return r;
+}
+
+void DdsEntities::finishWriter(DdsWriter& w) const {
+  const fdds::DataWriterQos q = w.writer->get_qos();
+  if (ctx_.d.time_mode == TimeMode::kLockstep && q.history().kind == fdds::KEEP_ALL_HISTORY_QOS &&
+      q.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS && q.resource_limits().max_samples > 0)
+    w.ack_every = std::max(1, q.resource_limits().max_samples / 4);
+  PortAccess::setWriter(*w.port, &w);
+}
+
+void DdsEntities::attachConditions(Instance& in) {
+  for (const DdsReader& r : in.readers) {
+    fdds::StatusCondition& c = r.reader->get_statuscondition();
+    c.set_enabled_statuses(fdds::StatusMask::data_available());
+    in.waitset.attach_condition(c);
+  }
+  in.waitset.attach_condition(in.wake);
+  in.attached = true;
+}
+
+void DdsEntities::detachConditions(Instance& in) {
+  if (!in.attached) return;
+  for (const DdsReader& r : in.readers) in.waitset.detach_condition(r.reader->get_statuscondition());
+  in.waitset.detach_condition(in.wake);
+  in.attached = false;
+}
+
+void DdsEntities::connect(InstanceList& instances) {
+  for (auto& in : instances) {
+    for (const PortBinding& b : in->spec->bindings) {
+      if (b.direction == PortDirection::kOutput) {
+        in->writers.push_back(makeWriter(*in, b, ctx_.d, b.where.str() + ": "));
+        finishWriter(*in->writers.back());
+      } else if (!isLocal(*in, b, ctx_.d, ctx_.process)) {  // a local one is fed by its writers directly
+        in->readers.push_back(makeReader(*in, b, ctx_.d, b.where.str() + ": "));
+      }
+    }
+    attachConditions(*in);
+  }
+  // Local deliveries: each writer of the topic feeds the input, and has one DDS reader less to match.
+  for (auto& in : instances)
+    for (const PortBinding& b : in->spec->bindings) {
+      if (!isLocal(*in, b, ctx_.d, ctx_.process)) continue;
+      auto* port = static_cast<InputBase*>(in->comp->findPort(b.port));
+      for (auto& out : instances)
+        for (auto& w : out->writers)
+          if (w->binding->topic == b.topic) {
+            w->local.push_back(port);
+            --w->expected_readers;
+          }
+    }
+}
+
+bool DdsEntities::connectLoaded(Instance& in, const Deployment& nd, bool on_executor, InstanceList& instances,
+                                std::string& why) {
+  const ProcessSpec* here = nd.findProcess(ctx_.process->name);
+  for (const PortBinding& b : in.spec->bindings) {
+    if (b.direction != PortDirection::kOutput) continue;
+    std::vector<InputBase*> local;
+    for (auto& x : instances)
+      for (const PortBinding& xb : x->spec->bindings) {
+        if (xb.direction != PortDirection::kInput || xb.topic != b.topic) continue;
+        auto* xp = static_cast<InputBase*>(x->comp->findPort(xb.port));
+        bool dds = false;
+        for (const DdsReader& r : x->readers) dds = dds || r.port == xp;
+        if (dds) continue;
+        if (!on_executor) {
+          why = who(ctx_, *x, xb.port) + " reads topic '" + b.topic +
+                "' by the shared executor's local delivery (it has no DDS reader), which a component on a thread "
+                "of its own cannot feed (load a data-triggered component, or run process '" +
+                ctx_.process->name + "' with executor=\"dedicated\")";
+          return false;
+        }
+        local.push_back(xp);
+      }
+    in.writers.push_back(makeWriter(in, b, nd, ""));
+    in.writers.back()->local = std::move(local);
+  }
+  for (const PortBinding& b : in.spec->bindings) {
+    if (b.direction != PortDirection::kInput) continue;
+    auto* port = static_cast<InputBase*>(in.comp->findPort(b.port));
+    topic(b.topic, port->type());
+    if (on_executor && isLocal(in, b, nd, here)) {
+      for (auto& x : instances)
+        for (auto& w : x->writers)
+          if (w->binding->topic == b.topic) in.adopt_feeds.emplace_back(w.get(), port);
+      for (auto& w : in.writers)
+        if (w->binding->topic == b.topic) w->local.push_back(port);
+      continue;
+    }
+    in.readers.push_back(makeReader(in, b, nd, ""));
+  }
+  for (auto& w : in.writers) {
+    w->expected_readers -= static_cast<int>(w->local.size());
+    finishWriter(*w);
+  }
+  attachConditions(in);
+  return true;
+}
+
+void DdsEntities::disconnectLoaded(Instance& in) {
+  detachConditions(in);
+  for (auto& w : in.writers) {
+    PortAccess::setWriter(*w->port, nullptr);
+    if (w->writer != nullptr) publisher()->delete_datawriter(w->writer);
+  }
+  for (DdsReader& r : in.readers)
+    if (r.reader != nullptr) subscriber()->delete_datareader(r.reader);
+  in.writers.clear();
+  in.readers.clear();
+  in.adopt_feeds.clear();
+}
+
+std::vector<DdsEntities::Unmatched> DdsEntities::unmatchedEndpoints(const Instance& in) const {
+  std::vector<Unmatched> v;
+  for (const auto& w : in.writers) {
+    fdds::PublicationMatchedStatus st;
+    w->writer->get_publication_matched_status(st);
+    if (st.current_count >= w->expected_readers) continue;
+    std::string what = std::to_string(st.current_count) + " of " + std::to_string(w->expected_readers) +
+                       " readers of topic '" + w->binding->topic + "' matched";
+    fdds::OfferedIncompatibleQosStatus q;
+    if (w->writer->get_offered_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+      what += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+    v.push_back({w->binding, what});
+  }
+  for (const DdsReader& r : in.readers) {
+    fdds::SubscriptionMatchedStatus st;
+    r.reader->get_subscription_matched_status(st);
+    if (st.current_count >= r.expected_writers) continue;
+    std::string what = std::to_string(st.current_count) + " of " + std::to_string(r.expected_writers) +
+                       " writers of topic '" + r.binding->topic + "' matched";
+    fdds::RequestedIncompatibleQosStatus q;
+    if (r.reader->get_requested_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+      what += std::string(" (DDS found an incompatible ") + policyName(q.last_policy_id) + " QoS)";
+    v.push_back({r.binding, what});
+  }
+  return v;
+}
+
+std::string DdsEntities::unmatched(const Instance& in) const {
+  std::string msg;
+  for (const Unmatched& u : unmatchedEndpoints(in))
+    msg += (msg.empty() ? "" : "; ") + std::string("port '") + u.binding->port + "': " + u.what;
+  return msg;
+}
+
+void DdsEntities::waitForMatches(InstanceList& instances, const std::function<void()>& poll) {
+  const double timeout = ctx_.matchTimeout();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+  while (true) {
+    bool all = true;
+    for (auto& in : instances) all = all && unmatchedEndpoints(*in).empty();
+    if (all) return;
+    poll();
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::string msg = ctx_.name() + ": not every writer and reader matched within " + std::to_string(timeout) +
+                    " s (are the other processes running, on domain " + std::to_string(ctx_.domain) + "?):";
+  for (auto& in : instances)
+    for (const Unmatched& u : unmatchedEndpoints(*in))
+      msg += "\n  " + u.binding->where.str() + ": " + who(ctx_, *in, u.binding->port) + ": " + u.what;
+  throw RuntimeError(msg);
+}
+
+void DdsEntities::close(InstanceList& instances) {
+  for (auto& in : instances) {
+    for (auto& w : in->writers) PortAccess::setWriter(*w->port, nullptr);
+    detachConditions(*in);
+    in->writers.clear();
+    in->readers.clear();
+  }
+  if (participant_) participant_->reset();
+  participant_.reset();
+}
+
+}  // namespace singularis::framework::rt

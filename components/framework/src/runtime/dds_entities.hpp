@@ -1,0 +1,84 @@
+// The process's DDS entities: one DomainParticipant (the process's participant profile, named
+// singularis/<deployment>/<process>), one Publisher, one Subscriber, one Topic per topic used, and
+// every component's DataWriters and DataReaders (one per port binding, created with the binding's
+// profile), with the local deliveries of the shared executor (a writer feeding an input of the same
+// executor thread directly, without a DDS reader). Also the match wait before the first cycle.
+//
+// Threads: the thread calling start() creates everything and the one calling stop() deletes it;
+// while running only the loader (on the switch service's thread, or a caller of loadComponent,
+// one at a time under the switch coordinator's lock) creates a loaded component's endpoints.
+// The other units (status, barrier, service) create their own writers and readers through
+// publisher() / subscriber() / topic() during start(). No lock: those phases never overlap.
+#pragma once
+
+#include "instance.hpp"
+#include "singularis/framework/participant.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace singularis::framework::rt {
+
+class DdsEntities {
+ public:
+  explicit DdsEntities(const ProcessContext& ctx) : ctx_(ctx) {}
+
+  // Loads the deployment's profile files and creates the participant. Throws RuntimeError.
+  void open();
+  DdsParticipant& participant() { return *participant_; }
+  fdds::Publisher* publisher();
+  fdds::Subscriber* subscriber();
+  // The topic, registering its type on first use. Throws RuntimeError.
+  fdds::Topic* topic(const std::string& name, const TopicType& type);
+
+  // Every declared component's writers and readers, and the shared executor's local deliveries.
+  // Throws RuntimeError naming the binding.
+  void connect(InstanceList& instances);
+  // A loaded component's endpoints, counted against `nd` (the deployment with the component). On
+  // the shared executor, inputs delivered locally get no reader (their feeds wait in adopt_feeds
+  // for the executor to adopt the component), and its writers feed the process's locally delivered
+  // inputs of their topic. False with `why` when the process cannot connect it.
+  bool connectLoaded(Instance& in, const Deployment& nd, bool on_executor, InstanceList& instances, std::string& why);
+  // Deletes what connectLoaded created (a load that failed).
+  void disconnectLoaded(Instance& in);
+
+  // Waits until every endpoint of `instances` has matched what the deployment declares, calling
+  // `poll` between checks (it may throw); throws RuntimeError naming each endpoint that did not.
+  void waitForMatches(InstanceList& instances, const std::function<void()>& poll);
+  // What of `in` has not matched yet, "; "-separated by port ("" when everything has).
+  std::string unmatched(const Instance& in) const;
+
+  // Detaches every component's conditions and deletes every entity (delete_contained_entities).
+  void close(InstanceList& instances);
+
+ private:
+  // Whether both ends of binding `b` of `in` run on the shared executor, in `dep` where this
+  // process is `here`: `in` is data-triggered and every writer of the topic is a data-triggered
+  // component of this process. Then the sample goes from the writer's port into the reader's ring
+  // in the writer's update (the thread that will run the reader next), as well as to DDS for every
+  // other reader (other processes, recorders): a lockstep cycle in one process costs no DDS
+  // delivery, and nothing is lost or reordered.
+  bool isLocal(const Instance& in, const PortBinding& b, const Deployment& dep, const ProcessSpec* here) const;
+  // The binding's writer or reader; `where` prefixes the error message.
+  std::unique_ptr<DdsWriter> makeWriter(Instance& in, const PortBinding& b, const Deployment& dep,
+                                        const std::string& where);
+  DdsReader makeReader(Instance& in, const PortBinding& b, const Deployment& dep, const std::string& where);
+  // The lockstep flow control of a KEEP_ALL writer, and the port's writer handle.
+  void finishWriter(DdsWriter& w) const;
+  // The component's thread waits on its readers' data-available conditions and its wake condition.
+  static void attachConditions(Instance& in);
+  static void detachConditions(Instance& in);
+
+  struct Unmatched {
+    const PortBinding* binding;
+    std::string what;  // "N of M readers of topic 't' matched (DDS found an incompatible ... QoS)"
+  };
+  std::vector<Unmatched> unmatchedEndpoints(const Instance& in) const;
+
+  const ProcessContext& ctx_;
+  std::unique_ptr<DdsParticipant> participant_;
+};
+
+}  // namespace singularis::framework::rt

@@ -1,0 +1,169 @@
+#include "instance.hpp"
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+
+namespace singularis::framework::rt {
+
+using detail::ComponentAccess;
+using detail::PortAccess;
+
+bool DdsWriter::write(void* sample) noexcept {
+  // Lockstep flow control: a KEEP_ALL writer never gets more than a quarter of its history ahead
+  // of its slowest reliable reader (a recorder, an observer in another process). Fast DDS 2.9 as
+  // Debian builds it fails a write on a full KEEP_ALL history instead of blocking, so the
+  // framework waits for the acknowledgements itself. Lockstep is not real-time; realtime writers
+  // never wait (ack_every = 0).
+  if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
+    since_ack = 0;
+    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) != ReturnCode_t::RETCODE_OK)
+      return false;
+  }
+  const bool ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+  // Readers on the same executor thread get the sample directly (see DdsEntities::connect).
+  for (InputBase* in : local) {
+    port->type().copy(PortAccess::nextSlot(*in), sample);
+    PortAccess::commit(*in, realtimeNs());
+  }
+  return ok;
+}
+
+void Instance::setError(const std::string& e) {
+  std::lock_guard<std::mutex> lock(error_mutex);
+  error = e;
+}
+
+std::string Instance::lastError() const {
+  std::lock_guard<std::mutex> lock(error_mutex);
+  return error;
+}
+
+Instance* InstanceList::find(const std::string& name) const {
+  for (const auto& in : list_)
+    if (in->spec->name == name) return in.get();
+  return nullptr;
+}
+
+std::string who(const ProcessContext& ctx, const Instance& in, const std::string& port) {
+  std::string s = "process '" + ctx.process->name + "' component '" + in.spec->name + "'";
+  if (!port.empty()) s += " port '" + port + "'";
+  return s;
+}
+
+void enterError(Instance& in, const std::string& message) {
+  in.setError(message);
+  in.state.store(LifecycleState::kError);
+  in.stats.state_since_cycle.store(in.stats.last_cycle.load(std::memory_order_relaxed), std::memory_order_relaxed);
+  in.comp->onError();
+}
+
+bool activate(Instance& in, std::uint64_t cycle) {
+  if (!hook(in, "onActivate", [&] { in.comp->onActivate(); })) return false;
+  ComponentStats::bump(in.stats.activations);
+  in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+  in.stats.active_since_cycle.store(cycle, std::memory_order_relaxed);
+  in.state.store(LifecycleState::kActive);
+  return true;
+}
+
+bool deactivate(Instance& in, std::uint64_t cycle) {
+  if (!hook(in, "onDeactivate", [&] { in.comp->onDeactivate(); })) return false;
+  in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
+  in.state.store(LifecycleState::kInactive);
+  return true;
+}
+
+std::unique_ptr<Instance> makeInstance(const ProcessContext& ctx, const ComponentSpec& spec) {
+  auto in = std::make_unique<Instance>();
+  in->spec = &spec;
+  const ComponentRegistry::Entry* entry = ctx.registry.find(spec.type);
+  if (entry == nullptr)
+    throw RuntimeError(spec.where.str() + ": " + who(ctx, *in) + ": unknown component type '" + spec.type + "'");
+  try {
+    in->comp = entry->make();
+  } catch (const std::exception& e) {
+    throw RuntimeError(spec.where.str() + ": " + who(ctx, *in) + ": constructing type '" + spec.type +
+                       "' failed: " + e.what());
+  }
+  ComponentContext& cc = ComponentAccess::context(*in->comp);
+  cc.name = spec.name;
+  cc.type = spec.type;
+  cc.process = ctx.process->name;
+  cc.time_mode = ctx.d.time_mode;
+  cc.period = spec.trigger.kind == TriggerSpec::Kind::kPeriodic ? spec.trigger.period : 0.0;
+  cc.base_dir = ctx.d.base_dir;
+  for (const ParamSetting& s : spec.params) {
+    ParameterBase* p = in->comp->findParameter(s.name);
+    std::string why;
+    if (p == nullptr || !p->set(s.value, why))
+      throw RuntimeError(s.where.str() + ": " + who(ctx, *in) + ": parameter '" + s.name +
+                         "': " + (p ? why : std::string("unknown parameter")));
+  }
+  for (PortBase* p : in->comp->ports()) {
+    if (p->direction() == PortDirection::kInput) {
+      auto* input = static_cast<InputBase*>(p);
+      PortAccess::allocate(*input);
+      in->inputs.push_back(input);
+    }
+  }
+  for (const PortBinding& b : spec.bindings) {
+    PortBase* p = in->comp->findPort(b.port);
+    if (p == nullptr || p->direction() != b.direction)
+      throw RuntimeError(b.where.str() + ": " + who(ctx, *in, b.port) + ": no such " + toString(b.direction) + " port");
+    PortAccess::bind(*p, b.topic);
+  }
+  if (spec.trigger.kind == TriggerSpec::Kind::kData) {
+    for (const std::string& name : spec.trigger.inputs) {
+      PortBase* p = in->comp->findPort(name);
+      if (p == nullptr || p->direction() != PortDirection::kInput)
+        throw RuntimeError(spec.trigger.where.str() + ": " + who(ctx, *in, name) + ": the trigger names no such input");
+      in->trigger_inputs.push_back(static_cast<InputBase*>(p));
+    }
+    in->latest_only = ctx.d.time_mode == TimeMode::kRealtime;
+    for (const InputBase* t : in->trigger_inputs) in->latest_only = in->latest_only && !t->options().lossless;
+  }
+  in->period_ns = static_cast<std::int64_t>(spec.trigger.period * 1e9 + 0.5);
+  in->deadline_ns = static_cast<std::int64_t>(spec.trigger.deadline * 1e9 + 0.5);
+  return in;
+}
+
+ComponentReport reportOf(const ProcessContext& ctx, const Instance& in) {
+  ComponentReport r;
+  r.name = in.spec->name;
+  r.type = in.spec->type;
+  r.process = ctx.process->name;
+  r.state = in.state.load();
+  if (in.end_state && r.state != LifecycleState::kError) r.state = *in.end_state;
+  r.cycles = in.stats.cycles.load(std::memory_order_relaxed);
+  r.exec_median = in.stats.exec_time.quantile(0.5) * 1e-9;
+  r.exec_p99 = in.stats.exec_time.quantile(0.99) * 1e-9;
+  r.exec_max = static_cast<double>(in.stats.exec_time.max()) * 1e-9;
+  r.jitter_median = in.stats.jitter.quantile(0.5) * 1e-9;
+  r.jitter_p99 = in.stats.jitter.quantile(0.99) * 1e-9;
+  r.jitter_max = static_cast<double>(in.stats.jitter.max()) * 1e-9;
+  r.deadline_misses = in.stats.deadline_misses.load(std::memory_order_relaxed);
+  r.missed_cycles = in.stats.missed_cycles.load(std::memory_order_relaxed);
+  r.update_errors = in.stats.update_errors.load(std::memory_order_relaxed);
+  r.last_cycle = in.stats.last_cycle.load(std::memory_order_relaxed);
+  r.activations = in.stats.activations.load(std::memory_order_relaxed);
+  r.group = in.spec->group;
+  r.state_since_cycle = in.stats.state_since_cycle.load(std::memory_order_relaxed);
+  r.active_since_cycle = in.stats.active_since_cycle.load(std::memory_order_relaxed);
+  if (in.comp) {
+    for (const PortBase* p : in.comp->ports()) {
+      if (p->direction() == PortDirection::kOutput) {
+        const auto* o = static_cast<const OutputBase*>(p);
+        r.writes += o->writes();
+        r.write_failures += o->failures();
+      } else {
+        const auto* i = static_cast<const InputBase*>(p);
+        r.samples_received += i->received();
+        r.samples_overwritten += i->overwritten();
+      }
+    }
+  }
+  r.error = in.lastError();
+  if (in.comp && !ctx.running.load()) r.counters = in.comp->counters();
+  return r;
+}
+
+}  // namespace singularis::framework::rt
