@@ -25,8 +25,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
-# Where the shipped data (robots, scenarios, deployments) lives.
+# Where the shipped data (robots, scenarios, deployments) lives in the source tree (for tests and
+# benchmarks only). Programs find it at run time as share/singularis beside their bin/ or lib/
+# (singularis::dataDirectory()); in the build tree that is a link to the source tree's deploy/.
 set(SINGULARIS_DATA_DIR ${PROJECT_SOURCE_DIR})
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/singularis)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_BINARY_DIR}/share/singularis/deploy SYMBOLIC)
 
 add_subdirectory(components/model)
 add_subdirectory(components/mcap)

@@ -12,5 +12,4 @@ add_library(singularis_control
 add_library(singularis::control ALIAS singularis_control)
 target_include_directories(singularis_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(singularis_control PUBLIC singularis::model PRIVATE tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
-target_compile_definitions(singularis_control PRIVATE SINGULARIS_DATA_DIR="${SINGULARIS_DATA_DIR}")
 target_compile_options(singularis_control PRIVATE -O3)

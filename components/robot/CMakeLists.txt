@@ -13,8 +13,6 @@ add_library(singularis_components MODULE
 )
 target_include_directories(singularis_components PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(singularis_components PRIVATE singularis::framework singularis::control singularis::plant singularis::sim singularis::robot_common)
-target_compile_definitions(singularis_components PRIVATE
-  SINGULARIS_DEFAULT_URDF="${SINGULARIS_DATA_DIR}/deploy/robots/puma560.urdf")
 set_target_properties(singularis_components PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

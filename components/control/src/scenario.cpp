@@ -134,7 +134,7 @@ double Scenario::nominalDuration() const {
   return T;
 }
 
-std::string scenarioDirectory() { return std::string(SINGULARIS_DATA_DIR) + "/deploy/scenarios"; }
+std::string scenarioDirectory() { return dataDirectory() + "/deploy/scenarios"; }
 
 std::vector<std::string> scenarioNames() {
   std::vector<std::string> names;

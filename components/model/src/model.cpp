@@ -259,8 +259,4 @@ Model buildModelFromUrdfFile(const std::string& path) {
   return buildModelFromUrdfString(ss.str(), path);
 }
 
-std::string defaultUrdfPath() {
-  return SINGULARIS_DEFAULT_URDF;
-}
-
 }  // namespace singularis

@@ -17,8 +17,8 @@ void registerTrajectory(framework::ComponentRegistry& registry);
 void registerOdePlant(framework::ComponentRegistry& registry);
 void registerMetrics(framework::ComponentRegistry& registry);
 
-// The robot description shipped with the repository.
-inline const char* defaultUrdf() { return SINGULARIS_DEFAULT_URDF; }
+// The robot description shipped with the project (found at run time: dataDirectory()).
+inline std::string defaultUrdf() { return defaultUrdfPath(); }
 
 // "x y z" (m) -> vector; throws std::invalid_argument naming the parameter.
 inline Vector3d parseVector3(const std::string& text, const char* parameter) {

@@ -108,6 +108,11 @@ struct Model {
 Model buildModelFromUrdfFile(const std::string& path);
 Model buildModelFromUrdfString(const std::string& xml, const std::string& source_name = "<string>");
 
+// The directory of the shipped data (it holds deploy/: robots, scenarios, profiles, schema,
+// deployments): $SINGULARIS_DATA_DIR if set, else share/singularis beside the bin/ or lib/ that holds
+// the running program or library (an installed prefix, or the build tree). Throws ModelError when
+// there is none.
+std::string dataDirectory();
 // The URDF shipped with the project (PUMA 560, Corke's standard DH, base at the shoulder).
 std::string defaultUrdfPath();
 
