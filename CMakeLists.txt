@@ -27,6 +27,10 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 
 # Where the shipped data (robots, scenarios, deployments) lives.
 set(SINGULARIS_DATA_DIR ${PROJECT_SOURCE_DIR})
+# The framework's IDL files (Common.idl, ...), for a types library whose IDL includes them; and
+# singularis_add_idl_types, the function that builds a types library (the framework's and a plugin's).
+set(SINGULARIS_IDL_DIR ${PROJECT_SOURCE_DIR}/idl)
+include(idl/SingularisIdl.cmake)
 
 add_subdirectory(components/model)
 add_subdirectory(components/mcap)

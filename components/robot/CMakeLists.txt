@@ -1,6 +1,22 @@
 # The shipped robot components (kinematics, region_detector, osc_controller, trajectory, ode_plant, metrics):
 # thin adapters over the pure libraries, in one plugin that the framework loads by name
 # (<plugin library="singularis_components"/>).
+
+# The application's topic types (idl/): the shared library singularis_robot_msgs, built by the
+# same function as the framework's types; the plugin registers them. Kept with the plugin that
+# owns them, as an out-of-tree plugin keeps its own; the tools and tests that read them link it.
+singularis_add_idl_types(singularis_robot_msgs
+  FILES idl/JointState.idl idl/JointTorqueCommand.idl idl/ModelState.idl idl/RegionState.idl
+        idl/TaskReference.idl idl/CommandAudit.idl
+  INCLUDE_DIRS ${SINGULARIS_IDL_DIR}
+  HEADER_PREFIX singularis/msg
+  EMBED_FUNCTION singularis::robot_msgs::idlFiles
+  LINK singularis::idl)
+add_library(singularis::robot_msgs ALIAS singularis_robot_msgs)
+target_sources(singularis_robot_msgs PRIVATE idl/topic_types.cpp)
+target_include_directories(singularis_robot_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/idl/include)
+target_link_libraries(singularis_robot_msgs PUBLIC singularis::framework)
+
 add_library(singularis_components MODULE
   src/kinematics.cpp
   src/region_detector.cpp
@@ -22,4 +38,4 @@ set_target_properties(singularis_components PROPERTIES
 add_library(singularis_robot_common INTERFACE)
 add_library(singularis::robot_common ALIAS singularis_robot_common)
 target_include_directories(singularis_robot_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(singularis_robot_common INTERFACE singularis::control singularis::model singularis_idl)
+target_link_libraries(singularis_robot_common INTERFACE singularis::control singularis::model singularis::robot_msgs)

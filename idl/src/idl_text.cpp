@@ -1,6 +1,6 @@
 #include "singularis/msg/idl_text.hpp"
 
-#include "idl_files.hpp"
+#include "singularis_idl_idl_files.hpp"
 
 #include <cctype>
 #include <functional>
@@ -9,9 +9,9 @@
 namespace singularis::msg {
 namespace {
 
-const detail::IdlFile* findFile(std::string_view name) {
-  for (std::size_t i = 0; i < detail::kIdlFileCount; ++i)
-    if (name == detail::kIdlFiles[i].name) return &detail::kIdlFiles[i];
+const IdlFile* findFile(IdlFiles files, std::string_view name) {
+  for (std::size_t i = 0; i < files.count; ++i)
+    if (name == files.files[i].name) return &files.files[i];
   return nullptr;
 }
 
@@ -108,7 +108,7 @@ std::vector<std::string> tokenize(std::string_view t) {
 }
 
 // The struct types a file defines, fully qualified by their enclosing modules.
-void collectStructs(const detail::IdlFile& file, std::vector<IdlType>& out) {
+void collectStructs(const IdlFile& file, std::vector<IdlType>& out) {
   const std::vector<std::string> tok = tokenize(file.text);
   // One entry per open brace: the module name for a module scope, empty for any other scope.
   std::vector<std::string> scopes;
@@ -136,11 +136,11 @@ void collectStructs(const detail::IdlFile& file, std::vector<IdlType>& out) {
   }
 }
 
-const IdlType* findType(std::string_view name) {
-  for (const IdlType& t : idlTypes()) {
+const IdlType* findType(const std::vector<IdlType>& types, std::string_view name) {
+  for (const IdlType& t : types) {
     if (t.name == name) return &t;
   }
-  for (const IdlType& t : idlTypes()) {
+  for (const IdlType& t : types) {
     const std::size_t colon = t.name.rfind("::");
     if (colon != std::string::npos && std::string_view(t.name).substr(colon + 2) == name) return &t;
   }
@@ -149,41 +149,55 @@ const IdlType* findType(std::string_view name) {
 
 }  // namespace
 
+IdlFiles frameworkIdlFiles() { return detail::frameworkIdlFiles(); }
+
+std::vector<IdlType> idlTypes(IdlFiles files) {
+  std::vector<IdlType> v;
+  for (std::size_t i = 0; i < files.count; ++i) collectStructs(files.files[i], v);
+  return v;
+}
+
 const std::vector<IdlType>& idlTypes() {
-  static const std::vector<IdlType> types = [] {
-    std::vector<IdlType> v;
-    for (std::size_t i = 0; i < detail::kIdlFileCount; ++i) collectStructs(detail::kIdlFiles[i], v);
-    return v;
-  }();
+  static const std::vector<IdlType> types = idlTypes(frameworkIdlFiles());
   return types;
 }
 
-std::string idlText(std::string_view type_name) {
-  const IdlType* type = findType(type_name);
+std::string idlText(std::string_view type_name, IdlFiles files) {
+  const std::vector<IdlType> types = idlTypes(files);
+  const IdlType* type = findType(types, type_name);
   if (type == nullptr) return {};
+  const IdlFiles framework = frameworkIdlFiles();
   std::string out;
   std::set<std::string> done;
+  bool missing = false;
   std::function<void(const std::string&)> add = [&](const std::string& file_name) {
     if (!done.insert(file_name).second) return;
-    const detail::IdlFile* file = findFile(file_name);
-    if (file == nullptr) return;
+    const IdlFile* file = findFile(files, file_name);
+    if (file == nullptr) file = findFile(framework, file_name);
+    if (file == nullptr) {
+      missing = true;
+      return;
+    }
     for (const std::string& dep : includesOf(file->text)) add(dep);
     if (!out.empty()) out += "\n";
     out += "// ---- " + file_name + " ----\n";
     out += withoutDirectives(file->text);
   };
   add(type->file);
-  return out;
+  return missing ? std::string() : out;
 }
 
+std::string idlText(std::string_view type_name) { return idlText(type_name, frameworkIdlFiles()); }
+
 std::string idlFileText(std::string_view file_name) {
-  const detail::IdlFile* file = findFile(file_name);
+  const IdlFile* file = findFile(frameworkIdlFiles(), file_name);
   return file == nullptr ? std::string() : std::string(file->text);
 }
 
 std::vector<std::string> idlFileNames() {
+  const IdlFiles files = frameworkIdlFiles();
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < detail::kIdlFileCount; ++i) names.emplace_back(detail::kIdlFiles[i].name);
+  for (std::size_t i = 0; i < files.count; ++i) names.emplace_back(files.files[i].name);
   return names;
 }
 

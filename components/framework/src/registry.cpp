@@ -39,7 +39,7 @@ std::string frameworkLibraryDir() {
 
 }  // namespace
 
-ComponentRegistry::ComponentRegistry() : builtin_types_(builtinTopicTypes()) {}
+ComponentRegistry::ComponentRegistry() : topic_types_(builtinTopicTypes()) {}
 
 ComponentRegistry::~ComponentRegistry() = default;
 
@@ -72,23 +72,28 @@ void ComponentRegistry::addTopicType(const TopicType& type) {
     if (t->dds_name == type.dds_name) return;
     throw PluginError("topic type name '" + type.name + "' is already " + t->dds_name);
   }
-  topic_types_.push_back(type);
+  if (const TopicType* t = findTopicType(type.dds_name))
+    throw PluginError("topic type " + type.dds_name + " is registered twice: as '" + t->name + "' and as '" +
+                      type.name + "'");
+  if (type.idl.empty() || type.max_serialized_size == 0 || type.make_support == nullptr)
+    throw PluginError("topic type '" + type.name + "' has no IDL text, size bound or type support (make it with "
+                      "framework::makeTopicType)");
+  topic_types_.push_back(&type);
 }
 
 const TopicType* ComponentRegistry::findTopicType(std::string_view name) const {
-  for (const TopicType* t : builtin_types_)
+  for (const TopicType* t : topic_types_)
     if (t->name == name || t->dds_name == name) return t;
-  for (const TopicType& t : topic_types_)
-    if (t.name == name || t.dds_name == name) return &t;
   return nullptr;
 }
 
 std::vector<std::string> ComponentRegistry::topicTypeNames() const {
   std::vector<std::string> v;
-  for (const TopicType* t : builtin_types_) v.push_back(t->name);
-  for (const TopicType& t : topic_types_) v.push_back(t.name);
+  for (const TopicType* t : topic_types_) v.push_back(t->name);
   return v;
 }
+
+std::vector<const TopicType*> ComponentRegistry::topicTypes() const { return topic_types_; }
 
 void ComponentRegistry::loadPlugin(const std::string& path_in) {
   const std::string path = absolute(path_in);

@@ -3,6 +3,7 @@
 
 #include "singularis/framework/registry.hpp"
 #include "singularis/model/model.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <sstream>
 #include <stdexcept>

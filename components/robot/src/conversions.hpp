@@ -52,7 +52,6 @@ inline void toMsg(const ModelState& s, msg::ModelState& m) {
       m.origin_W()[r][k] = s.origin_W[r][k];
     }
   }
-  m.lambda_valid(false);  // Λ is computed by each controller from A and J; not carried
 }
 
 // `s` must be ModelState(dof).

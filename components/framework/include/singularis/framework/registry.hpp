@@ -59,12 +59,19 @@ class ComponentRegistry {
   const Entry* find(std::string_view type) const;
   std::vector<std::string> typeNames() const;  // sorted
 
-  // Topic types: the built-in ones and those plugins add. Throws PluginError if another type
-  // already has the name.
+  // Topic types: the framework's built-in ones and those plugins add (a plugin's registration
+  // function adds the types of its ports: registry.addTopicType(TopicTraits<my::Foo>::type())).
+  // The registry keeps a pointer: `type` must outlive it (a TopicTraits<T>::type() does, plugins
+  // are never unloaded), so that a port's type and the registry's are the same object. Adding
+  // the same type again does nothing. Throws PluginError if another type already has the name,
+  // or the type has no IDL text or size bound.
   void addTopicType(const TopicType& type);
   // By short name ("JointState") or DDS name ("singularis::msg::JointState").
   const TopicType* findTopicType(std::string_view name) const;
   std::vector<std::string> topicTypeNames() const;
+  // Every topic type, built-in first, then in the order added: the catalog of types a recorder
+  // can describe.
+  std::vector<const TopicType*> topicTypes() const;
 
   // Loads a plugin library (a path to a .so); loading the same file again does nothing. Throws
   // PluginError: "cannot load plugin 'PATH': <dlerror>", a missing registration symbol, an ABI
@@ -84,8 +91,7 @@ class ComponentRegistry {
 
  private:
   std::vector<Entry> entries_;
-  std::vector<TopicType> topic_types_;  // plugin-defined (copies)
-  std::vector<const TopicType*> builtin_types_;
+  std::vector<const TopicType*> topic_types_;  // built-in, then added
   std::vector<std::string> plugins_;
   std::vector<void*> handles_;  // never closed: components and type information live in them
   std::string loading_;         // the library whose registration function is running

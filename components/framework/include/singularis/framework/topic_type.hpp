@@ -3,19 +3,14 @@
 // A port has a topic type: the C++ class that fastddsgen generated from the IDL (for instance
 // singularis::msg::JointState), named in the deployment XML by its short name ("JointState"). The
 // framework keeps, per type, what it needs to create DDS entities and to stamp samples; components
-// see only the generated C++ class. Every type of idl/ is built in; a plugin can register its own
-// (see topic_type_support.hpp).
+// see only the generated C++ class. The framework's own types (idl/) are built in; a plugin
+// registers its own (see topic_type_support.hpp), as the robot plugin does for JointState and the
+// rest of the application's types.
 #pragma once
 
 #include "singularis/msg/ComponentStatus.h"
 #include "singularis/msg/ControllerSwitch.h"
-#include "singularis/msg/JointState.h"
-#include "singularis/msg/JointTorqueCommand.h"
-#include "singularis/msg/ModelState.h"
 #include "singularis/msg/ProcessState.h"
-#include "singularis/msg/RegionState.h"
-#include "singularis/msg/TaskReference.h"
-#include "singularis/msg/TrajectoryGoal.h"
 
 #include <cstdint>
 #include <string>
@@ -41,6 +36,12 @@ struct TopicType {
   void (*copy)(void* to, const void* from) = nullptr;
   // Whether the type is fixed-size (DDS data-sharing needs it).
   bool bounded = false;
+  // The largest serialized sample, bytes, encapsulation included (the PubSubType's m_typeSize):
+  // what a raw reader or writer of the type (record::RawType) sizes its payloads from.
+  std::uint32_t max_serialized_size = 0;
+  // The self-contained omgidl text of the type: its IDL file with the files it includes resolved
+  // (singularis::msg::idlText), what a recorder writes as the channel's schema.
+  std::string idl;
 };
 
 // TopicTraits<T>::type() is the TopicType of the generated class T.
@@ -53,21 +54,15 @@ struct TopicTraits;
     static const ::singularis::framework::TopicType& type(); \
   };
 
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::JointState)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::JointTorqueCommand)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::ModelState)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::RegionState)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::TaskReference)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::TrajectoryGoal)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::ComponentStatus)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::SwitchRequest)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::SwitchReply)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::LoadRequest)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::LoadReply)
-SINGULARIS_DECLARE_TOPIC_TYPE(msg::CommandAudit)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::ProcessState)
 
-// The types of idl/, in the order of the IDL files.
+// The framework's own types (those of idl/), in the order of the IDL files: every
+// ComponentRegistry starts with them.
 const std::vector<const TopicType*>& builtinTopicTypes();
 
 }  // namespace singularis::framework

@@ -2,10 +2,11 @@
 // plugin that brings its own IDL. Includes Fast DDS's TopicDataType; component code does not need
 // this header.
 //
-// A plugin with its own generated type Foo (and FooPubSubType) writes, in one .cpp:
+// A plugin with its own IDL file Foo.idl builds it with singularis_add_idl_types (idl/SingularisIdl.cmake,
+// EMBED_FUNCTION my::idlFiles), and writes, in one .cpp:
 //   namespace singularis::framework {
 //   const TopicType& TopicTraits<my::Foo>::type() {
-//     static const TopicType t = makeTopicType<my::Foo, my::FooPubSubType>("Foo");
+//     static const TopicType t = makeTopicType<my::Foo, my::FooPubSubType>("Foo", my::idlFiles());
 //     return t;
 //   }
 //   }
@@ -15,15 +16,20 @@
 #pragma once
 
 #include "singularis/framework/topic_type.hpp"
+#include "singularis/msg/idl_text.hpp"
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
 #include <memory>
+#include <stdexcept>
 
 namespace singularis::framework {
 
+// `idl_files`: the embedded IDL files of the type's library (the one that defines T); the type's
+// self-contained text is resolved from them and the framework's files. Throws std::logic_error if
+// they do not define the type (a registration function that throws fails its plugin's loading).
 template <class T, class PubSubType>
-TopicType makeTopicType(std::string short_name) {
+TopicType makeTopicType(std::string short_name, msg::IdlFiles idl_files) {
   TopicType t;
   t.name = std::move(short_name);
   t.sample_size = sizeof(T);
@@ -38,6 +44,11 @@ TopicType makeTopicType(std::string short_name) {
   const std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support(t.make_support());
   t.dds_name = support->getName();
   t.bounded = support->is_bounded();
+  t.max_serialized_size = support->m_typeSize;
+  t.idl = msg::idlText(t.dds_name, idl_files);
+  if (t.idl.empty())
+    throw std::logic_error("topic type '" + t.name + "': its IDL files do not define " + t.dds_name +
+                           " (or include a file that is in neither them nor the framework's)");
   return t;
 }
 

@@ -17,6 +17,7 @@
 // the previous one, and the next step then carries two cycles' change; always 0 in lockstep).
 #pragma once
 
+#include "singularis/msg/CommandAudit.h"
 #include "singularis/msg/ControllerSwitch.h"
 
 #include <algorithm>
