@@ -6,11 +6,11 @@
 set(bench_profiles_dir ${SINGULARIS_DATA_DIR}/deploy/profiles)
 
 add_executable(bench_hop bench_hop.cpp)
-target_link_libraries(bench_hop PRIVATE singularis_framework singularis_idl benchmark::benchmark)
+target_link_libraries(bench_hop PRIVATE singularis_framework singularis::robot_msgs benchmark::benchmark)
 target_compile_definitions(bench_hop PRIVATE BENCH_PROFILES_DIR="${bench_profiles_dir}")
 
 add_executable(bench_realtime bench_realtime.cpp)
-target_link_libraries(bench_realtime PRIVATE singularis_framework singularis_idl)
+target_link_libraries(bench_realtime PRIVATE singularis_framework singularis::robot_msgs)
 target_compile_definitions(bench_realtime PRIVATE
   BENCH_PROFILES_DIR="${bench_profiles_dir}"
   BENCH_DATA_DIR="${SINGULARIS_DATA_DIR}"

@@ -28,6 +28,7 @@
 #include "singularis/framework/runtime.hpp"
 #include "singularis/msg/JointState.h"
 #include "singularis/msg/JointStatePubSubTypes.h"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <benchmark/benchmark.h>
 #include <signal.h>
@@ -152,6 +153,7 @@ std::string deploymentXml() {
 }
 
 void registerHopTypes(ComponentRegistry& reg) {
+  singularis::robot_msgs::addTopicTypes(reg);
   reg.add<HopWriter>("hop_writer", "bench: periodic JointState writer stamping its send time");
   reg.add<HopReader>("hop_reader", "bench: data-triggered reader measuring the hop latency");
 }

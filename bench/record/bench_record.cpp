@@ -14,6 +14,7 @@
 #include "singularis/mcap/reader.hpp"
 #include "singularis/msg/JointStatePubSubTypes.h"
 #include "singularis/msg/ModelStatePubSubTypes.h"
+#include "singularis/robot_msgs/topic_types.hpp"
 #include "singularis/record/recorder.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -115,6 +116,7 @@ Row runOne(const char* self, const std::string& type, long n, const std::string&
   o.domain = domain;
   o.output = out;
   o.compression = c;
+  for (const singularis::framework::TopicType* t : singularis::robot_msgs::topicTypes()) o.types.push_back(*t);
   singularis::record::Recorder rec(o);
   rec.start();
   int fds[2];

@@ -8,6 +8,7 @@
 
 #include "singularis/control/scenario.hpp"
 #include "singularis/mcap/reader.hpp"
+#include "singularis/msg/CommandAuditPubSubTypes.h"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 #include "singularis/msg/JointStatePubSubTypes.h"
 #include "singularis/msg/JointTorqueCommandPubSubTypes.h"

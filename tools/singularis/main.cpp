@@ -21,7 +21,8 @@ void usage(std::ostream& out) {
          "  switch  switch controllers of a running deployment (--activate NAME [--deactivate NAME] [--strict|--best-effort] [--timeout S] [--domain N]),\n"
          "          or load one into it, inactive (--load FILE.xml --process NAME [--library LIB])\n"
          "  record  record DDS topics to MCAP until Ctrl-C (-o FILE [--topics A,B|--all] [--domain N]\n"
-         "          [--compression zstd|lz4|none]) or rewrite a cut file (--recover FILE)\n"
+         "          [--deployment FILE.xml] [--plugin LIB]... [--compression zstd|lz4|none])\n"
+         "          or rewrite a cut file (--recover FILE)\n"
          "  replay  republish a recording (FILE.mcap [--topics A,B] [--rate R|--fast] [--domain N])\n"
          "  analyze the metrics (JSON) and the CSV of a recorded run (FILE.mcap [--json OUT] [--csv OUT])\n";
 }

@@ -1,6 +1,10 @@
 // singularis record: records DDS topics of a running deployment to an MCAP file, until SIGINT or
 // SIGTERM; then completes the file and prints per-topic counts. `--recover FILE` rewrites a
 // file cut short (a recorder killed with SIGKILL) into a complete one with a summary.
+//
+// It records the topics whose types it can describe: the framework's own types, those of the
+// deployment's <plugin> libraries (--deployment) and those of every --plugin LIB (repeatable: a
+// name found on SINGULARIS_PLUGIN_PATH and beside the framework library, or a path to the .so).
 #include "args.hpp"
 #include "commands.hpp"
 #include "recording.hpp"
@@ -9,6 +13,7 @@
 #include "singularis/mcap/recover.hpp"
 #include "singularis/mcap/types.hpp"
 #include "singularis/record/recorder.hpp"
+#include "singularis/framework/registry.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -43,9 +48,19 @@ record::TopicFilter parseTopicFilter(const std::string& list) {
 
 int runRecordCommand(int argc, char** argv) {
   // -o FILE is the usual spelling (rosbag2, ros2 bag record -o); Args knows long options only.
-  std::vector<std::string> words(argv, argv + argc);
-  for (std::string& w : words)
-    if (w == "-o") w = "--output";
+  // --plugin may be repeated (Args takes each option once): taken out here.
+  std::vector<std::string> words;
+  std::vector<std::string> plugins;
+  for (int i = 0; i < argc; ++i) {
+    const std::string w = argv[i];
+    if (i >= 2 && w == "--plugin") {
+      if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0)
+        throw UsageError("--plugin: expected a plugin library (a name or a path to the .so)");
+      plugins.emplace_back(argv[++i]);
+      continue;
+    }
+    words.push_back(w == "-o" ? "--output" : w);
+  }
   std::vector<char*> cargv;
   for (std::string& w : words) cargv.push_back(w.data());
   const Args args(static_cast<int>(cargv.size()), cargv.data(), 2,
@@ -80,13 +95,31 @@ int runRecordCommand(int argc, char** argv) {
     if (!(kib >= 1 && kib <= 1024 * 1024)) throw UsageError("--chunk-size: expected KiB in [1, 1048576]");
     o.chunk_size = static_cast<std::size_t>(kib * 1024);
   }
+  // The type catalog: the framework's types, the --plugin libraries', the deployment's plugins'.
+  framework::ComponentRegistry registry;
+  for (const std::string& lib : plugins) {
+    std::vector<std::string> tried;
+    const std::string path = framework::ComponentRegistry::resolvePlugin(lib, ".", {}, &tried);
+    if (path.empty()) {
+      std::string looked;
+      for (const std::string& t : tried) looked += (looked.empty() ? "" : ", ") + t;
+      throw UsageError("--plugin: plugin '" + lib + "' not found; looked for: " + looked);
+    }
+    try {
+      registry.loadPlugin(path);
+    } catch (const framework::PluginError& e) {
+      throw UsageError(std::string("--plugin: ") + e.what());
+    }
+  }
   if (args.has("deployment")) {
     // Subscribe to the deployment's topics before it starts, and describe it in the file.
-    const DeploymentTopics dt = deploymentTopics(args.get("deployment"), args.has("domain") ? std::optional<int>(o.domain) : std::nullopt);
+    const DeploymentTopics dt = deploymentTopics(
+        args.get("deployment"), args.has("domain") ? std::optional<int>(o.domain) : std::nullopt, registry);
     o.known = dt.topics;
     o.metadata.push_back(dt.metadata);
     if (!args.has("domain")) o.domain = dt.domain;
   }
+  for (const framework::TopicType* t : registry.topicTypes()) o.types.push_back(*t);
 
   struct sigaction sa {};
   sa.sa_handler = onSignal;

@@ -4,7 +4,6 @@
 
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
-#include "singularis/framework/topic_type.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -12,8 +11,8 @@
 
 namespace singularis::cli {
 
-DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain) {
-  framework::ComponentRegistry registry;
+DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain,
+                                  framework::ComponentRegistry& registry) {
   framework::ValidateOptions vo;
   vo.domain = domain;
   const framework::ValidationResult v = framework::validateDeployment(file, registry, vo);
@@ -24,10 +23,9 @@ DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> do
   for (const framework::TopicSpec& t : d.topics) {
     const auto writers = d.endpoints(t.name, framework::PortDirection::kOutput);
     if (writers.empty()) continue;
-    const framework::TopicType* type = nullptr;
-    for (const framework::TopicType* tt : framework::builtinTopicTypes())
-      if (tt->name == t.type) type = tt;
-    if (type == nullptr) continue;  // a plugin's own type: found by discovery (and reported if not describable)
+    // Validation loaded the deployment's plugins: every declared type is in the registry.
+    const framework::TopicType* type = registry.findTopicType(t.type);
+    if (type == nullptr) continue;
     record::KnownTopic k;
     k.name = t.name;
     k.dds_type = type->dds_name;

@@ -2,6 +2,7 @@
 // and the deployment's description stored in a recording (for singularis analyze).
 #pragma once
 
+#include "singularis/framework/registry.hpp"
 #include "singularis/mcap/types.hpp"
 #include "singularis/record/recorder.hpp"
 
@@ -17,8 +18,10 @@ struct DeploymentTopics {
   int domain = 0;
 };
 
-// Validates the deployment (errors: UsageError with the diagnostics).
-DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain);
+// Validates the deployment (errors: UsageError with the diagnostics), loading its plugins into
+// `registry`, whose topic types are then the recorder's catalog.
+DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain,
+                                  framework::ComponentRegistry& registry);
 
 // "--topics A,B" (names; entries with * ? [ are globs).
 record::TopicFilter parseTopicFilter(const std::string& list);

@@ -1,10 +1,7 @@
 #include "singularis/record/raw_type.hpp"
 
-#include "singularis/framework/topic_type.hpp"
-
 #include <cstdio>
 #include <cstring>
-#include <memory>
 
 namespace singularis::record {
 
@@ -39,14 +36,5 @@ void* RawType::createData() { return new RawSample(); }
 void RawType::deleteData(void* data) { delete static_cast<RawSample*>(data); }
 
 bool RawType::getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) { return false; }
-
-std::uint32_t maxSerializedSize(const std::string& dds_name) {
-  for (const framework::TopicType* t : framework::builtinTopicTypes()) {
-    if (t->dds_name != dds_name) continue;
-    const std::unique_ptr<eprosima::fastdds::dds::TopicDataType> support(t->make_support());
-    return support->m_typeSize;
-  }
-  return 0;
-}
 
 }  // namespace singularis::record

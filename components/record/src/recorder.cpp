@@ -1,7 +1,6 @@
 #include "singularis/record/recorder.hpp"
 
 #include "singularis/mcap/writer.hpp"
-#include "singularis/msg/idl_text.hpp"
 #include "singularis/record/raw_type.hpp"
 #include "participant.hpp"
 
@@ -126,13 +125,16 @@ struct Recorder::Impl : public fdds::DomainParticipantListener {
                                       "samples are not recorded (record realtime and lockstep topics separately)");
       return;
     }
-    const std::uint32_t bound = maxSerializedSize(t.dds_type);
-    const std::string idl = msg::idlText(t.dds_type);
-    if (bound == 0 || idl.empty()) {
-      problem(t.name, "type '" + t.dds_type + "' is not a Singularis type: the recorder cannot describe it "
-                      "(no IDL text), so it is not recorded");
+    const framework::TopicType* type = nullptr;
+    for (const framework::TopicType& c : opt.types)
+      if (c.dds_name == t.dds_type) type = &c;
+    if (type == nullptr) {
+      problem(t.name, "type '" + t.dds_type + "' is not in the recorder's type catalog (the framework's types and "
+                      "those of the plugins it was given): it cannot describe it, so it is not recorded");
       return;
     }
+    const std::uint32_t bound = type->max_serialized_size;
+    const std::string& idl = type->idl;
     if (registered_types.insert(t.dds_type).second) {
       fdds::TypeSupport support(new RawType(t.dds_type, bound));
       if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
@@ -179,7 +181,9 @@ struct Recorder::Impl : public fdds::DomainParticipantListener {
     auto sc = schemas.find(t.dds_type);
     if (sc == schemas.end()) sc = schemas.emplace(t.dds_type, file.add_schema(t.dds_type, "omgidl", idl)).first;
     track->channel = file.add_channel(sc->second, t.name, "cdr",
-                                      {{"dds_type", t.dds_type}, {"reliability", t.reliable ? "RELIABLE" : "BEST_EFFORT"}});
+                                      {{"dds_type", t.dds_type},
+                                       {"reliability", t.reliable ? "RELIABLE" : "BEST_EFFORT"},
+                                       {"max_serialized_size", std::to_string(bound)}});
     std::lock_guard<std::mutex> lock(mutex);  // knownTopicsMatched() reads the map from another thread
     tracks.emplace(t.name, std::move(track));
   }

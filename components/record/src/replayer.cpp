@@ -2,9 +2,10 @@
 
 #include "participant.hpp"
 #include "singularis/mcap/reader.hpp"
-#include "singularis/framework/topic_type.hpp"
+#include "singularis/record/raw_type.hpp"
 
-#include <cstring>
+#include <algorithm>
+#include <cstdlib>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -21,6 +22,7 @@
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace singularis::record {
 
@@ -36,11 +38,12 @@ std::int64_t monotonicNs() {
 }
 
 struct Out {
+  // A RawType writer under the recorded type's DDS name: it sends the recorded bytes (encapsulation
+  // and CDR payload) as they are, so any recorded type replays without its generated code, and a
+  // reader of the generated type matches it and decodes them (tests/record and tests/plugin_types
+  // check both end to end).
   fdds::DataWriter* writer = nullptr;
-  // The generated type decodes the recorded bytes and the writer encodes them again: CDR is
-  // deterministic, so the bytes sent are the bytes recorded (tests/record checks it end to end).
-  std::shared_ptr<fdds::TopicDataType> codec;
-  std::shared_ptr<void> data;
+  RawSample sample;
   bool reliable = true;
   int since_ack = 0;
   TopicCounts counts;
@@ -81,20 +84,46 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
     }
   } cleanup{participant};
   fdds::Publisher* publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  std::map<std::uint16_t, Out> outs;
-  std::set<std::string> types;
+  // The size bound of each type: as recorded (channel metadata "max_serialized_size"), else (a file
+  // of an older recorder) the largest recorded message of its channels.
+  std::map<std::string, std::uint32_t> bounds;  // by DDS type
+  std::map<std::uint16_t, std::string> type_of;  // by channel
+  bool scan = false;
   for (const auto& [id, ch] : chosen) {
     auto t = ch->metadata.find("dds_type");
     const std::string dds_type = t != ch->metadata.end() ? t->second : reader.schemas().at(ch->schema_id).name;
-    const framework::TopicType* type = nullptr;
-    for (const framework::TopicType* t : framework::builtinTopicTypes())
-      if (t->dds_name == dds_type) type = t;
-    if (type == nullptr)
-      throw std::runtime_error(o.input + ": topic '" + ch->topic + "': type '" + dds_type +
-                               "' is not a Singularis type; it cannot be replayed");
+    if (dds_type.empty()) throw std::runtime_error(o.input + ": topic '" + ch->topic + "': no DDS type name recorded");
+    type_of[id] = dds_type;
+    std::uint32_t& bound = bounds[dds_type];
+    const auto b = ch->metadata.find("max_serialized_size");
+    if (b != ch->metadata.end()) {
+      char* end = nullptr;
+      const unsigned long v = std::strtoul(b->second.c_str(), &end, 10);
+      if (end == b->second.c_str() || *end != '\0' || v < 4 || v > 0xFFFFFFFFul)
+        throw std::runtime_error(o.input + ": topic '" + ch->topic + "': channel metadata max_serialized_size '" +
+                                 b->second + "' is not a size in bytes");
+      bound = std::max(bound, static_cast<std::uint32_t>(v));
+    } else {
+      scan = true;
+    }
+  }
+  if (scan)
+    reader.for_each_message(
+        [&](const mcap::MessageView& v) {
+          auto it = type_of.find(v.message.channel_id);
+          if (it == type_of.end()) return;
+          std::uint32_t& bound = bounds[it->second];
+          bound = std::max(bound, static_cast<std::uint32_t>(v.message.data_size));
+        },
+        mcap::ReadOrder::File);
+  std::map<std::uint16_t, Out> outs;
+  std::set<std::string> types;
+  for (const auto& [id, ch] : chosen) {
+    const std::string& dds_type = type_of.at(id);
     if (types.insert(dds_type).second) {
-      fdds::TypeSupport support(type->make_support());
-      support.register_type(participant);
+      fdds::TypeSupport support(new RawType(dds_type, std::max<std::uint32_t>(bounds.at(dds_type), 4)));
+      if (support.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("Fast DDS could not register type '" + dds_type + "'");
     }
     fdds::Topic* topic = participant->create_topic(ch->topic, dds_type, fdds::TOPIC_QOS_DEFAULT);
     fdds::DataWriterQos q = publisher->get_default_datawriter_qos();
@@ -115,16 +144,12 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5000000u);
     Out out;
     out.reliable = reliable;
-    out.codec.reset(type->make_support());
-    {
-      fdds::TopicDataType* codec = out.codec.get();
-      out.data = std::shared_ptr<void>(codec->createData(), [codec](void* p) { codec->deleteData(p); });
-    }
+    out.sample.bytes.reserve(bounds.at(dds_type));
     out.writer = publisher->create_datawriter(topic, q);
     if (out.writer == nullptr) throw std::runtime_error("Fast DDS could not create a writer on '" + ch->topic + "'");
     out.counts.topic = ch->topic;
     out.counts.dds_type = dds_type;
-    outs[id] = out;
+    outs[id] = std::move(out);  // (moved: the reserved bytes stay)
   }
   // Wait for the readers, so that the first samples are not sent into the void.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_timeout);
@@ -143,7 +168,6 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
   }
 
   ReplayResult result;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload;
   std::int64_t wall0 = 0;
   std::uint64_t log0 = 0, log_last = 0;
   bool first = true;
@@ -168,14 +192,11 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
           while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
           }
         }
-        if (payload.max_size < v.message.data_size) payload.reserve(static_cast<std::uint32_t>(v.message.data_size));
-        std::memcpy(payload.data, v.message.data, v.message.data_size);
-        payload.length = static_cast<std::uint32_t>(v.message.data_size);
-        payload.pos = 0;
-        if (!it->second.codec->deserialize(&payload, it->second.data.get()))
+        if (v.message.data_size < 4)
           throw std::runtime_error(o.input + ": topic '" + it->second.counts.topic + "': message " +
-                                   std::to_string(it->second.counts.messages) + " does not decode as " +
-                                   it->second.counts.dds_type);
+                                   std::to_string(it->second.counts.messages) + " has " +
+                                   std::to_string(v.message.data_size) + " bytes, not a CDR encapsulation and payload");
+        it->second.sample.bytes.assign(v.message.data, v.message.data + v.message.data_size);
         // Flow control: Fast DDS 2.9 (Debian's build) fails a write on a full KEEP_ALL history
         // instead of blocking; never get more than 128 samples ahead of the readers (a
         // lockstep_observer reader holds 1024).
@@ -185,7 +206,7 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
               ReturnCode_t::RETCODE_OK)
             throw std::runtime_error("topic '" + it->second.counts.topic + "': the readers did not acknowledge within 30 s");
         }
-        const ReturnCode_t rc = it->second.writer->write(it->second.data.get(), fdds::HANDLE_NIL);
+        const ReturnCode_t rc = it->second.writer->write(&it->second.sample, fdds::HANDLE_NIL);
         if (rc != ReturnCode_t::RETCODE_OK)
           throw std::runtime_error("topic '" + it->second.counts.topic + "': write " +
                                    std::to_string(it->second.counts.messages) + " failed (Fast DDS return code " +

@@ -30,7 +30,4 @@ class RawType final : public eprosima::fastdds::dds::TopicDataType {
   bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* ihandle, bool force_md5) override;
 };
 
-// The bound of a Singularis type by DDS name (0 if the type is not one of ours).
-std::uint32_t maxSerializedSize(const std::string& dds_name);
-
 }  // namespace singularis::record

@@ -3,8 +3,10 @@
 // The recorder has its own participant. For every topic it records it creates one DataReader of
 // the RawType (the sample exactly as DDS delivered it), and writes each sample as an MCAP Message:
 // log time = the reception timestamp, publish time = the writer's source timestamp, the payload
-// with its encapsulation header; the channel carries the DDS type name and the schema is the
-// self-contained IDL text of the type (omgidl). Topics are found two ways: declared up front
+// with its encapsulation header; the channel carries the DDS type name and the type's size bound,
+// and the schema is the self-contained IDL text of the type (omgidl). The recorder records the
+// types of its catalog (RecorderOptions::types: a registry's types, the framework's built-in ones
+// and those of the deployment's plugins); a topic of another type is reported, not recorded. Topics are found two ways: declared up front
 // (a deployment's topics, so that the readers exist and match before the first cycle), and
 // discovered (every writer the participant discovers on a topic the filter accepts, at any time).
 //
@@ -18,6 +20,7 @@
 // waits on all of them with a WaitSet, takes every sample and writes the file.
 #pragma once
 
+#include "singularis/framework/topic_type.hpp"
 #include "singularis/mcap/types.hpp"
 
 #include <cstdint>
@@ -49,6 +52,9 @@ struct RecorderOptions {
   std::string output;  // the MCAP file
   TopicFilter filter;
   std::vector<KnownTopic> known;
+  // The types it can record: their DDS names, IDL texts and size bounds (copies of a registry's
+  // topicTypes(): framework::builtinTopicTypes() plus the plugins').
+  std::vector<framework::TopicType> types;
   mcap::Compression compression = mcap::Compression::Zstd;
   std::size_t chunk_size = 1024 * 1024;
   // Metadata records written at the start (e.g. the deployment that is recorded).
