@@ -9,7 +9,7 @@ foreach(plugin toy_plugin:singularis_test_toys not_a_plugin:singularis_test_nota
   list(GET parts 0 source)
   list(GET parts 1 target)
   add_library(${target} MODULE plugin/${source}.cpp)
-  target_link_libraries(${target} PRIVATE singularis::framework)
+  target_link_libraries(${target} PRIVATE singularis::framework singularis::robot_msgs)
   set_target_properties(${target} PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${fwtest_plugin_dir})
 endforeach()
 
@@ -17,7 +17,7 @@ find_program(FWTEST_FASTDDSGEN fastddsgen)
 
 # Runs one process of a deployment (the other side of the two-process test).
 add_executable(framework_test_host process_host.cpp)
-target_link_libraries(framework_test_host PRIVATE singularis::framework)
+target_link_libraries(framework_test_host PRIVATE singularis::framework singularis::robot_msgs)
 target_compile_definitions(framework_test_host PRIVATE FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}")
 
 add_executable(singularis_framework_tests
@@ -31,7 +31,8 @@ add_executable(singularis_framework_tests
   test_harness.cpp
   test_switch.cpp
 )
-target_link_libraries(singularis_framework_tests PRIVATE singularis::framework GTest::gtest GTest::gtest_main)
+target_link_libraries(singularis_framework_tests PRIVATE singularis::framework singularis::robot_msgs GTest::gtest
+                                                         GTest::gtest_main)
 target_compile_definitions(singularis_framework_tests PRIVATE
   FWTEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}"
@@ -45,7 +46,8 @@ gtest_discover_tests(singularis_framework_tests DISCOVERY_TIMEOUT 60 PROPERTIES 
 
 # Its own executable: it replaces operator new to count allocations inside update().
 add_executable(singularis_framework_rt_tests test_realtime.cpp)
-target_link_libraries(singularis_framework_rt_tests PRIVATE singularis::framework GTest::gtest GTest::gtest_main)
+target_link_libraries(singularis_framework_rt_tests PRIVATE singularis::framework singularis::robot_msgs GTest::gtest
+                                                            GTest::gtest_main)
 target_compile_definitions(singularis_framework_rt_tests PRIVATE
   FWTEST_PROFILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/profiles")
 gtest_discover_tests(singularis_framework_rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "singularis/framework/registry.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <stdexcept>
 #include <vector>
@@ -227,6 +228,8 @@ class Thrower final : public Component {
 };
 
 inline void registerTestComponents(ComponentRegistry& r) {
+  // Their ports use the robot application's types (the robot plugin registers them the same way).
+  singularis::robot_msgs::addTopicTypes(r);
   r.add<Plant>("test_plant", "lockstep toy plant");
   r.add<Reference>("test_reference", "constant reference");
   r.add<Controller>("test_controller", "P controller on two inputs");

@@ -1,5 +1,6 @@
 // Parameters: strict parsing, ranges, enums, required values, declaration errors.
 #include "singularis/framework/component.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,6 +5,7 @@
 // components that have nothing to do. Its own executable: it replaces the global operator new to
 // count allocations.
 #include "singularis/framework/runtime.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -110,6 +111,7 @@ double cpuSeconds() {
 
 TEST(Realtime, NoAllocationInUpdateAndNoBusyWaiting) {
   ComponentRegistry reg;
+  singularis::robot_msgs::addTopicTypes(reg);
   reg.add<ProbePlant>("probe_plant", "");
   reg.add<ProbeController>("probe_controller", "");
   ValidationResult v = validateDeploymentText(kDeployment, "/tmp/probe.xml", reg);

@@ -157,7 +157,9 @@ with tempfile.TemporaryDirectory() as tmp:
 
     elif mode == "recover":
         rec = os.path.join(tmp, "killed.mcap")
-        recorder = subprocess.Popen([exe, "record", "-o", rec, "--all", "--domain", str(domain), "--chunk-size", "64"],
+        # (standalone: the robot types come from the robot plugin, named with --plugin)
+        recorder = subprocess.Popen([exe, "record", "-o", rec, "--all", "--domain", str(domain), "--chunk-size", "64",
+                                     "--plugin", "singularis_components"],
                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         time.sleep(1.0)
         dep = subprocess.Popen([exe, "deploy", os.path.join(deploy_dir, "wrist-crossing-realtime.xml"), "--domain",

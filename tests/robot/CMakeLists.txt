@@ -2,7 +2,7 @@
 # libraries through ComponentHarness, and run as a lockstep deployment against `singularis sim`.
 add_executable(test_robot_components test_components.cpp test_deployment.cpp)
 target_link_libraries(test_robot_components PRIVATE
-  singularis::framework singularis::control singularis::plant singularis::sim GTest::gtest_main)
+  singularis::framework singularis::robot_msgs singularis::control singularis::plant singularis::sim GTest::gtest_main)
 target_compile_definitions(test_robot_components PRIVATE
   SINGULARIS_TEST_PLUGIN_DIR="${CMAKE_LIBRARY_OUTPUT_DIRECTORY}"
   SINGULARIS_TEST_DATA_DIR="${SINGULARIS_DATA_DIR}")

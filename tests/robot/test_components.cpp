@@ -13,6 +13,7 @@
 #include "singularis/msg/RegionState.h"
 #include "singularis/msg/TaskReference.h"
 #include "singularis/plant/plant.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,6 +5,7 @@
 #include "singularis/framework/runtime.hpp"
 #include "singularis/model/sensors.hpp"
 #include "singularis/msg/JointState.h"
+#include "singularis/robot_msgs/topic_types.hpp"
 #include "singularis/plant/plant.hpp"
 #include "singularis/sim/simulation.hpp"
 

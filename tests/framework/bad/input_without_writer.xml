@@ -6,7 +6,7 @@
   <plugin library="singularis_test_toys"/>
   <topic name="state" type="JointState"/>
   <topic name="cmd" type="JointTorqueCommand"/>
-  <topic name="goal" type="TrajectoryGoal"/>
+  <topic name="goal" type="TaskReference"/>
   <process name="p">
     <component type="toy_counter" name="counter">
       <trigger period="0.01"/>

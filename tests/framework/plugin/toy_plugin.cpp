@@ -1,6 +1,7 @@
 // A component library built outside components/, loaded by tests through a deployment that names
 // it (<plugin library="singularis_test_toys"/>), exactly as a user's own library would be.
 #include "singularis/framework/registry.hpp"
+#include "singularis/robot_msgs/topic_types.hpp"
 
 #include <stdexcept>
 
@@ -57,7 +58,7 @@ class Scale final : public Component {
 
  private:
   Input<msg::JointState> in_;
-  Input<msg::TrajectoryGoal> goal_;
+  Input<msg::TaskReference> goal_;
   Output<msg::JointTorqueCommand> out_;
   Parameter<double> gain_;
   EnumParameter mode_;
@@ -104,6 +105,8 @@ class Fail final : public Component {
 }  // namespace toys
 
 SINGULARIS_PLUGIN(registry) {
+  // The types of its ports: it uses the robot application's, from their library.
+  singularis::robot_msgs::addTopicTypes(registry);
   registry.add<toys::Counter>("toy_counter", "periodic joint-state source");
   registry.add<toys::Scale>("toy_scale", "scales a joint state into a torque command");
   registry.add<toys::Logger>("toy_logger", "reads commands");
