@@ -31,6 +31,10 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 set(SINGULARIS_DATA_DIR ${PROJECT_SOURCE_DIR})
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/singularis)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_BINARY_DIR}/share/singularis/deploy SYMBOLIC)
+# The framework's IDL files (Common.idl, ...), for a types library whose IDL includes them; and
+# singularis_add_idl_types, the function that builds a types library (the framework's and a plugin's).
+set(SINGULARIS_IDL_DIR ${PROJECT_SOURCE_DIR}/idl)
+include(idl/SingularisIdl.cmake)
 
 add_subdirectory(components/model)
 add_subdirectory(components/mcap)
