@@ -11,6 +11,9 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+# Installed, every binary finds the project's libraries relative to itself (bin/ and lib/ under one
+# prefix): the tree can be moved.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")
 
 option(SINGULARIS_BUILD_TESTS "Build the tests" ON)
 option(SINGULARIS_BUILD_BENCHMARKS "Build the benchmarks" ON)
@@ -46,6 +49,8 @@ add_subdirectory(components/framework)
 add_subdirectory(components/robot)
 add_subdirectory(components/record)
 add_subdirectory(tools/singularis)
+
+include(tools/cmake/install.cmake)
 
 if(SINGULARIS_BUILD_TESTS)
   enable_testing()

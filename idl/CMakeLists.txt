@@ -14,4 +14,6 @@ singularis_add_idl_types(singularis_idl
   EMBED_FUNCTION singularis::msg::detail::frameworkIdlFiles)
 target_sources(singularis_idl PRIVATE src/idl_text.cpp)
 add_library(singularis::idl ALIAS singularis_idl)
-target_include_directories(singularis_idl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(singularis_idl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                 $<INSTALL_INTERFACE:include>)
+set_target_properties(singularis_idl PROPERTIES EXPORT_NAME idl)

@@ -130,7 +130,10 @@ const ::singularis::msg::IdlFile kFiles[] = {
   endif()
 
   add_library(${target} SHARED ${sources})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${gen_root}> $<BUILD_INTERFACE:${gen_dir}>)
+  # Installed (singularis_install_idl_types), the headers go to <prefix>/include/<HEADER_PREFIX>.
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${gen_root}> $<BUILD_INTERFACE:${gen_dir}>
+                                              $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/${arg_HEADER_PREFIX}>)
+  set_target_properties(${target} PROPERTIES SINGULARIS_GENERATED_ROOT ${gen_root})
   target_link_libraries(${target} PUBLIC ${arg_LINK} fastrtps fastcdr)
   target_compile_features(${target} PUBLIC cxx_std_17)
   # eProsima's generated code, not ours: no warnings. The embedded table is ours.
@@ -139,4 +142,18 @@ const ::singularis::msg::IdlFile kFiles[] = {
     list(REMOVE_ITEM generated ${embed_source})
   endif()
   set_source_files_properties(${generated} PROPERTIES COMPILE_OPTIONS "-w")
+endfunction()
+
+# singularis_install_idl_types(<target> [EXPORT <export-set>]): installs a types library built by
+# singularis_add_idl_types, its generated headers under <prefix>/include and its library under
+# <prefix>/lib.
+function(singularis_install_idl_types target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "EXPORT" "")
+  get_target_property(gen_root ${target} SINGULARIS_GENERATED_ROOT)
+  if(arg_EXPORT)
+    install(TARGETS ${target} EXPORT ${arg_EXPORT} LIBRARY DESTINATION lib)
+  else()
+    install(TARGETS ${target} LIBRARY DESTINATION lib)
+  endif()
+  install(DIRECTORY ${gen_root}/ DESTINATION include FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 endfunction()

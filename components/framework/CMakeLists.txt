@@ -46,8 +46,10 @@ add_library(singularis_framework SHARED
   ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
 )
 add_library(singularis::framework ALIAS singularis_framework)
-target_include_directories(singularis_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(singularis_framework
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+set_target_properties(singularis_framework PROPERTIES EXPORT_NAME framework)
 target_link_libraries(singularis_framework
   PUBLIC singularis::idl fastrtps fastcdr
   PRIVATE LibXml2::LibXml2 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)

@@ -14,7 +14,9 @@ singularis_add_idl_types(singularis_robot_msgs
   LINK singularis::idl)
 add_library(singularis::robot_msgs ALIAS singularis_robot_msgs)
 target_sources(singularis_robot_msgs PRIVATE idl/topic_types.cpp)
-target_include_directories(singularis_robot_msgs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/idl/include)
+target_include_directories(singularis_robot_msgs PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/idl/include>
+                                                        $<INSTALL_INTERFACE:include>)
+set_target_properties(singularis_robot_msgs PROPERTIES EXPORT_NAME robot_msgs)
 target_link_libraries(singularis_robot_msgs PUBLIC singularis::framework)
 
 add_library(singularis_components MODULE
