@@ -134,6 +134,17 @@ elif mode == "failures":
               "configure failure not named: %r" % r.stderr)
         check("process 'main' failed" in r.stderr, "the failed process is not named: %r" % r.stderr)
         check(not os.path.exists(m), "a metrics file was written by a failed run")
+        # The same over three processes: every process reports its configure failure and exits 1;
+        # none dies of a signal (the plant once crashed building its report without a plant).
+        bad_split = os.path.join(tmp, "bad-configure-split.xml")
+        t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read())
+        t2 = t.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
+                       '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
+        check(t2 != t, "bad-configure split case does not apply")
+        open(bad_split, "w").write(t2)
+        r = run(bad_split, "--domain", str(domain))
+        check(r.returncode == 1 and "signal" not in r.stderr and "process 'plant' failed (exit status 1)" in r.stderr,
+              "configure failure over three processes: exit %d, %r" % (r.returncode, r.stderr[-1500:]))
 
         # --duration: the lockstep run stops at 1 s of simulated time.
         m = os.path.join(tmp, "short.json")

@@ -265,6 +265,7 @@ class OdePlant final : public RobotComponent {
 
  public:
   std::vector<std::pair<std::string, double>> counters() const override {
+    if (!plant_) return {};  // configure failed before the plant existed: nothing was counted
     const PlantCounters& c = plant_->counters();
     return {{"steps", static_cast<double>(c.steps)},
             {"commands_missing", static_cast<double>(missing_)},
