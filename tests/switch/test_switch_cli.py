@@ -81,7 +81,6 @@ with tempfile.TemporaryDirectory() as tmp:
     # Load a fourth controller into the running control process, then switch to it and back.
     fragment = """<component type="osc_controller" name="%s" group="controllers" state="inactive">
   <trigger inputs="model regions ref state"/>
-  <param name="urdf" value="robots/puma560.urdf"/>
   <param name="law" value="dls"/>
   <param name="transfer_time" value="0.3"/>
   <input port="model" topic="model_state" qos="rt_state"/>
@@ -97,7 +96,7 @@ with tempfile.TemporaryDirectory() as tmp:
             f.write(fragment % (name, state_topic))
         return path
     for args, needle in [([fragment_file("dls_bad", "model_state"), "--process", "control"],
-                          ["fragment:9:", "error: component 'dls_bad' port 'state': bound to topic 'model_state' "
+                          ["fragment:8:", "error: component 'dls_bad' port 'state': bound to topic 'model_state' "
                            "of type ModelState, but the port's type is JointState"]),
                          ([fragment_file("dls", "joint_state"), "--process", "control"],
                           ["component name 'dls' is already used in deployment 'controller-swap'"]),
