@@ -688,6 +688,17 @@ void expectScenarioError(const std::string& body, const std::string& needle) {
   }
 }
 
+TEST(Scenario, DevicesAreRefusedBeforeReading) {
+  for (const char* path : {"/dev/null", "/dev/zero"}) {
+    try {
+      loadScenario(path);
+      ADD_FAILURE() << path << " was accepted as a scenario";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string(path) + ": not a regular file (a scenario file was expected)");
+    }
+  }
+}
+
 TEST(Scenario, BadFilesAreRefusedWithFileLineAndField) {
   const std::string init = "<initial q='0 0.7 -2.6 0 0.8 0'/>";
   expectScenarioError(init + "\n<move position='0.5 0 0.2'/>", "bad.xml:3: <move>: missing attribute 'duration'");

@@ -605,3 +605,26 @@ TEST(Generic, AnySerialChainWithFixedJointsIsFolded) {
 
 }  // namespace
 }  // namespace singularis
+
+namespace singularis {
+namespace {
+
+// A device, a directory or an oversized file is refused by name before it is read: /dev/zero
+// would otherwise be read until memory runs out.
+TEST(Urdf, DevicesAndDirectoriesAreRefusedBeforeReading) {
+  for (const char* path : {"/dev/zero", "/dev/null", "/tmp"}) {
+    try {
+      buildModelFromUrdfFile(path);
+      ADD_FAILURE() << path << " was accepted as a URDF file";
+    } catch (const ModelError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string(path) + ": not a regular file (a URDF file was expected)");
+    }
+  }
+  EXPECT_EQ(fileRefusal(defaultUrdfPath(), 10, "a URDF file").find(defaultUrdfPath() + ": "), 0u);
+  EXPECT_NE(fileRefusal(defaultUrdfPath(), 10, "a URDF file").find("more than the 10 a URDF file may have"),
+            std::string::npos);
+  EXPECT_EQ(fileRefusal(defaultUrdfPath(), 1u << 20, "a URDF file"), "");
+}
+
+}  // namespace
+}  // namespace singularis

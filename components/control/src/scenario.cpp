@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <dirent.h>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -162,6 +163,8 @@ Scenario loadScenario(const std::string& name_or_path) {
     }
     path = scenarioDirectory() + "/" + name_or_path + ".xml";
   }
+  // A device (/dev/zero, /dev/null), a directory or a huge file is refused before it is read.
+  if (const std::string no = fileRefusal(path, 1u << 20, "a scenario file"); !no.empty()) throw ScenarioError(no);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open scenario file");
   std::stringstream ss;

@@ -693,16 +693,15 @@ ValidationResult validateDeploymentText(const std::string& text, const std::stri
 
 ValidationResult validateDeployment(const std::string& path, ComponentRegistry& registry,
                                     const ValidateOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text, why;
+  if (!detail::readConfigFile(path, detail::kMaxConfigFileBytes, text, why)) {
     ValidationResult r;
     r.deployment.file = path;
-    r.diagnostics.error({path, 0, 0}, "", "", "cannot read the deployment file");
+    r.diagnostics.error({path, 0, 0}, "", "",
+                        why == "cannot be read" ? "cannot read the deployment file" : "the deployment file " + why);
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return validateDeploymentText(ss.str(), path, registry, options);
+  return validateDeploymentText(text, path, registry, options);
 }
 
 }  // namespace singularis::framework

@@ -217,15 +217,13 @@ bool QosProfiles::load(const std::string& path, const std::string& display, cons
   const std::string abs = absolutePath(path);
   if (std::find(loaded_.begin(), loaded_.end(), abs) != loaded_.end()) return true;
 
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    diag.error(from, "", "", "QoS profile file '" + display + "' cannot be read (resolved to " + path + ")");
+  std::string text, why;
+  if (!detail::readConfigFile(path, detail::kMaxConfigFileBytes, text, why)) {
+    diag.error(from, "", "", "QoS profile file '" + display + "' " + why + " (resolved to " + path + ")");
     return false;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
   detail::XmlDocument doc;
-  if (!doc.parse(ss.str(), display, diag)) return false;
+  if (!doc.parse(text, display, diag)) return false;
 
   // Index the profiles: <dds><profiles>...</profiles></dds> or <profiles> at the root.
   const xmlNode* root = doc.root();

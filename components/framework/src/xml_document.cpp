@@ -6,6 +6,10 @@
 
 #include <cctype>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
 
 namespace singularis::framework::detail {
 namespace {
@@ -257,6 +261,33 @@ std::vector<const xmlNode*> children(const xmlNode* element, const char* name) {
     if (name == nullptr || isElement(n, name)) out.push_back(n);
   }
   return out;
+}
+
+bool readConfigFile(const std::string& path, std::size_t max_bytes, std::string& text, std::string& why) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) {
+    why = "cannot be read";
+    return false;
+  }
+  if (!std::filesystem::is_regular_file(status)) {
+    why = "is not a regular file";
+    return false;
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > max_bytes) {
+    why = "has " + std::to_string(size) + " bytes, more than the " + std::to_string(max_bytes) + " allowed";
+    return false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    why = "cannot be read";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  text = ss.str();
+  return true;
 }
 
 }  // namespace singularis::framework::detail

@@ -54,4 +54,11 @@ bool hasAttribute(const xmlNode* element, const char* name);
 std::vector<const xmlNode*> children(const xmlNode* element, const char* name = nullptr);
 bool isElement(const xmlNode* node, const char* name);
 
+// Reads a configuration file whole: a regular file of at most `max_bytes` (a device such as
+// /dev/zero, a directory or an oversized file is refused before anything is read). On failure
+// returns false and says why ("cannot be read", "is not a regular file", "has N bytes, more than
+// the M a ... may have").
+bool readConfigFile(const std::string& path, std::size_t max_bytes, std::string& text, std::string& why);
+inline constexpr std::size_t kMaxConfigFileBytes = 4u << 20;  // deployment and profile files
+
 }  // namespace singularis::framework::detail

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -251,7 +252,20 @@ Model buildModelFromUrdfString(const std::string& xml, const std::string& src) {
   return model;
 }
 
+std::string fileRefusal(const std::string& path, std::uintmax_t max_bytes, const char* what) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return {};  // opening it says so
+  if (!std::filesystem::is_regular_file(path, ec)) return path + ": not a regular file (" + what + " was expected)";
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    return path + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(max_bytes) + " " + what +
+           " may have";
+  return {};
+}
+
 Model buildModelFromUrdfFile(const std::string& path) {
+  // A device (/dev/zero), a directory or a huge file is refused before it is read.
+  if (const std::string no = fileRefusal(path, 32u << 20, "a URDF file"); !no.empty()) throw ModelError(no);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ": cannot open URDF file");
   std::stringstream ss;

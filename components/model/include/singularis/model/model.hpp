@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include <stdexcept>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,11 @@ struct Model {
 // Supported joint types: revolute, continuous, fixed. Throws ModelError.
 Model buildModelFromUrdfFile(const std::string& path);
 Model buildModelFromUrdfString(const std::string& xml, const std::string& source_name = "<string>");
+
+// Why `path` must not be read as a configuration file of at most `max_bytes` (`what`: "a URDF
+// file"): not a regular file (a device such as /dev/zero, a directory) or too large; empty when it
+// may be read (or does not exist: opening it says so).
+std::string fileRefusal(const std::string& path, std::uintmax_t max_bytes, const char* what);
 
 // The directory of the shipped data (it holds deploy/: robots, scenarios, profiles, schema,
 // deployments): $SINGULARIS_DATA_DIR if set, else share/singularis beside the bin/ or lib/ that holds
