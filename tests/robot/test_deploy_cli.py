@@ -146,6 +146,19 @@ elif mode == "failures":
         check(r.returncode == 1 and "signal" not in r.stderr and "process 'plant' failed (exit status 1)" in r.stderr,
               "configure failure over three processes: exit %d, %r" % (r.returncode, r.stderr[-1500:]))
 
+        # An output that is a directory, or in a directory that does not exist: refused before
+        # anything starts (exit 2, the option and the path named), and the directory is left alone.
+        adir = os.path.join(tmp, "a-directory")
+        os.mkdir(adir)
+        for option in ("--metrics", "--record"):
+            r = run(good, "--domain", str(domain), option, adir)
+            check(r.returncode == 2 and "%s %s: is a directory; expected the name of a file to write" % (option, adir)
+                  in r.stderr and "ended" not in r.stderr and os.path.isdir(adir),
+                  "%s DIR: exit %d, %r" % (option, r.returncode, r.stderr[-800:]))
+        r = run(good, "--domain", str(domain), "--metrics", "/no/such/dir/m.json")
+        check(r.returncode == 2 and "--metrics /no/such/dir/m.json: the directory /no/such/dir does not exist" in r.stderr
+              and "ended" not in r.stderr, "--metrics in a missing directory: exit %d, %r" % (r.returncode, r.stderr[-800:]))
+
         # --duration: the lockstep run stops at 1 s of simulated time.
         m = os.path.join(tmp, "short.json")
         r = run(good, "--domain", str(domain), "--duration", "1", "--metrics", m)

@@ -28,9 +28,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -160,7 +165,8 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   fw::Supervisor supervisor(so);
   std::string result_file;
   if (results.size() == 1) result_file = o.metrics ? *o.metrics : supervisor.directory() + "/result.json";
-  if (o.metrics) std::remove(o.metrics->c_str());  // a failed run must not leave an old file behind
+  // A failed run must not leave an old file behind (checkOutputPath: it is a regular file, if any).
+  if (o.metrics) std::remove(o.metrics->c_str());
   const int domain = o.domain ? *o.domain : deployment.domain;
 
   // The recorder first: every writer of the deployment then waits for its reader (extra_readers),
@@ -224,6 +230,23 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
     }
   }
   return status;
+}
+
+// An output file named on the command line (--metrics, --record): checked before anything starts,
+// so that a run is not made for a file it cannot write, and an existing directory or device is
+// never removed or overwritten.
+void checkOutputPath(const std::string& option, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(path, ec);
+  if (fs::exists(st) && !fs::is_regular_file(st))
+    throw UsageError(option + " " + path + ": " + (fs::is_directory(st) ? "is a directory" : "is not a regular file") +
+                     "; expected the name of a file to write");
+  const fs::path dir = fs::absolute(path, ec).parent_path();
+  if (!fs::is_directory(dir, ec))
+    throw UsageError(option + " " + path + ": the directory " + dir.string() + " does not exist");
+  if (access(dir.c_str(), W_OK) != 0)
+    throw UsageError(option + " " + path + ": cannot write in " + dir.string() + " (" + std::strerror(errno) + ")");
 }
 
 void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options& o) {
@@ -300,7 +323,9 @@ int runDeployCommand(int argc, char** argv) {
       throw UsageError(std::string("--set ") + e.what());
     }
   }
+  if (o.record) checkOutputPath("--record", *o.record);
   if (o.metrics) {
+    checkOutputPath("--metrics", *o.metrics);
     const std::vector<fw::ParameterRef> results = resultFiles(deployment, registry, o.process.value_or(""));
     checkResultFile(results, o);
     if (o.process) setParameter(deployment, registry, results.front(), *o.metrics);
