@@ -22,6 +22,7 @@ target_compile_definitions(framework_test_host PRIVATE FWTEST_PLUGIN_DIR="${fwte
 
 add_executable(singularis_framework_tests
   test_parameters.cpp
+  test_atomic_file.cpp
   test_stats.cpp
   test_idl.cpp
   test_qos.cpp

@@ -95,8 +95,14 @@ TEST(Supervisor, CleanRunEndsEveryProcessAndMergesTheirReports) {
       EXPECT_TRUE(p.has_report) << p.name << ": " << p.reason;
     }
     EXPECT_EQ(r.find("source")->reason, "process 'source' component 'counter' has finished");
-    EXPECT_EQ(r.find("sink")->reason, "process 'source' stopped");
-    EXPECT_EQ(r.find("failer")->reason, "process 'source' stopped");
+    // Each of the others ends on hearing that a peer has stopped: the source, or (when its news
+    // came first) the other follower, which had stopped on the source's.
+    const auto heardAPeer = [&](const char* self, const char* other) {
+      const std::string& why = r.find(self)->reason;
+      return why == "process 'source' stopped" || why == std::string("process '") + other + "' stopped";
+    };
+    EXPECT_TRUE(heardAPeer("sink", "failer")) << r.find("sink")->reason;
+    EXPECT_TRUE(heardAPeer("failer", "sink")) << r.find("failer")->reason;
     // The reports of the three processes, merged: every component once, with its process.
     ASSERT_EQ(r.components.size(), 4u);
     const ComponentReport* counter = component(r, "counter");
@@ -113,10 +119,9 @@ TEST(Supervisor, CleanRunEndsEveryProcessAndMergesTheirReports) {
     EXPECT_LE(scale->cycles, 150u);
     EXPECT_EQ(component(r, "logger")->process, "sink");
     EXPECT_EQ(component(r, "fail")->process, "failer");
-    EXPECT_EQ(r.formatReasons(),
-              "  source: process 'source' component 'counter' has finished\n"
-              "  sink: process 'source' stopped\n"
-              "  failer: process 'source' stopped\n");
+    EXPECT_EQ(r.formatReasons(), "  source: process 'source' component 'counter' has finished\n"
+                                 "  sink: " + r.find("sink")->reason + "\n"
+                                 "  failer: " + r.find("failer")->reason + "\n");
     // result() has removed the report files.
     for (const char* p : {"source", "sink", "failer"}) EXPECT_FALSE(std::filesystem::exists(s.reportFile(p)));
   }

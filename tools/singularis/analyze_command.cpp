@@ -3,6 +3,7 @@
 // (which tools/plot_figures.py draws). The messages are decoded with the generated types; a cycle
 // is the plant's true joint state, the command applied, the reference and the regions of one
 // cycle index, as the live `metrics` component sees them (the same code: robot/cycle_sample.hpp).
+#include "singularis/framework/atomic_file.hpp"
 #include "args.hpp"
 #include "commands.hpp"
 
@@ -46,13 +47,11 @@ struct Cycle {
 };
 
 void writeAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw UsageError("cannot write '" + path + "'");
+  try {
+    framework::writeFileAtomically(path, text);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw UsageError("cannot write '" + path + "'");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "report.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/sim/simulation.hpp"
 
 #include <nlohmann/json.hpp>
@@ -17,16 +18,13 @@
 namespace singularis::cli {
 namespace {
 
-// Writes `text` to `path` through a temporary file, so a failed run leaves no partial file.
+// Writes `text` to `path` whole or not at all (no partial or temporary file is left).
 void writeFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw UsageError("cannot write '" + path + "'");
-    out << text;
-    if (!out) throw UsageError("cannot write '" + path + "'");
+  try {
+    framework::writeFileAtomically(path, text);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw UsageError("cannot write '" + path + "'");
 }
 
 std::vector<std::string> regionNames(const Scenario& sc) {

@@ -1,5 +1,7 @@
 #include "singularis/framework/supervisor.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <csignal>
@@ -93,19 +95,7 @@ void writeProcessReport(const std::string& path, const std::vector<ComponentRepo
   j["reason"] = reason;
   j["components"] = nlohmann::json::array();
   for (const ComponentReport& r : report) j["components"].push_back(toJson(r));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump() << "\n";
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write the report '" + path + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write the report '" + path + "'");
-  }
+  writeFileAtomically(path, j.dump() + "\n");
 }
 
 ProcessReport readProcessReport(const std::string& path) {

@@ -15,6 +15,7 @@
 // deployment's switch replies on `switches`): see singularis/robot/switch_figures.hpp, shared with
 // `singularis analyze`; the per-cycle sample and the gap filling are singularis/robot/cycle_sample.hpp.
 
+#include "singularis/framework/atomic_file.hpp"
 #include "conversions.hpp"
 #include "robot_component.hpp"
 
@@ -147,14 +148,7 @@ class MetricsRecorder final : public RobotComponent {
       std::cerr << "singularis: metrics '" << context().name << "': " << switches_.repliesDropped()
                 << " switch replies beyond the first " << SwitchFigures::maxReplies() << " not recorded\n";
     if (file_->empty()) return;
-    const std::string tmp = *file_ + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << switches_.appendTo(metricsToJson(*metrics_), audit_in_.bound()) << "\n";
-      if (!out) throw std::runtime_error("cannot write the metrics to '" + *file_ + "'");
-    }
-    if (std::rename(tmp.c_str(), file_->c_str()) != 0)
-      throw std::runtime_error("cannot write the metrics to '" + *file_ + "'");
+    writeFileAtomically(*file_, switches_.appendTo(metricsToJson(*metrics_), audit_in_.bound()) + "\n");
   }
 
  private:
