@@ -139,7 +139,13 @@ with tempfile.TemporaryDirectory() as tmp:
             # is what bench_switch measures against one period); that command may then reach the
             # plant late (`effective_cycle` above `command_cycle`): transport lateness, counted in
             # the plant's commands_late, not the switch's.
-            check(x["requested_cycle"] is not None and x["command_cycle"] - x["requested_cycle"] <= 3,
+            # When the observer lost the audit samples next to the switch (torque_jump_ratio null,
+            # below), the plant-side switch step it sees is the first audit it got, which can be
+            # more than the 3 cycles after the reply's effective cycle that pair them: the reply is
+            # then unpaired (requested_cycle null). Seen once in a CI run; every switch with its
+            # audit complete must have its reply and the bound.
+            audit_lost = x["torque_jump_ratio"] is None
+            check(audit_lost or (x["requested_cycle"] is not None and x["command_cycle"] - x["requested_cycle"] <= 3),
                   "latency of %r" % x)
             # A command that came late at the switch step or the one before (realtime on a loaded
             # VM) makes that step keep the previous one, and the jump then spans that many more
@@ -151,6 +157,8 @@ with tempfile.TemporaryDirectory() as tmp:
             bound = 2.0 * (1 + (x.get("late_steps_at_switch") or 0))
             check(x["torque_jump_ratio"] is None or x["torque_jump_ratio"] <= bound, "torque jump of %r" % x)
         check(any(x["torque_jump_ratio"] is not None for x in s), "no switch with a defined torque jump ratio: %r" % s)
+        check(sum(x["requested_cycle"] is not None for x in s) >= len(s) - 1,
+              "more than one switch without its reply: %r" % s)
         check(j.get("cycles_with_two_commands") == 0, "two commands in a cycle: %r" % j.get("cycles_with_two_commands"))
         check(isinstance(j.get("cycles_without_command"), int), "cycles_without_command: %r" % j.get("cycles_without_command"))
     else:
