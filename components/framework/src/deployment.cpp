@@ -371,18 +371,17 @@ class Checker {
   }
 
   // A deployment-wide parameter: its first explicit value (the deployment's own, else the first
-  // component that sets it) and the names of the components that declare it.
+  // component that sets it).
   struct WideValue {
     std::string value;
     SourceLocation where;
-    std::string who;           // "the deployment" or "component 'NAME'"
-    bool from_deployment = false;
-    bool declared = false;     // some component declares it deployment-wide
+    std::string who;                       // "the deployment" or "component 'NAME'"
+    const ParamSetting* setting = nullptr;  // the <param> under <deployment>; null: a component's
   };
 
   void readDeploymentParameters() {
     for (const ParamSetting& s : d_.params) {
-      auto [it, fresh] = wide_.emplace(s.name, WideValue{s.value, s.value_where, "the deployment", true, false});
+      auto [it, fresh] = wide_.emplace(s.name, WideValue{s.value, s.value_where, "the deployment", &s});
       if (!fresh) diag_.parameterError(s.where, "", s.name, "set twice under <deployment> (first at " + it->second.where.str() + ")");
     }
   }
@@ -411,36 +410,30 @@ class Checker {
       auto it = wide_.find(p->name());
       if (own != nullptr) {
         if (it == wide_.end()) {
-          wide_.emplace(p->name(), WideValue{own->value, own->value_where, "component '" + c.name + "'", false, true});
+          wide_.emplace(p->name(), WideValue{own->value, own->value_where, "component '" + c.name + "'", nullptr});
         } else if (!sameValue(*p, own->value, it->second.value)) {
           diag_.parameterError(own->value_where, c.name, p->name(),
                                "'" + own->value + "' disagrees with '" + it->second.value + "' set by " + it->second.who +
                                    " at " + it->second.where.str() +
                                    ": a deployment-wide parameter has one value; set it once under <deployment>");
         }
-        if (it != wide_.end()) it->second.declared = true;
         continue;
       }
-      if (it == wide_.end()) continue;
-      it->second.declared = true;
-      if (!it->second.from_deployment) continue;
+      if (it == wide_.end() || it->second.setting == nullptr) continue;
       std::string why;
       if (!p->set(it->second.value, why)) {
         diag_.parameterError(it->second.where, c.name, p->name(), std::string(toString(p->kind())) + " value " + why);
         continue;
       }
-      const ParamSetting* dep = nullptr;
-      for (const ParamSetting& s : d_.params)
-        if (s.name == p->name()) dep = &s;
-      c.params.push_back(*dep);
+      c.params.push_back(*it->second.setting);
     }
   }
 
   void checkDeploymentParametersUsed() {
     for (const ParamSetting& s : d_.params) {
       const auto it = wide_.find(s.name);
-      if (it == wide_.end() || !it->second.from_deployment || it->second.declared) continue;
-      if (it->second.where.str() != s.value_where.str()) continue;  // a repeated setting, reported already
+      // (A repeated setting is reported already; a name some component declares is used.)
+      if (it == wide_.end() || it->second.setting != &s || wide_declared_.count(s.name) > 0) continue;
       const std::set<std::string>& names = wide_declared_;
       diag_.parameterError(s.where, "", s.name,
                            "no component of the deployment declares a deployment-wide parameter '" + s.name + "'" +
