@@ -166,7 +166,7 @@ TEST(Supervisor, AComponentThatFailsFailsItsProcessAndIsNamed) {
   EXPECT_TRUE(exitedWith(r.find("failer")->wait_status, 1));
   EXPECT_EQ(component(r, "fail")->state, LifecycleState::kError);
   // The others stopped, each with its report: cleanly (SIGTERM, or a peer stopped), or first on
-  // hearing of the failure over DDS (exit 1, their reason names it).
+  // hearing of the failure over DDS (exit 1, their reason names it: a follower, not a failure).
   for (const char* p : {"source", "sink"}) {
     const ProcessOutcome& o = *r.find(p);
     EXPECT_TRUE(o.has_report) << p;
@@ -175,7 +175,11 @@ TEST(Supervisor, AComponentThatFailsFailsItsProcessAndIsNamed) {
     } else {
       EXPECT_TRUE(exitedWith(o.wait_status, 1)) << p << ": " << describeExit(o.wait_status);
       EXPECT_EQ(o.reason.rfind("process 'failer' failed", 0), 0u) << p << ": " << o.reason;
-      EXPECT_TRUE(has("process '" + std::string(p) + "' failed (exit status 1)")) << failures(r);
+      // A follower is a failure of its own only when it ended before the failer did, and then
+      // its failure names the failer.
+      for (const std::string& f : r.failures)
+        if (f.rfind("process '" + std::string(p) + "'", 0) == 0)
+          EXPECT_NE(f.find(": process 'failer' failed"), std::string::npos) << failures(r);
     }
   }
 }

@@ -32,12 +32,14 @@
 
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -91,6 +93,29 @@ std::optional<std::string> readText(const std::string& path) {
 
 // ---- one process ----
 
+// Runtime::stop() bounded by the deployment's stop_timeout: a process whose stop does not return
+// in time (a component's cleanup, a DDS entity that will not go) says so and exits with a failure
+// at once, without its report (the supervisor names it from the exit status and the message).
+void stopWithin(fw::Runtime& runtime, const std::string& process, double timeout) {
+  std::mutex m;
+  std::condition_variable cv;
+  bool done = false;
+  std::thread watchdog([&] {
+    std::unique_lock<std::mutex> lock(m);
+    if (cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return done; })) return;
+    std::cerr << "singularis deploy: process '" << process << "' did not stop within " << timeout
+              << " s (the deployment's stop_timeout): exiting without cleanup\n";
+    std::_Exit(1);
+  });
+  runtime.stop();
+  {
+    std::lock_guard<std::mutex> lock(m);
+    done = true;
+  }
+  cv.notify_one();
+  watchdog.join();
+}
+
 int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& registry, const Options& o) {
   const std::string& name = *o.process;
   fw::RuntimeOptions ro;
@@ -116,6 +141,9 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
     }
     const fw::Runtime::WaitResult r = runtime.wait(0.05);
     if (r == fw::Runtime::WaitResult::kTimeout) continue;
+    // A stop asked for (the supervisor's SIGTERM, sent because of what wait() then also found)
+    // comes first: the failure is whoever's the supervisor names, not this process's.
+    if (g_signal != 0) continue;
     reason = runtime.waitReason();
     if (r == fw::Runtime::WaitResult::kError || r == fw::Runtime::WaitResult::kPeerFailed) status = 1;
     // Lockstep: let the cycles in flight complete (an observer's last one) before stopping.
@@ -125,7 +153,7 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
       runtime.settle(0.1, 2.0);
     break;
   }
-  runtime.stop();
+  stopWithin(runtime, name, deployment.stop_timeout);
   const std::vector<fw::ComponentReport> report = runtime.report();
   for (const fw::ComponentReport& r : report)
     if (r.state == fw::LifecycleState::kError) {
@@ -160,6 +188,9 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   // file of the private directory), set in the child that hosts that component.
   const std::vector<fw::ParameterRef> results = resultFiles(deployment, registry);
   fw::SupervisorOptions so;
+  // A child gives up stopping after the deployment's stop_timeout by itself (stopWithin); the
+  // supervisor kills one that did not even manage that.
+  so.stop_timeout = deployment.stop_timeout + 5.0;
   so.cancelled = [] { return g_signal != 0; };
   installSignalHandlers();
   fw::Supervisor supervisor(so);

@@ -82,6 +82,11 @@ std::vector<std::string> splitWords(const std::string& s) {
   return out;
 }
 
+// The framework's own topics between the processes (runtime/barrier.cpp).
+bool isReservedTopic(const std::string& name) {
+  return name == "singularis/processes" || name == "singularis/heartbeat";
+}
+
 std::string joinNames(const std::vector<std::string>& names, const char* none = "(none)") {
   if (names.empty()) return none;
   std::string s;
@@ -103,6 +108,8 @@ void readModel(const XmlDocument& doc, Deployment& d) {
   if (has) d.duration = toDouble(duration);
   const std::string match = detail::attribute(root, "match_timeout", &has);
   if (has) d.match_timeout = toDouble(match);
+  const std::string stop = detail::attribute(root, "stop_timeout", &has);
+  if (has) d.stop_timeout = toDouble(stop);
 
   for (const xmlNode* e : detail::children(root, "profiles")) {
     ProfileFileSpec f;
@@ -129,6 +136,11 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     t.external = external == "true" || external == "1";
     t.where = doc.where(e);
     d.topics.push_back(std::move(t));
+  }
+  for (const xmlNode* e : detail::children(root, "liveliness")) {
+    const std::string lease = detail::attribute(e, "lease", &has);
+    if (has) d.liveliness.lease = toDouble(lease);
+    d.liveliness.where = doc.where(e, "lease");
   }
   for (const xmlNode* e : detail::children(root, "status")) {
     d.status.enabled = true;
@@ -225,6 +237,7 @@ class Checker {
     readDeploymentParameters();
     checkTopics();
     checkStatus();
+    checkLiveliness();
     checkProcesses();
     checkSwitchGroups();
     for (ProcessSpec& p : d_.processes)
@@ -263,8 +276,8 @@ class Checker {
       if (!fresh)
         diag_.error(t.where, "", "",
                     "topic '" + t.name + "' declared twice (first at " + it->second->where.str() + ")");
-      if (t.name == "singularis/processes")
-        diag_.error(t.where, "", "", "topic name 'singularis/processes' is reserved for the framework");
+      if (isReservedTopic(t.name))
+        diag_.error(t.where, "", "", "topic name '" + t.name + "' is reserved for the framework");
       if (registry_.findTopicType(t.type) == nullptr)
         diag_.error(t.where, "", "",
                     "topic '" + t.name + "': unknown type '" + t.type +
@@ -272,10 +285,19 @@ class Checker {
     }
   }
 
+  // A heartbeat every lease/5 faster than 1 ms would load the processes for nothing, and no host
+  // schedules a normal thread reliably below that.
+  void checkLiveliness() {
+    if (d_.liveliness.lease && *d_.liveliness.lease < 0.005)
+      diag_.error(d_.liveliness.where, "", "",
+                  "liveliness lease " + std::to_string(*d_.liveliness.lease) +
+                      " s is below the smallest lease of 0.005 s (a heartbeat every lease/5)");
+  }
+
   void checkStatus() {
     if (!d_.status.enabled) return;
-    if (d_.status.topic == "singularis/processes")
-      diag_.error(d_.status.where, "", "", "topic name 'singularis/processes' is reserved for the framework");
+    if (isReservedTopic(d_.status.topic))
+      diag_.error(d_.status.where, "", "", "topic name '" + d_.status.topic + "' is reserved for the framework");
     if (d_.status.qos.empty()) return;
     checkProfile(d_.status.qos, QosProfiles::Kind::kWriter, d_.status.where, "", "");
     if (d_.findTopic(d_.status.topic) != nullptr)

@@ -8,6 +8,8 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
 #include <limits.h>
 #include <stdlib.h>
 
@@ -35,6 +37,19 @@ DdsParticipant::DdsParticipant(int domain, const ParticipantOptions& o) : contex
     disc.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(2, 0);
   }
   if (!o.name.empty()) q.name(o.name.c_str());
+  if (o.udp_only) {
+    using eprosima::fastdds::rtps::TransportDescriptorInterface;
+    auto& t = q.transport();
+    std::vector<std::shared_ptr<TransportDescriptorInterface>> udp;
+    if (!t.use_builtin_transports)
+      for (const auto& d : t.user_transports)
+        if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(d) ||
+            std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv6TransportDescriptor>(d))
+          udp.push_back(d);
+    if (udp.empty()) udp.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    t.use_builtin_transports = false;
+    t.user_transports = std::move(udp);
+  }
   participant_ = o.listener != nullptr
                      ? factory->create_participant(static_cast<fdds::DomainId_t>(domain), q, o.listener,
                                                    fdds::StatusMask::none())

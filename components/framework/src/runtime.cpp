@@ -28,12 +28,15 @@ struct Runtime::Impl {
   rt::DdsEntities dds{ctx};
   rt::SwitchCoordinator switches{ctx, instances};
   rt::Executor executor{ctx, instances};
-  rt::ProcessBarrier barrier{ctx, dds};
+  rt::ProcessBarrier barrier{ctx};
   rt::StatusPublisher status{ctx, dds, instances};
   rt::Loader loader{ctx, instances, dds, switches, executor};
   rt::ControlService service{ctx, dds, switches, loader};
   bool started = false;
   std::string wait_reason;
+  // Why this process stops, when wait() found a failure (its own or a peer's): stop() tells the
+  // other processes (PROCESS_FAILED with it) rather than announcing a clean stop.
+  std::string failure;
   // Stall detection (lockstep), by wait().
   std::uint64_t stall_last_activity = 0;
   std::chrono::steady_clock::time_point stall_last_change{};
@@ -141,7 +144,10 @@ void Runtime::stop() {
   m.status.stop();
   m.switches.finishDeactivations();  // an outgoing member whose onDeactivate was still due
   for (auto& in : m.instances) in->end_state = in->state.load();
-  m.barrier.publish(msg::PROCESS_STOPPING, m.executor.epoch(), "");
+  if (m.failure.empty())
+    m.barrier.publish(msg::PROCESS_STOPPING, m.executor.epoch(), "");
+  else
+    m.barrier.publish(msg::PROCESS_FAILED, m.executor.epoch(), m.failure);
   m.status.publish();
   m.shutdownComponents();
   m.status.release();
@@ -159,6 +165,7 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
       const LifecycleState s = in->state.load();
       if (s == LifecycleState::kError) {
         impl_->wait_reason = rt::who(impl_->ctx, *in) + " is in error: " + in->lastError();
+        impl_->failure = impl_->wait_reason;
         return WaitResult::kError;
       }
       if (s == LifecycleState::kFinished && !any_finished) {
@@ -167,7 +174,10 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
       }
     }
     if (any_finished) return WaitResult::kFinished;
-    if (const auto peer = impl_->barrier.poll(impl_->wait_reason)) return *peer;
+    if (const auto peer = impl_->barrier.poll(impl_->wait_reason)) {
+      if (*peer != WaitResult::kPeerStopped) impl_->failure = impl_->wait_reason;
+      return *peer;
+    }
     const double stall = impl_->ctx.opt.stall_timeout >= 0.0
                              ? impl_->ctx.opt.stall_timeout
                              : (impl_->ctx.d.time_mode == TimeMode::kLockstep ? 30.0 : 0.0);
@@ -185,6 +195,7 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
         impl_->wait_reason = "process '" + impl_->ctx.process->name + "' is stalled: no component ran a cycle for " +
                              std::to_string(stall) + " s (last cycles: " + cycles +
                              "); in lockstep a cycle needs every input of its trigger, the plant a command";
+        impl_->failure = impl_->wait_reason;
         return WaitResult::kError;
       }
     }

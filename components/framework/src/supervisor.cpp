@@ -6,6 +6,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -157,7 +158,23 @@ void Supervisor::stopAll(Clock::time_point now) {
   if (stopping_) return;
   stopping_ = true;
   stop_sent_ = now;
-  for (const Child& c : children_) c.process.signal(SIGTERM);
+  // SIGCONT after SIGTERM (as systemd does): a stopped child (SIGSTOP, a debugger) receives the
+  // SIGTERM and stops cleanly, instead of waiting for the stop timeout's SIGKILL.
+  for (const Child& c : children_) {
+    c.process.signal(SIGTERM);
+    c.process.signal(SIGCONT);
+  }
+}
+
+// The reason a child's report gives, if it wrote one ("" otherwise).
+std::string Supervisor::reportedReason(const std::string& name) const {
+  std::ifstream probe(reportFile(name));
+  if (!probe) return "";
+  try {
+    return readProcessReport(reportFile(name)).reason;
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 void Supervisor::requestStop() {
@@ -173,15 +190,31 @@ void Supervisor::fail(const std::string& name, const std::string& why) {
 Supervisor::WaitResult Supervisor::wait(double timeout_s) {
   const Clock::time_point start = Clock::now();
   while (true) {
+    // The children that ended since the last look; those whose own reason is about themselves
+    // (or who left none) first, so that a follower that ended in the same pass as the process it
+    // follows is seen after it.
+    std::vector<std::pair<Child*, std::string>> ended;
     for (Child& c : children_) {
       if (!c.process.running() || c.process.poll()) continue;
       const Clock::time_point now = Clock::now();
       if (!any_ended_) first_end_ = now;
       any_ended_ = true;
-      if (!c.process.succeeded() && !c.killed) {
-        failures_.push_back("process '" + c.name + "' failed (" + describeExit(c.process.waitStatus()) + ")");
-        stopAll(now);
-      }
+      if (!c.process.succeeded() && !c.killed) ended.emplace_back(&c, reportedReason(c.name));
+    }
+    const auto aboutAnother = [](const Child& c, const std::string& why) {
+      return why.rfind("process '", 0) == 0 && why.rfind("process '" + c.name + "'", 0) != 0;
+    };
+    std::stable_sort(ended.begin(), ended.end(), [&](const auto& a, const auto& b) {
+      return !aboutAnother(*a.first, a.second) && aboutAnother(*b.first, b.second);
+    });
+    for (const auto& [c, why] : ended) {
+      // A process that stopped because another one failed (its supervision found it, and its
+      // report says so) is not a second failure once that one is known; before, it is the news
+      // and its reason names the culprit.
+      if (failures_.empty() || !aboutAnother(*c, why))
+        failures_.push_back("process '" + c->name + "' failed (" + describeExit(c->process.waitStatus()) + ")" +
+                            (why.empty() ? std::string() : ": " + why));
+      stopAll(Clock::now());
     }
     if (!anyRunning()) return WaitResult::kEnded;
     const Clock::time_point now = Clock::now();

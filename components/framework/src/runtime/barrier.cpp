@@ -16,40 +16,59 @@ namespace singularis::framework::rt {
 
 namespace {
 constexpr const char* kProcessTopic = "singularis/processes";
+constexpr const char* kHeartbeatTopic = "singularis/heartbeat";
+
+std::string milliseconds(std::int64_t ns) { return std::to_string((ns + 500000) / 1000000) + " ms"; }
 }  // namespace
 
 void ProcessBarrier::create() {
   if (ctx_.d.processes.size() < 2) return;
-  fdds::Topic* topic = dds_.topic(kProcessTopic, TopicTraits<msg::ProcessState>::type());
-  // Framework-internal and not on the real-time path, so its QoS is fixed here: every process's
-  // latest state reaches every other process whenever it joins (reliable, transient-local).
-  fdds::DataWriterQos wq = dds_.publisher()->get_default_datawriter_qos();
+  // Framework-internal and not on the real-time path, so the QoS is fixed here. States: every
+  // process's latest state reaches every other process whenever it joins (reliable,
+  // transient-local). Heartbeats: only the newest matters, a lost one is never repeated.
+  ParticipantOptions po;
+  po.name = "singularis/" + ctx_.d.name + "/" + ctx_.process->name + "/supervision";
+  po.profile = ctx_.process->participant_profile;
+  po.udp_only = true;
+  po.context = ctx_.process->where.str() + ": " + ctx_.name();
+  try {
+    participant_ = std::make_unique<DdsParticipant>(ctx_.domain, po);
+  } catch (const DdsSetupError& e) {
+    throw RuntimeError(std::string(e.what()) + " (the supervision participant)");
+  }
+  fdds::Topic* topic = participant_->topic(kProcessTopic, TopicTraits<msg::ProcessState>::type());
+  fdds::Topic* beats = participant_->topic(kHeartbeatTopic, TopicTraits<msg::ProcessState>::type());
+  fdds::DataWriterQos wq = participant_->publisher()->get_default_datawriter_qos();
   wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   wq.history().depth = 1;
   wq.data_sharing().off();
-  // A peer that dies without saying so (kill -9, a lost host) is noticed within a second.
-  wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  wq.liveliness().lease_duration = eprosima::fastrtps::Duration_t(1, 0);
-  wq.liveliness().announcement_period = eprosima::fastrtps::Duration_t(0, 250000000u);
-  fdds::DataReaderQos rq = dds_.subscriber()->get_default_datareader_qos();
+  fdds::DataReaderQos rq = participant_->subscriber()->get_default_datareader_qos();
   rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   rq.history().depth = 64;
   rq.data_sharing().off();
-  rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  rq.liveliness().lease_duration = eprosima::fastrtps::Duration_t(1, 0);
-  writer_ = dds_.publisher()->create_datawriter(topic, wq);
-  reader_ = dds_.subscriber()->create_datareader(topic, rq);
-  if (writer_ == nullptr || reader_ == nullptr)
+  fdds::DataWriterQos bwq = wq;
+  bwq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  bwq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  fdds::DataReaderQos brq = rq;
+  brq.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  brq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  writer_ = participant_->publisher()->create_datawriter(topic, wq);
+  reader_ = participant_->subscriber()->create_datareader(topic, rq);
+  beat_writer_ = participant_->publisher()->create_datawriter(beats, bwq);
+  beat_reader_ = participant_->subscriber()->create_datareader(beats, brq);
+  if (writer_ == nullptr || reader_ == nullptr || beat_writer_ == nullptr || beat_reader_ == nullptr)
     throw RuntimeError("process '" + ctx_.process->name +
-                       "': Fast DDS could not create the process-state writer or reader");
+                       "': Fast DDS could not create the process-state or heartbeat writer or reader");
+  thread_ = std::thread([this] { supervise(); });
 }
 
 void ProcessBarrier::publish(std::uint16_t state, std::int64_t epoch, const std::string& reason) {
   if (writer_ == nullptr) return;
+  state_.store(state);
   msg::ProcessState s;
   s.deployment(ctx_.d.name.c_str());
   s.process(ctx_.process->name.c_str());
@@ -72,8 +91,14 @@ std::int64_t ProcessBarrier::arrive(double timeout) {
   while (true) {
     pollStarting();
     std::string missing;
-    for (const ProcessSpec& p : ctx_.d.processes)
-      if (ready_.count(p.name) == 0) missing += (missing.empty() ? "" : ", ") + p.name;
+    {
+      // Ready, and heard from: its heartbeats reach this process (their endpoints have matched),
+      // so that the lease can hold from the first cycle on.
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const ProcessSpec& p : ctx_.d.processes)
+        if (ready_.count(p.name) == 0 || (&p != ctx_.process && heard_.count(p.name) == 0))
+          missing += (missing.empty() ? "" : ", ") + p.name;
+    }
     if (missing.empty()) break;
     if (std::chrono::steady_clock::now() > deadline)
       throw RuntimeError("process '" + ctx_.process->name + "': processes " + missing +
@@ -83,6 +108,7 @@ std::int64_t ProcessBarrier::arrive(double timeout) {
   }
   std::int64_t epoch = 0;
   for (const auto& r : ready_) epoch = std::max(epoch, r.second);
+  armed_.store(true);
   return epoch;
 }
 
@@ -97,7 +123,6 @@ void ProcessBarrier::pollStarting() {
   while (reader_->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data || s.deployment().to_string() != ctx_.d.name) continue;
     const std::string name = s.process().to_string();
-    peers_[info.publication_handle] = name;
     if (s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_RUNNING) {
       std::int64_t& e = ready_[name];
       e = std::max(e, s.epoch_ns());
@@ -109,32 +134,97 @@ void ProcessBarrier::pollStarting() {
 }
 
 std::optional<Runtime::WaitResult> ProcessBarrier::poll(std::string& reason) {
-  if (reader_ == nullptr) return std::nullopt;
-  std::optional<Runtime::WaitResult> result;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (outcome_) reason = outcome_reason_;
+  return outcome_;
+}
+
+void ProcessBarrier::release() {
+  quit_.store(true);
+  if (thread_.joinable()) thread_.join();
+  writer_ = nullptr;
+  reader_ = nullptr;
+  beat_writer_ = nullptr;
+  beat_reader_ = nullptr;
+  participant_.reset();
+}
+
+// Called with mutex_ held.
+void ProcessBarrier::setOutcome(Runtime::WaitResult r, const std::string& reason) {
+  if (outcome_) return;  // the first finding is the cause; what follows from it is not news
+  outcome_ = r;
+  outcome_reason_ = reason;
+}
+
+void ProcessBarrier::takeStates(std::map<std::string, bool>& gone) {
   msg::ProcessState s;
   fdds::SampleInfo info;
   while (reader_->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data || s.deployment().to_string() != ctx_.d.name) continue;
     const std::string name = s.process().to_string();
     if (name == ctx_.process->name) continue;
-    peers_[info.publication_handle] = name;
     if (s.state() == msg::PROCESS_FAILED) {
-      reason = "process '" + name + "' failed: " + s.reason().to_string();
-      result = Runtime::WaitResult::kPeerFailed;
-    } else if (s.state() == msg::PROCESS_STOPPING && !result) {
-      reason = "process '" + name + "' stopped";
-      result = Runtime::WaitResult::kPeerStopped;
+      gone[name] = true;
+      setOutcome(Runtime::WaitResult::kPeerFailed, "process '" + name + "' failed: " + s.reason().to_string());
+    } else if (s.state() == msg::PROCESS_STOPPING) {
+      gone[name] = true;
+      setOutcome(Runtime::WaitResult::kPeerStopped, "process '" + name + "' stopped");
     }
   }
-  if (result) return result;
-  fdds::LivelinessChangedStatus live;
-  if (reader_->get_liveliness_changed_status(live) == ReturnCode_t::RETCODE_OK && live.not_alive_count_change > 0) {
-    const auto it = peers_.find(live.last_publication_handle);
-    reason = "process '" + (it != peers_.end() ? it->second : std::string("?")) +
-                  "' is no longer alive (it died or its host is unreachable)";
-    return Runtime::WaitResult::kPeerFailed;
+}
+
+void ProcessBarrier::supervise() {
+  const std::int64_t lease = static_cast<std::int64_t>(ctx_.d.livelinessLease() * 1e9 + 0.5);
+  const std::int64_t tick = std::max<std::int64_t>(lease / 5, 1000000);
+  std::map<std::string, bool> gone;  // peers that said they stop: no longer expected to beat
+  // Heartbeats go out from create() on; the lease holds once arrive() has heard every peer. Every
+  // peer is given a whole lease from then, and again after this process was not running itself
+  // (what it did not hear then says nothing about the peers).
+  std::int64_t since = 0;
+  msg::ProcessState beat;
+  beat.deployment(ctx_.d.name.c_str());
+  beat.process(ctx_.process->name.c_str());
+  msg::ProcessState in;
+  fdds::SampleInfo info;
+  std::int64_t next = monotonicNs();
+  while (!quit_.load()) {
+    next += tick;
+    const timespec at{static_cast<time_t>(next / 1000000000LL), static_cast<long>(next % 1000000000LL)};
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr);
+    const std::int64_t now = monotonicNs();
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Woken this late, the peers heard nothing from this process for tick + that: longer than the
+    // lease means this process was not running (time spent inside the loop below does not count:
+    // that is the middleware's, and it runs on UDP alone).
+    const bool armed = armed_.load();
+    if (armed && since == 0) since = now;
+    if (armed && now - next > lease - tick) {
+      setOutcome(Runtime::WaitResult::kError,
+                 "process '" + ctx_.process->name + "' was not running for " + milliseconds(now - next + tick) +
+                     ", longer than the deployment's liveliness lease of " + milliseconds(lease) +
+                     " (stopped or starved): the other processes will have declared it failed");
+      since = now;
+    }
+    if (next < now - tick) next = now;  // no burst of heartbeats to catch up after a stall
+    beat.state(state_.load());
+    beat_writer_->write(&beat, fdds::HANDLE_NIL);
+    while (beat_reader_->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data && in.deployment().to_string() == ctx_.d.name) heard_[in.process().to_string()] = now;
+    if (!armed) continue;  // states are the start thread's until arrive() (pollStarting)
+    takeStates(gone);
+    for (const ProcessSpec& p : ctx_.d.processes) {
+      if (&p == ctx_.process || gone.count(p.name) != 0) continue;
+      const auto h = heard_.find(p.name);
+      const std::int64_t last = std::max(since, h != heard_.end() ? h->second : since);
+      if (now - last > lease) {
+        setOutcome(Runtime::WaitResult::kPeerFailed,
+                   "process '" + p.name + "' was not heard from for " + milliseconds(now - last) +
+                       " (the deployment's liveliness lease is " + milliseconds(lease) +
+                       "): it died, was stopped or is unreachable");
+        gone[p.name] = true;
+      }
+    }
   }
-  return std::nullopt;
 }
 
 }  // namespace singularis::framework::rt

@@ -1,12 +1,29 @@
 // The start barrier and supervision of a deployment's other processes (deployments of more than
-// one process), on topic singularis/processes (ProcessState, reliable, transient-local, 1 s
-// liveliness lease): each process says when all its endpoints have matched (READY, with a proposal
-// for the epoch of periodic triggers), waits until every process has, says RUNNING, STOPPING or
-// FAILED; wait() learns from it that another process stopped, failed or died.
+// one process).
+//
+// States, on topic singularis/processes (ProcessState, reliable, transient-local): each process says
+// when all its endpoints have matched (READY, with a proposal for the epoch of periodic triggers),
+// waits until every process has, says RUNNING, then STOPPING or FAILED.
+//
+// Liveliness, on topic singularis/heartbeat (ProcessState, best-effort, volatile): from create()
+// until release(), a supervision thread of each process announces it every lease/5; once every
+// process is ready and has been heard from (arrive), it declares a peer failed when it has not been heard from for the deployment's lease
+// (LivelinessSpec): dead, stopped (SIGSTOP) or unreachable. Our own heartbeat rather than DDS
+// liveliness QoS: Fast DDS 2.9 asserts AUTOMATIC and MANUAL_BY_PARTICIPANT liveliness of a remote
+// writer whenever any writer of that kind is alive, whatever its participant (eProsima/Fast-DDS
+// #4373, fixed after 2.9), so a process killed beside two live ones was never reported. The thread
+// also measures its own wake-ups: a gap longer than the lease means this process was not running
+// (stopped or starved), and then it is this process that failed, never a peer it could not hear
+// while it was not running. A peer's announced STOPPING or FAILED is read by the same thread.
+//
+// Both travel on a participant of their own that uses UDP only (ParticipantOptions::udp_only),
+// from the process's participant profile: a peer killed inside a shared-memory operation can make
+// a shared-memory sender wait 1 s (Fast DDS's interprocess lock timeout), longer than a lease.
 //
 // Threads: create(), arrive() and pollStarting() run on the thread calling Runtime::start();
 // publish() on that thread or the one calling stop(); poll() on the thread calling
-// Runtime::wait() (one at a time). No lock: the facade never runs these concurrently.
+// Runtime::wait(); the supervision thread from create() to release(). What the supervision thread
+// finds (the outcome) is guarded by mutex_; everything else is touched by one thread at a time.
 #pragma once
 
 #include "dds_entities.hpp"
@@ -14,15 +31,20 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/common/InstanceHandle.hpp>
 
+#include <atomic>
+#include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 
 namespace singularis::framework::rt {
 
 class ProcessBarrier {
  public:
-  ProcessBarrier(const ProcessContext& ctx, DdsEntities& dds) : ctx_(ctx), dds_(dds) {}
+  explicit ProcessBarrier(const ProcessContext& ctx) : ctx_(ctx) {}
 
   // The process-state writer and reader (nothing with a single process). Throws RuntimeError.
   void create();
@@ -38,19 +60,38 @@ class ProcessBarrier {
   // While starting: records which processes are ready (and their epoch proposals); throws if
   // another process failed to start, or if the start was cancelled (a signal).
   void pollStarting();
-  // Whether another process of the deployment has stopped (kPeerStopped) or failed or died
-  // (kPeerFailed) since the last call; `reason` names it.
+  // Whether another process of the deployment has stopped (kPeerStopped), failed or died
+  // (kPeerFailed), or this process was itself not running for longer than the lease (kError);
+  // `reason` names the process and why. The first such finding is kept.
   std::optional<Runtime::WaitResult> poll(std::string& reason);
-  // Forgets the writer and reader (DdsEntities::close deletes them).
-  void release() { writer_ = nullptr; reader_ = nullptr; }
+  // Stops the supervision thread and deletes the supervision participant. Idempotent.
+  void release();
+  ~ProcessBarrier() { release(); }
 
  private:
+  // The supervision thread: heartbeats, peers' states, the lease.
+  void supervise();
+  // Takes the peers' states (supervision thread): a STOPPING or FAILED peer is an outcome, and is
+  // no longer expected to beat.
+  void takeStates(std::map<std::string, bool>& gone);
+  void setOutcome(Runtime::WaitResult r, const std::string& reason);
+
   const ProcessContext& ctx_;
-  DdsEntities& dds_;
+  std::unique_ptr<DdsParticipant> participant_;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
-  std::map<fdds::InstanceHandle_t, std::string> peers_;  // process-state writer -> process name
-  std::map<std::string, std::int64_t> ready_;            // processes ready, with their epoch proposal
+  fdds::DataWriter* beat_writer_ = nullptr;
+  fdds::DataReader* beat_reader_ = nullptr;
+  std::map<std::string, std::int64_t> ready_;  // processes ready, with their epoch proposal
+  std::atomic<std::uint16_t> state_{0};        // this process's last published state, for the heartbeat
+
+  std::thread thread_;
+  std::atomic<bool> quit_{false};
+  std::atomic<bool> armed_{false};  // arrive() has heard every peer: the lease holds
+  std::mutex mutex_;                // guards heard_, outcome_ and outcome_reason_
+  std::map<std::string, std::int64_t> heard_;  // peer -> when last heard from (CLOCK_MONOTONIC)
+  std::optional<Runtime::WaitResult> outcome_;
+  std::string outcome_reason_;
 };
 
 }  // namespace singularis::framework::rt

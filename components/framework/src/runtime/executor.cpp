@@ -47,7 +47,15 @@ bool Executor::drain(Instance& in) noexcept {
         break;
       }
       void* slot = PortAccess::nextSlot(*r.port);
-      if (r.reader->take_next_sample(slot, &info) != ReturnCode_t::RETCODE_OK) break;
+      // (Fast DDS 2.9 may throw from a data-sharing take when the writer's process died holding
+      // the segment's lock, see DdsWriter::write: nothing more can be taken from it then.)
+      ReturnCode_t rc = ReturnCode_t::RETCODE_ERROR;
+      try {
+        rc = r.reader->take_next_sample(slot, &info);
+      } catch (...) {
+        rc = ReturnCode_t::RETCODE_ERROR;
+      }
+      if (rc != ReturnCode_t::RETCODE_OK) break;
       if (!info.valid_data) {  // a state change (no writer left): the slot's contents are no longer a sample
         PortAccess::discardNext(*r.port);
         continue;

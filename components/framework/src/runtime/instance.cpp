@@ -13,12 +13,22 @@ bool DdsWriter::write(void* sample) noexcept {
   // Debian builds it fails a write on a full KEEP_ALL history instead of blocking, so the
   // framework waits for the acknowledgements itself. Lockstep is not real-time; realtime writers
   // never wait (ack_every = 0).
-  if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
-    since_ack = 0;
-    if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) != ReturnCode_t::RETCODE_OK)
-      return false;
+  //
+  // Fast DDS 2.9 throws boost::interprocess::interprocess_exception ("Interprocess mutex timeout")
+  // from write() when a reader's process died or was stopped inside a shared-memory or
+  // data-sharing operation and holds its lock: that is a failed write (counted by the caller,
+  // the process's supervision names the peer), never an escape from this noexcept function.
+  bool ok = false;
+  try {
+    if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
+      since_ack = 0;
+      if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) != ReturnCode_t::RETCODE_OK)
+        return false;
+    }
+    ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+  } catch (...) {
+    ok = false;
   }
-  const bool ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
   // Readers on the same executor thread get the sample directly (see DdsEntities::connect).
   for (InputBase* in : local) {
     port->type().copy(PortAccess::nextSlot(*in), sample);

@@ -69,7 +69,13 @@ void StatusPublisher::publish() {
     s.missed_cycles(r.missed_cycles);
     s.update_errors(r.update_errors);
     s.write_failures(r.write_failures);
-    if (writer_->write(&s, fdds::HANDLE_NIL) != ReturnCode_t::RETCODE_OK)
+    bool ok = false;
+    try {  // (an interprocess lock timeout after a reader's process died: see DdsWriter::write)
+      ok = writer_->write(&s, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok)
       ctx_.log << "singularis: warning: process '" << ctx_.process->name << "': the status of '" << r.name
           << "' could not be written\n";
   }

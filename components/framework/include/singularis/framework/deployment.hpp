@@ -94,6 +94,19 @@ struct StatusSpec {
   SourceLocation where;
 };
 
+// Supervision of a deployment's processes (<liveliness lease=".."/>): every process announces
+// itself every lease/5 on singularis/heartbeat; a process not heard from for `lease` is declared
+// failed (dead, stopped or unreachable) by every other, and a process that was itself not
+// scheduled for longer than `lease` (stopped, starved) fails with that reason. A stall shorter
+// than the lease is survived. Deployments of one process have nothing to supervise.
+struct LivelinessSpec {
+  std::optional<double> lease;  // s, as written; leaseFor() gives the default
+  SourceLocation where;
+  // The bound: the written lease, else 0.05 s in realtime (tens of 1 kHz cycles) and 0.25 s in
+  // lockstep (no wall-clock loop to protect; a loaded machine may not run a process for 50 ms).
+  double leaseFor(TimeMode mode) const { return lease ? *lease : (mode == TimeMode::kRealtime ? 0.05 : 0.25); }
+};
+
 struct Deployment {
   std::string file;      // as given
   std::string base_dir;  // its directory (absolute)
@@ -102,6 +115,10 @@ struct Deployment {
   TimeMode time_mode = TimeMode::kLockstep;
   std::optional<double> duration;  // s
   double match_timeout = 10.0;     // s to wait for every writer and reader to match
+  // s that a process may take to stop (its components' cleanup, its DDS entities): a process
+  // still stopping then exits at once with a failure (deploy), a child still running is killed
+  // (the supervisor, a few seconds later).
+  double stop_timeout = 10.0;
   std::vector<ProfileFileSpec> profile_files;
   std::vector<PluginSpec> plugins;
   // Deployment-wide parameters (<param> under <deployment>): after validation, every component that
@@ -110,6 +127,8 @@ struct Deployment {
   std::vector<TopicSpec> topics;
   std::vector<ProcessSpec> processes;
   StatusSpec status;
+  LivelinessSpec liveliness;
+  double livelinessLease() const { return liveliness.leaseFor(time_mode); }
 
   const TopicSpec* findTopic(const std::string& name) const;
   const ProcessSpec* findProcess(const std::string& name) const;

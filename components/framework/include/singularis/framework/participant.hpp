@@ -44,6 +44,11 @@ struct ParticipantOptions {
   bool quick_discovery = false;
   // Called by DDS threads for the participant's discovery events (with StatusMask::none()).
   eprosima::fastdds::dds::DomainParticipantListener* listener = nullptr;
+  // UDPv4 only: the profile's UDP transports, or Fast DDS's default UDPv4 one, without shared
+  // memory. For traffic that must not wait on another process (the processes' supervision): a
+  // process killed inside a shared-memory operation can hold its lock, and Fast DDS 2.9 then
+  // blocks a sender for its 1 s interprocess lock timeout, or throws from it.
+  bool udp_only = false;
   // What every error message starts with ("deploy.xml:12:3: process 'control'"); "": nothing.
   std::string context;
 };

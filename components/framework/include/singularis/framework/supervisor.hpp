@@ -10,7 +10,10 @@
 //
 // The policy, applied while wait() runs:
 //   * a process that ends with a non-zero status or by a signal is a failure ("process 'x' failed
-//     (killed by signal 9 (Killed))") and every other process is sent SIGTERM;
+//     (killed by signal 9 (Killed))", followed by the reason its report gives, if any) and every
+//     other process is sent SIGTERM (and SIGCONT, so that a stopped one receives it); a process
+//     that ends non-zero after a failure is known, because of another process (its report's
+//     reason starts "process 'y'"), follows that failure and is not another one;
 //   * fail(process, why) records a failure found otherwise (a monitor of liveliness or deadlines)
 //     and stops the others the same way;
 //   * requestStop() (or options.cancelled returning true, e.g. after SIGINT) sends SIGTERM to every
@@ -105,6 +108,7 @@ class Supervisor {
     bool killed = false;  // by the stop timeout (already a failure)
   };
   void stopAll(std::chrono::steady_clock::time_point now);
+  std::string reportedReason(const std::string& name) const;
 
   SupervisorOptions options_;
   TemporaryDirectory dir_;
