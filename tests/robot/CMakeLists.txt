@@ -26,3 +26,7 @@ endforeach()
 add_test(NAME deploy.failures COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_deploy_cli.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy failures 120)
 set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)
+# Faults in running split deployments (kill -9, SIGSTOP longer and shorter than the lease, supervised).
+add_test(NAME deploy.faults COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy 121)
+set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
