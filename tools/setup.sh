@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake pkg-config git procps
+  build-essential cmake pkg-config git procps iproute2 util-linux
   libeigen3-dev liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev nlohmann-json3-dev
   libode-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools

@@ -30,3 +30,8 @@ set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)
 add_test(NAME deploy.faults COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy 121)
 set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
+# The split deployment on three network namespaces joined by veth links (UDP only): lockstep
+# metrics equal sim's, realtime figures, a link taken down (needs root; never skipped).
+add_test(NAME deploy.netns COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_netns.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy 125)
+set_tests_properties(deploy.netns PROPERTIES TIMEOUT 300)
