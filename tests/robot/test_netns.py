@@ -17,7 +17,6 @@ makes the namespaces and removes them, whatever happens.
 Needs root (CAP_NET_ADMIN, CAP_SYS_ADMIN) and iproute2 (tools/setup.sh installs it): without them
 the test fails and says so; it is never skipped.
 """
-import atexit
 import json
 import os
 import re
@@ -29,64 +28,22 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from netns import Hosts  # noqa: E402
 
 exe, deploy_dir, base_domain = sys.argv[1], os.path.abspath(sys.argv[2]), int(sys.argv[3])
 cli = CliCheck(exe, "deploy", "deploy.netns")
 check = cli.check
-HOSTS = {"plant": "1", "estimation": "2", "control": "3"}
-prefix = "sg%d" % os.getpid()
-made = []
-
-
-def ip(*args):
-    r = subprocess.run(["ip", *args], capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError("ip %s: %s" % (" ".join(args), r.stderr.strip()))
-
-
-def teardown():
-    for ns in reversed(made):
-        subprocess.run(["ip", "netns", "del", ns], capture_output=True)
-    made.clear()
-
-
-atexit.register(teardown)
-signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
-
-
-def ns(host):
-    return prefix + host[0]
-
-
-def setup():
-    bridge = prefix + "b"
-    ip("netns", "add", bridge)
-    made.append(bridge)
-    ip("-n", bridge, "link", "add", "br0", "type", "bridge")
-    ip("-n", bridge, "link", "set", "br0", "up")
-    for host, n in HOSTS.items():
-        name = ns(host)
-        ip("netns", "add", name)
-        made.append(name)
-        ip("link", "add", "eth0", "netns", name, "type", "veth", "peer", "name", "port" + n, "netns", bridge)
-        ip("-n", bridge, "link", "set", "port" + n, "master", "br0", "up")
-        ip("-n", name, "addr", "add", "10.77.0.%s/24" % n, "dev", "eth0")
-        ip("-n", name, "link", "set", "lo", "up")
-        ip("-n", name, "link", "set", "eth0", "up")
-        # DDS discovery is multicast (SPDP, 239.255.0.1): out of the one link.
-        ip("-n", name, "route", "add", "224.0.0.0/4", "dev", "eth0")
+HOSTS = ("plant", "estimation", "control")
+signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))  # the namespaces are removed at exit
+hosts = None
 
 
 def start(f, domain, extra=None):
     procs = {}
     for host in HOSTS:
-        cmd = " ".join(["exec", exe, "deploy", f, "--process", host, "--domain", str(domain)] +
-                       (extra or {}).get(host, []))
-        # A /dev/shm of its own: no shared-memory transport or data-sharing between the hosts.
-        procs[host] = subprocess.Popen(
-            ["ip", "netns", "exec", ns(host), "unshare", "--mount", "sh", "-c",
-             "mount -t tmpfs tmpfs /dev/shm && " + cmd],
-            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        argv = [exe, "deploy", f, "--process", host, "--domain", str(domain)] + (extra or {}).get(host, [])
+        procs[host] = subprocess.Popen(hosts.command(host, argv), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                       text=True)
     return procs
 
 
@@ -138,7 +95,7 @@ def close(a, b, path=""):
 
 
 try:
-    setup()
+    hosts = Hosts("sg%d" % os.getpid(), HOSTS)
 except (RuntimeError, OSError) as e:
     check(False, "cannot make the network namespaces (root and iproute2 needed): %s" % e)
     cli.finish()
@@ -179,7 +136,7 @@ while not all(running(p.pid) for p in procs.values()) and time.monotonic() < dea
     time.sleep(0.02)
 check(all(running(p.pid) for p in procs.values()), "link down: the processes did not start within 30 s")
 time.sleep(0.5)
-ip("-n", ns("control"), "link", "set", "eth0", "down")
+hosts.link("control", up=False)
 res = finish(procs)
 for p in ("plant", "estimation"):
     rc, err = res[p]
@@ -194,5 +151,5 @@ check(rc == 1, "link down: control exit %r, expected 1: %s" % (rc, err))
 check(re.search(r"process '(plant|estimation)' was not heard from", reason(err, "control")) is not None,
       "link down: control does not name the peer it lost: %s" % err)
 
-teardown()
+hosts.teardown()
 cli.finish()
