@@ -2,6 +2,7 @@
 # target links nothing else).
 add_library(singularis_model
   src/model.cpp
+  src/physical_sanity.cpp
   src/dynamics.cpp
   src/singularity.cpp
   src/sensors.cpp

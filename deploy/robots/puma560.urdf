@@ -55,6 +55,10 @@
       <mass value="4.8"/>
       <inertia ixx="0.066" ixy="0" ixz="0" iyy="0.086" iyz="0" izz="0.0125"/>
     </inertial>
+    <!-- The reference's link 3 moments violate the triangle inequality (0.086 > 0.066 + 0.0125, by
+         9 %): no rigid body has them. They are kept, because every dynamics figure is checked
+         against the toolbox with them; the model library refuses such an inertia unless waived. -->
+    <singularis:triangle_inequality_waived reason="Corke's published link 3 inertia, kept for the toolbox comparisons"/>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/>

@@ -26,3 +26,9 @@ target_link_libraries(singularis_ur5e_tests PRIVATE
 target_compile_definitions(singularis_ur5e_tests PRIVATE
   SINGULARIS_UR5E_URDF="${PROJECT_SOURCE_DIR}/deploy/robots/ur5e.urdf")
 gtest_discover_tests(singularis_ur5e_tests DISCOVERY_TIMEOUT 60)
+
+# Physical sanity of URDFs: the corpus of bad_urdf/ (each file names the message it must get).
+add_executable(singularis_urdf_sanity_tests test_urdf_sanity.cpp)
+target_link_libraries(singularis_urdf_sanity_tests PRIVATE singularis::model GTest::gtest GTest::gtest_main)
+target_compile_definitions(singularis_urdf_sanity_tests PRIVATE SINGULARIS_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+gtest_discover_tests(singularis_urdf_sanity_tests DISCOVERY_TIMEOUT 60)

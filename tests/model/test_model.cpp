@@ -310,19 +310,18 @@ TEST(Dynamics, FrictionFollowsTheToolboxFormula) {
 
 TEST(Dynamics, LinkOneMassAndTransverseInertiaDoNotChangeAnyTorque) {
   // The shipped URDF gives link 1 a mass of 1 kg and Ixx = Izz = 0.2 where the toolbox has 0
-  // (see the URDF comment); the toolbox's own parameters must give the same A, b and g.
-  std::ifstream in(defaultUrdfPath());
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string xml = ss.str();
-  const std::string from = R"(<mass value="1"/>
-      <inertia ixx="0.2" ixy="0" ixz="0" iyy="0.35" iyz="0" izz="0.2"/>)";
-  const std::string to = R"(<mass value="0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0.35" iyz="0" izz="0"/>)";
-  const auto at = xml.find(from);
-  ASSERT_NE(at, std::string::npos);
-  xml.replace(at, from.size(), to);
-  const Model toolbox = buildModelFromUrdfString(xml);
+  // (see the URDF comment); the toolbox's own parameters must give the same A, b and g. They are
+  // not a physical body (mass 0 with Iyy = 0.35: the URDF loader refuses them), so they are set on
+  // a copy of the model. Link 1's principal axis y1 is its joint axis a: the shipped inertia is
+  // 0.2 1 + 0.15 a a^T about the centre of mass (at the origin), the toolbox's 0.35 a a^T.
+  Model toolbox = puma();
+  Body& link1 = toolbox.bodies[0];
+  const Eigen::Vector3d a = link1.axis;
+  ASSERT_DOUBLE_EQ(link1.mass, 1.0);
+  ASSERT_LT(link1.com.norm(), 1e-15);
+  ASSERT_LT((link1.inertia_com - (0.2 * Eigen::Matrix3d::Identity() + 0.15 * a * a.transpose())).norm(), 1e-15);
+  link1.mass = 0.0;
+  link1.inertia_com = 0.35 * a * a.transpose();
   Data d1(puma()), d2(toolbox);
   std::mt19937 rng(11);
   for (const VectorX& q : randomPoses(20, 12)) {

@@ -244,16 +244,30 @@ std::string inertial(const std::string& mass, const std::string& ixx, const std:
          ixy + R"(" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>)";
 }
 
+// Refused by the plant, or already by the model library's physical checks of the URDF.
 void expectRefused(const std::string& urdf, const std::string& must_name, const std::string& must_say) {
-  const Model model = buildModelFromUrdfString(urdf);
+  std::string msg;
   try {
+    const Model model = buildModelFromUrdfString(urdf);
     Plant plant(model);
     FAIL() << "accepted a model it should refuse (" << must_say << ")";
   } catch (const PlantError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(must_name), std::string::npos) << msg;
-    EXPECT_NE(msg.find(must_say), std::string::npos) << msg;
+    msg = e.what();
+  } catch (const ModelError& e) {
+    msg = e.what();
   }
+  EXPECT_NE(msg.find(must_name), std::string::npos) << msg;
+  EXPECT_NE(msg.find(must_say), std::string::npos) << msg;
+}
+
+// The plant's own checks, for a model made in code (the URDF loader refuses these already).
+TEST(PlantRefusal, ABodyWithoutMassOrWithASingularInertiaMadeInCode) {
+  Model m = buildModelFromUrdfString(twoLinkUrdf(inertial("0.5", "0.01")));
+  m.bodies[1].mass = 0.0;
+  EXPECT_THROW(Plant p(m), PlantError);
+  m = buildModelFromUrdfString(twoLinkUrdf(inertial("0.5", "0.01")));
+  m.bodies[1].inertia_com(0, 0) = 0.0;
+  EXPECT_THROW(Plant p(m), PlantError);
 }
 
 TEST(PlantRefusal, ModelsThePlantCannotSimulate) {

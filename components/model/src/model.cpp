@@ -1,5 +1,7 @@
 #include "singularis/model/model.hpp"
 
+#include "physical_sanity.hpp"
+
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
@@ -172,6 +174,7 @@ Model buildModelFromUrdfString(const std::string& xml, const std::string& src) {
     throw ModelError(src + ": invalid URDF: " + why);
   }
 
+  detail::checkPhysicalSanity(*urdf_model, doc, src);
   const auto motors = parseTransmissions(doc, src);
 
   Model model;

@@ -106,6 +106,14 @@ struct Model {
 // (a URDF where any link has two children is refused as "not a serial chain"). Fixed joints are
 // folded: their links become frames and their inertia is lumped into the moving parent body.
 // Supported joint types: revolute, continuous, fixed. Throws ModelError.
+//
+// Physically impossible robots are refused, naming the file, line, link or joint, field and value:
+// a link with <inertial> needs a finite mass > 0 and a finite, positive-definite inertia whose
+// principal moments obey the triangle inequality (relative tolerance 1e-6; a link may waive that
+// one check with <singularis:triangle_inequality_waived reason="..."/>); a revolute or prismatic
+// <limit> needs finite lower <= upper; a given effort or velocity must be finite and > 0. A link
+// without <inertial> is a massless frame (a flange, a tool point): accepted; the plant refuses a
+// moving body with no mass at all.
 Model buildModelFromUrdfFile(const std::string& path);
 Model buildModelFromUrdfString(const std::string& xml, const std::string& source_name = "<string>");
 

@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<!-- an inertia entry that is infinite -->
+<!-- expect: infinite_inertia.urdf:10: link 'upper': <inertia> iyy 1e999: expected a finite number (kg m^2) -->
+<robot name="bad">
+  <link name="base"/>
+  <link name="upper">
+    <inertial>
+      <origin xyz="0 0 0.1"/>
+      <mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="1e999" iyz="0" izz="0.025"/>
+    </inertial>
+  </link>
+  <link name="lower"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/>
+    <child link="upper"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="10" velocity="2"/>
+  </joint>
+  <joint name="elbow" type="fixed">
+    <parent link="upper"/>
+    <child link="lower"/>
+    <origin xyz="0 0 0.2"/>
+  </joint>
+</robot>
