@@ -65,6 +65,9 @@ for args, needle in [
     (["--q0", q0s, "--duration", "1", "--urdf", "/nonexistent.urdf"], "--urdf: /nonexistent.urdf: cannot open"),
     (["--q0", q0s, "--duration", "1", "--speed", "3"], "unknown option --speed"),
     (["--duration", "1"], "option --q0 is required"),
+    # The CSV's size is bounded before the run: 1e7 rows of up to 325 bytes is more than 1 GiB.
+    (["--q0", q0s, "--duration", "100", "--dt", "1e-5"],
+     "--duration/--dt: 100 s at dt 1e-05 s is 10000001 rows of up to 325 bytes (3.25 GB), more than the 1 GiB"),
 ]:
     r = run(*(args + ["--csv", bad_out]))
     lines = r.stderr.strip().splitlines()
@@ -76,6 +79,22 @@ check(r.returncode == 2 and "--csv is required" in r.stderr, "missing --csv")
 r = run("--q0", q0s, "--duration", "1", "--csv", os.path.join(tmp, "no", "such", "dir.csv"))
 check(r.returncode == 2 and r.stderr.count("\n") == 1 and "--csv: cannot create" in r.stderr, "unwritable --csv: %r" % r.stderr)
 check([f for f in os.listdir(tmp) if "partial" in f] == [], "temporary files left behind")
+
+# Stopped by SIGTERM (or Ctrl-C) in the middle of a long run: no CSV, no temporary file.
+import signal
+import subprocess
+import time
+long_out = os.path.join(tmp, "long.csv")
+p = subprocess.Popen([exe, "plant", "--q0", q0s, "--duration", "300", "--csv", long_out],
+                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+time.sleep(1.0)
+check(p.poll() is None, "the long run ended within 1 s")
+partial = [f for f in os.listdir(tmp) if f.startswith("long.csv.partial-")]
+check(len(partial) == 1, "the run writes one temporary file while it runs: %r" % os.listdir(tmp))
+p.send_signal(signal.SIGTERM)
+out, err = p.communicate(timeout=30)
+check(p.returncode != 0 and "stopped by SIGTERM" in err and err.count("\n") == 1, "SIGTERM: exit %d, %r" % (p.returncode, err))
+check([f for f in os.listdir(tmp) if f.startswith("long.csv")] == [], "a stopped run left %r" % os.listdir(tmp))
 
 # A URDF the plant cannot simulate (no inertia on a moving link) is refused naming the link.
 urdf = os.path.join(tmp, "noinertia.urdf")

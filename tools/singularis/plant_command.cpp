@@ -6,7 +6,9 @@
 // The CSV has the header t,q1..qn,qd1..qdn and one row per step, the initial state at t = 0 first
 // (rows = ceil(duration / dt) + 1). --torque gravity commands the model's g(q) at every step.
 // The file is written to a temporary file next to FILE and renamed at the end, so a failed run
-// leaves no partial output. A one-line summary goes to stdout.
+// leaves no partial output. A one-line summary goes to stdout. The CSV's largest possible size
+// (every number at its longest) is checked against kMaxCsvBytes before the run starts.
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -27,6 +29,16 @@ namespace singularis::cli {
 namespace {
 
 constexpr double kMaxSteps = 1e8;
+
+// SIGINT or SIGTERM during the run: the loop stops, and the temporary file is removed on the way out.
+volatile sig_atomic_t g_signal = 0;
+void onSignal(int sig) { g_signal = sig; }
+// The largest CSV a run may write: 1 GiB, far more than any plot or comparison needs (a 60 s run
+// at 1 ms of the 6-joint arm is at most 20 MB) and little enough that a mistyped --duration or --dt
+// cannot fill the disk.
+constexpr double kMaxCsvBytes = 1024.0 * 1024.0 * 1024.0;
+// The longest text of one number written with %.17g: "-1.2345678901234567e-308", plus its comma.
+constexpr int kMaxFieldBytes = 25;
 
 bool parseSwitch(const Args& args, const std::string& name, bool fallback) {
   if (!args.has(name)) return fallback;
@@ -120,6 +132,16 @@ int runPlantCommand(int argc, char** argv) {
     throw UsageError(std::string("--urdf: ") + e.what());
   }
   const int n = model.dof();
+  const double rows = static_cast<double>(steps) + 1.0;  // the initial state, then one row per step
+  const double row_bytes = (1.0 + 2.0 * n) * kMaxFieldBytes;
+  if (rows * row_bytes > kMaxCsvBytes) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "--duration/--dt: %s s at dt %g s is %.0f rows of up to %.0f bytes (%.3g GB), more than the 1 GiB "
+                  "the CSV may have: shorten --duration or raise --dt",
+                  args.get("duration").c_str(), config.dt, rows, row_bytes, rows * row_bytes / 1e9);
+    throw UsageError(why);
+  }
   const VectorX q0 = parseVector(q0_text, n, "q0");
   const VectorX qd0 = args.has("qd0") ? parseVector(args.get("qd0"), n, "qd0") : VectorX(VectorX::Zero(n));
   if (config.limits)
@@ -142,6 +164,11 @@ int runPlantCommand(int argc, char** argv) {
   const VectorX zero = VectorX::Zero(n);
   VectorX tau = VectorX::Zero(n);
 
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   TempOutput out(csv);
   std::FILE* f = out.get();
   std::fprintf(f, "t");
@@ -150,6 +177,9 @@ int runPlantCommand(int argc, char** argv) {
   std::fputc('\n', f);
   writeRow(f, 0.0, plant.output().q, plant.output().qd);
   for (long s = 0; s < steps; ++s) {
+    if (g_signal != 0)
+      throw std::runtime_error(std::string("stopped by ") + (g_signal == SIGINT ? "SIGINT" : "SIGTERM") + " at t = " +
+                               std::to_string(plant.output().t) + " s: nothing written to " + csv);
     if (gravity_torque) inverseDynamics(model, data, plant.output().q, zero, zero, tau);
     if (plant.step(tau) == StepCode::kFault)
       throw std::runtime_error("the simulation diverged at t = " + std::to_string(plant.output().t) + " s");
