@@ -78,6 +78,10 @@ with tempfile.TemporaryDirectory() as tmp:
         (["--scenario", "wrist-hold", "--controller", "paper", "--friction", "maybe"], "--friction"),
         (["--scenario", "wrist-hold", "--controller", "paper", "--noise", "-1"], "--noise: expected a number of counts >= 0"),
         (["--compare", "--scenarios", ""], "--scenarios: expected at least one scenario name"),
+        (["--compare", "--scenarios", ","], "--scenarios: empty scenario name in ','"),
+        (["--compare", "--scenarios", "wrist-hold,,wrist-hold"], "--scenarios: empty scenario name in 'wrist-hold,,wrist-hold'"),
+        (["--compare", "--scenarios", "wrist-hold", "--controllers", ""], "--controllers: expected at least one controller name"),
+        (["--compare", "--scenarios", "wrist-hold", "--controllers", "paper,"], "--controllers: empty controller name in 'paper,'"),
         (["--controller", "paper"], "option --scenario is required"),
         (["--scenario", "/nonexistent.xml", "--controller", "paper"], "/nonexistent.xml: cannot open scenario file"),
     ]:

@@ -89,17 +89,24 @@ int runSimCommand(int argc, char** argv) {
   if (args.has("compare")) {
     if (args.has("csv")) throw UsageError("--csv is for one run; --compare writes --json and --markdown");
     std::vector<std::string> scenarios = scenarioNames(), controllers = controlLawNames();
-    auto split = [](const std::string& s) {
+    // A comma-separated list of names: at least one, none empty ("a,,b", "," and "" are refused).
+    auto split = [&args](const char* option, const char* what) {
+      const std::string s = args.get(option);
       std::vector<std::string> v;
       std::stringstream ss(s);
       for (std::string item; std::getline(ss, item, ',');) v.push_back(item);
+      if (!s.empty() && s.back() == ',') v.emplace_back();
+      if (v.empty())
+        throw UsageError(std::string("--") + option + ": expected at least one " + what + " name");
+      for (const std::string& item : v)
+        if (item.empty())
+          throw UsageError(std::string("--") + option + ": empty " + what + " name in '" + s +
+                           "' (expected names separated by single commas)");
       return v;
     };
-    if (args.has("scenarios")) scenarios = split(args.get("scenarios"));
-    if (args.has("controllers")) controllers = split(args.get("controllers"));
+    if (args.has("scenarios")) scenarios = split("scenarios", "scenario");
+    if (args.has("controllers")) controllers = split("controllers", "controller");
     std::vector<Scenario> loaded;
-    if (scenarios.empty()) throw UsageError("--scenarios: expected at least one scenario name");
-    if (controllers.empty()) throw UsageError("--controllers: expected at least one controller name");
     for (const auto& s : scenarios) {
       loaded.push_back(loadScenario(s));
       applyConditions(args, loaded.back());
