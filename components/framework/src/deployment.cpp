@@ -1,5 +1,6 @@
 #include "singularis/framework/deployment.hpp"
 
+#include "access.hpp"
 #include "singularis/framework/registry.hpp"
 #include "xml_document.hpp"
 
@@ -91,6 +92,12 @@ std::string joinNames(const std::vector<std::string>& names, const char* none = 
 
 double toDouble(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 
+std::string formatNumber(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 // The model of the file. The schema has been checked, so every value has the right form.
 void readModel(const XmlDocument& doc, Deployment& d) {
   const xmlNode* root = doc.root();
@@ -136,6 +143,7 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     if (has) d.status.topic = topic;
     const std::string period = detail::attribute(e, "period", &has);
     if (has) d.status.period = toDouble(period);
+    d.status.period_where = has ? doc.where(e, "period") : doc.where(e, "qos");
     d.status.qos = detail::attribute(e, "qos");
     d.status.where = doc.where(e, "qos");
   }
@@ -228,7 +236,7 @@ class Checker {
     checkProcesses();
     checkSwitchGroups();
     for (ProcessSpec& p : d_.processes)
-      for (ComponentSpec& c : p.components) checkComponent(c);
+      for (ComponentSpec& c : p.components) checkComponent(p, c);
     checkDeploymentParametersUsed();
     for (const TopicSpec& t : d_.topics) checkTopicGraph(t);
   }
@@ -274,6 +282,10 @@ class Checker {
 
   void checkStatus() {
     if (!d_.status.enabled) return;
+    if (d_.status.period < kMinTriggerPeriod)
+      diag_.error(d_.status.period_where, "", "",
+                  "status period " + formatNumber(d_.status.period) + " s is shorter than the " +
+                      formatNumber(kMinTriggerPeriod) + " s a thread woken by the system clock can keep");
     if (d_.status.topic == "singularis/processes")
       diag_.error(d_.status.where, "", "", "topic name 'singularis/processes' is reserved for the framework");
     if (d_.status.qos.empty()) return;
@@ -345,7 +357,7 @@ class Checker {
     return false;
   }
 
-  void checkComponent(ComponentSpec& c) {
+  void checkComponent(const ProcessSpec& p, ComponentSpec& c) {
     const ComponentRegistry::Entry* entry = registry_.find(c.type);
     if (entry == nullptr) {
       diag_.error(c.type_where, c.name, "",
@@ -364,7 +376,9 @@ class Checker {
       diag_.error(c.where, c.name, "", "the factory of type '" + c.type + "' returned nothing");
       return;
     }
+    const std::size_t errors = diag_.errorCount();
     checkParameters(c, *comp);
+    if (diag_.errorCount() == errors) checkParameterSet(p, c, *comp);
     checkBindings(c, *comp);
     checkTrigger(c, *comp);
     checkScheduling(c);
@@ -473,6 +487,37 @@ class Checker {
             std::string("required ") + toString(p->kind()) + " parameter is not set (" + p->description() + ")");
   }
 
+  // The component's own check of its parameter set (Component::checkParameters), with the context
+  // the runtime would give it. An error about a deployment-wide parameter set under <deployment>
+  // is reported once, at that <param>, not once per component.
+  void checkParameterSet(const ProcessSpec& p, const ComponentSpec& c, Component& comp) {
+    ComponentContext& cc = detail::ComponentAccess::context(comp);
+    cc.name = c.name;
+    cc.type = c.type;
+    cc.process = p.name;
+    cc.time_mode = d_.time_mode;
+    cc.period = c.trigger.kind == TriggerSpec::Kind::kPeriodic ? c.trigger.period : 0.0;
+    cc.base_dir = d_.base_dir;
+    try {
+      comp.checkParameters();
+    } catch (const ParameterError& e) {
+      const ParamSetting* own = nullptr;
+      for (const ParamSetting& s : c.params)
+        if (s.name == e.parameter()) own = &s;
+      const auto wide = wide_.find(e.parameter());
+      // (a component given the deployment's value holds a copy of its <param>)
+      if (own != nullptr && wide != wide_.end() && wide->second.setting != nullptr &&
+          own->where.str() == wide->second.setting->where.str()) {
+        if (reported_wide_.insert(e.parameter() + '\n' + e.message()).second)
+          diag_.parameterError(own->value_where, "", e.parameter(), e.message());
+      } else {
+        diag_.parameterError(own != nullptr ? own->value_where : c.where, c.name, e.parameter(), e.message());
+      }
+    } catch (const std::exception& e) {
+      diag_.error(c.where, c.name, "", e.what());
+    }
+  }
+
   void checkBindings(const ComponentSpec& c, Component& comp) {
     std::vector<std::string> ports;
     for (const PortBase* p : comp.ports()) ports.push_back(describePort(*p));
@@ -546,6 +591,12 @@ class Checker {
     }
     if (t.period <= 0.0 && t.inputs.empty()) {
       diag_.error(t.where, c.name, "", "the trigger needs a period (s) or the inputs that make a cycle complete");
+      return;
+    }
+    if (t.period > 0.0 && t.period < kMinTriggerPeriod) {
+      diag_.error(t.where, c.name, "",
+                  "period " + formatNumber(t.period) + " s is shorter than the " + formatNumber(kMinTriggerPeriod) +
+                      " s a thread woken by the system clock can keep (clock_nanosleep wakes up 10-100 us late)");
       return;
     }
     std::set<std::string> seen;
@@ -665,6 +716,7 @@ class Checker {
   std::set<const PortBinding*> invalid_;  // reported already: left out of the topic graph
   std::map<std::string, WideValue> wide_;    // deployment-wide parameters by name
   std::set<std::string> wide_declared_;      // names declared deployment-wide by some component
+  std::set<std::string> reported_wide_;      // "name\nmessage" of the deployment's <param>s refused
 };
 
 }  // namespace

@@ -53,7 +53,10 @@ struct Runtime::Impl {
 
   void configure() {
     for (auto& in : instances) {
-      if (!rt::hook(*in, "onConfigure", [&] { in->comp->onConfigure(); }))
+      if (!rt::hook(*in, "onConfigure", [&] {
+        in->comp->checkParameters();
+        in->comp->onConfigure();
+      }))
         throw RuntimeError(in->spec->where.str() + ": " + rt::who(ctx, *in) + " (type " + in->spec->type +
                            "): " + in->lastError());
       in->state.store(LifecycleState::kInactive);

@@ -71,7 +71,10 @@ void ComponentHarness::set(const std::string& parameter, const std::string& valu
   if (!p->set(value, why)) throw std::invalid_argument("parameter '" + parameter + "': " + why);
 }
 
-void ComponentHarness::configure() { component_->onConfigure(); }
+void ComponentHarness::configure() {
+  component_->checkParameters();
+  component_->onConfigure();
+}
 void ComponentHarness::activate() { component_->onActivate(); }
 void ComponentHarness::deactivate() { component_->onDeactivate(); }
 void ComponentHarness::cleanup() { component_->onCleanup(); }

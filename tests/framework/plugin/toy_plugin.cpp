@@ -46,6 +46,11 @@ class Scale final : public Component {
     declareParameter(gain_, "gain", 2.0, "N m per rad", Range<double>::between(-10.0, 10.0));
     declareParameter(mode_, "mode", "scale", {"scale", "negate"}, "scale: gain * q; negate: -gain * q");
   }
+  // A check of two parameters together, which no range can express.
+  void checkParameters() const override {
+    if (mode_.value() == "negate" && *gain_ == 0.0)
+      throw ParameterError("gain", "0 with mode 'negate', which would negate nothing (expected a gain != 0)");
+  }
   UpdateCode update(const CycleInfo&) noexcept override {
     const msg::JointState& s = in_.get();
     msg::JointTorqueCommand& c = out_.sample();

@@ -189,7 +189,10 @@ LoadOutcome Loader::load(const std::string& fragment, const std::string& library
   } catch (const std::exception& e) {
     return abandon(e.what());
   }
-  if (!hook(*in, "onConfigure", [&] { in->comp->onConfigure(); })) {
+  if (!hook(*in, "onConfigure", [&] {
+        in->comp->checkParameters();
+        in->comp->onConfigure();
+      })) {
     const std::string why = who(ctx_, *in) + " (type " + spec->type + "): " + in->lastError();
     in.reset();  // in error: no cleanup
     return abandon(why);

@@ -108,6 +108,14 @@ class Component {
   // no allocation, no throw.
   virtual void onTakeOver(const CycleInfo& cycle) noexcept { (void)cycle; }
 
+  // Checks the parameter values as a whole, as onConfigure() would use them, without DDS and
+  // without keeping anything (parse a text value, load a file a parameter names): what configure
+  // would refuse. The validator calls it once the parameters are set and the context is filled
+  // (so `singularis validate` refuses what `deploy` would), and the runtime calls it right before
+  // onConfigure(), so each check is written once. Throws: a ParameterError names the parameter
+  // (the validator points at its <param>), any other std::exception the component.
+  virtual void checkParameters() const {}
+
   // One cycle. Real-time: never throws, never allocates.
   virtual UpdateCode update(const CycleInfo& cycle) noexcept = 0;
 

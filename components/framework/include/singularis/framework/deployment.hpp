@@ -28,6 +28,13 @@ struct PortBinding {
   SourceLocation where, topic_where, qos_where;
 };
 
+// The shortest trigger period a deployment may ask for, s (100 kHz). A periodic component's thread
+// is woken by clock_nanosleep; the wake-up latency is about 10 us at best on a PREEMPT_RT kernel and
+// 50-100 us on a standard one (measured on the project's VM: README, realtime benchmark), so a
+// shorter period can never be kept: every cycle would be a deadline miss and the executor would
+// only skip periods (period="1e-9" ran, a 1 kHz plant stepping as fast as it could).
+inline constexpr double kMinTriggerPeriod = 1e-5;
+
 struct TriggerSpec {
   enum class Kind { kPeriodic, kData };
   Kind kind = Kind::kPeriodic;
@@ -90,6 +97,7 @@ struct StatusSpec {
   bool enabled = false;
   std::string topic = "singularis/status";
   double period = 1.0;  // s
+  SourceLocation period_where;
   std::string qos;      // writer profile; empty: Fast DDS defaults
   SourceLocation where;
 };

@@ -9,8 +9,10 @@
 #pragma once
 
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace singularis::framework {
@@ -29,6 +31,21 @@ enum class ParameterRole {
   kResultFile,
 };
 const char* toString(ParameterRole role);  // "none", "result file"
+
+// Thrown by Component::checkParameters() (or a hook) about one parameter: what() is
+// "parameter 'NAME': MESSAGE"; the validator reports MESSAGE at that parameter's <param>.
+class ParameterError : public std::invalid_argument {
+ public:
+  ParameterError(std::string parameter, std::string message)
+      : std::invalid_argument("parameter '" + parameter + "': " + message),
+        parameter_(std::move(parameter)),
+        message_(std::move(message)) {}
+  const std::string& parameter() const noexcept { return parameter_; }
+  const std::string& message() const noexcept { return message_; }
+
+ private:
+  std::string parameter_, message_;
+};
 
 // An inclusive (or exclusive) interval for a double or int parameter; either end may be open.
 template <class T>
