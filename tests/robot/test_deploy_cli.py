@@ -120,26 +120,44 @@ elif mode == "failures":
               "two metrics components: exit %d, %r" % (r.returncode, r.stderr))
         check(not os.path.exists(os.path.join(tmp, "m.json")), "a metrics file was written by a refused run")
 
-        # A component whose configure throws (the scenario file does not exist: the value parses, so
-        # validation passes): exit 1, the message names the process and the component, no metrics file.
-        bad = os.path.join(tmp, "bad-configure.xml")
+        # A scenario that does not exist: validation refuses it (as configure would), exit 2, nothing
+        # started, no metrics file.
+        bad = os.path.join(tmp, "bad-scenario.xml")
         t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
                          '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
-        check(t != text, "bad-configure case does not apply")
+        check(t != text, "bad-scenario case does not apply")
         open(bad, "w").write(t)
         m = os.path.join(tmp, "bad.json")
         r = run(bad, "--domain", str(domain), "--metrics", m)
-        check(r.returncode == 1, "configure failure: exit %d" % r.returncode)
-        check("component 'plant'" in r.stderr and "/no/such/scenario.xml" in r.stderr,
+        check(r.returncode == 2 and "deployment parameter 'scenario': /no/such/scenario.xml: cannot open scenario file"
+              in r.stderr and "ended" not in r.stderr, "missing scenario: exit %d, %r" % (r.returncode, r.stderr[-800:]))
+        check(not os.path.exists(m), "a metrics file was written by a refused run")
+
+        # A component whose configure throws: a robot the model accepts (a link without <inertial>
+        # is a massless frame) but the plant cannot simulate (a moving body without mass): exit 1,
+        # the message names the process and the component, no metrics file.
+        urdf = open(os.path.join(deploy_dir, "robots", "puma560.urdf")).read()
+        inertial6 = re.search(r'(<link name="link6">\s*)<inertial>.*?</inertial>', urdf, flags=re.S)
+        check(inertial6 is not None, "link 6 inertial not found")
+        open(os.path.join(tmp, "massless6.urdf"), "w").write(urdf.replace(inertial6.group(0), inertial6.group(1)))
+        sc = open(os.path.join(deploy_dir, "scenarios", "wrist-crossing.xml")).read()
+        open(os.path.join(tmp, "massless6.xml"), "w").write(sc.replace("<plant ", '<robot urdf="massless6.urdf"/>\n  <plant ', 1))
+        bad = os.path.join(tmp, "bad-configure.xml")
+        t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
+                         '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
+        open(bad, "w").write(t)
+        r = run(bad, "--domain", str(domain), "--metrics", m)
+        check(r.returncode == 1, "configure failure: exit %d %r" % (r.returncode, r.stderr[-800:]))
+        check("component 'plant'" in r.stderr and "link 'link6'" in r.stderr,
               "configure failure not named: %r" % r.stderr)
         check("process 'main' failed" in r.stderr, "the failed process is not named: %r" % r.stderr)
         check(not os.path.exists(m), "a metrics file was written by a failed run")
-        # The same over three processes: every process reports its configure failure and exits 1;
-        # none dies of a signal (the plant once crashed building its report without a plant).
+        # The same over three processes: the plant's process reports its configure failure and exits
+        # 1, none dies of a signal (the plant once crashed building its report without a plant).
         bad_split = os.path.join(tmp, "bad-configure-split.xml")
         t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read())
         t2 = t.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
-                       '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
+                       '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
         check(t2 != t, "bad-configure split case does not apply")
         open(bad_split, "w").write(t2)
         r = run(bad_split, "--domain", str(domain))

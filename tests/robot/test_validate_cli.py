@@ -41,7 +41,31 @@ cases = [
      "no_such_profile"),
     ('<component type="kinematics"', '<component type="kinematic"', "unknown component type 'kinematic'"),
 ]
+# What configure would refuse is refused by validate too (Component::checkParameters): each case
+# also names the one place the error is reported at.
+cases += [
+    # A URDF that is not the scenario's robot (here no file at all).
+    ('<param name="law" value="paper"/>', '<param name="law" value="paper"/>\n      <param name="urdf" value="1,2"/>',
+     "component 'controller' parameter 'urdf': '"),
+    # An offset that is not three numbers.
+    ('<trigger inputs="state"/>', '<trigger inputs="state"/>\n      <param name="offset" value="0 0"/>',
+     "component 'kinematics' parameter 'offset': expected three numbers \"x y z\", got '0 0'"),
+    # A scenario that is a device: reported once, at the deployment's <param>.
+    ('value="%s/scenarios/wrist-crossing.xml"' % deploy_dir, 'value="/dev/null"',
+     "deployment parameter 'scenario': /dev/null: not a regular file (a scenario file was expected)"),
+]
 with tempfile.TemporaryDirectory() as tmp:
+    # A scenario whose robot is physically impossible (a link of negative mass).
+    urdf = open(os.path.join(deploy_dir, "robots", "puma560.urdf")).read()
+    check('<mass value="17.4"/>' in urdf, "the PUMA's link 2 mass")
+    with open(os.path.join(tmp, "heavy.urdf"), "w") as f:
+        f.write(urdf.replace('<mass value="17.4"/>', '<mass value="-17.4"/>'))
+    scenario = open(os.path.join(deploy_dir, "scenarios", "wrist-crossing.xml")).read()
+    with open(os.path.join(tmp, "heavy.xml"), "w") as f:
+        f.write(scenario.replace('<plant ', '<robot urdf="heavy.urdf"/>\n  <plant ', 1))
+    cases.append(('value="%s/scenarios/wrist-crossing.xml"' % deploy_dir, 'value="%s/heavy.xml"' % tmp,
+                  "deployment parameter 'scenario': %s/heavy.xml: robot: %s/heavy.urdf:41: link 'link2': <mass> value "
+                  "-17.4: expected a finite number > 0 kg" % (tmp, tmp)))
     for old, new, needle in cases:
         check(old in text, "test case does not apply: %r" % old)
         bad = os.path.join(tmp, "bad.xml")
@@ -52,5 +76,21 @@ with tempfile.TemporaryDirectory() as tmp:
         lines = [l for l in r.stderr.splitlines() if l.strip()]
         check(any(needle in l and l.startswith(bad + ":") for l in lines), "%s: stderr %r" % (needle, r.stderr))
         check(r.stdout == "", "%s: printed %r" % (needle, r.stdout))
+
+# A trigger period shorter than a thread can keep (the realtime deployment's plant).
+rt = open(os.path.join(deploy_dir, "wrist-crossing-realtime.xml")).read()
+for attr in ('file="', 'value="'):
+    for sub in ("profiles/", "scenarios/", "robots/"):
+        rt = rt.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+check('<trigger period="0.001"/>' in rt, "the realtime plant's trigger")
+with tempfile.TemporaryDirectory() as tmp:
+    bad = os.path.join(tmp, "bad.xml")
+    with open(bad, "w") as f:
+        f.write(rt.replace('<trigger period="0.001"/>', '<trigger period="1e-9"/>', 1))
+    r = run(bad)
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    check(r.returncode == 2 and len(lines) == 1 and lines[0].startswith(bad + ":") and
+          "component 'plant': period 1e-09 s is shorter than the 1e-05 s a thread woken by the system clock can keep"
+          in lines[0], "period 1e-9: exit %d, stderr %r" % (r.returncode, r.stderr))
 
 cli.finish()

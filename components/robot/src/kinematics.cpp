@@ -3,6 +3,8 @@
 #include "robot_component.hpp"
 
 #include <optional>
+#include <tuple>
+#include <utility>
 
 namespace singularis::robot {
 namespace {
@@ -18,22 +20,14 @@ class Kinematics final : public RobotComponent {
                      "controlled point in that frame, \"x y z\", m (with a scenario: its)");
   }
 
+  void checkRobotParameters(const std::optional<Scenario>& sc, const Model& model) const override {
+    (void)controlledPoint(sc, model);
+  }
+
   void onConfigure() override {
     loadRobot();
     model_.emplace(buildRobot());
-    std::string frame = *frame_;
-    offset_value_ = parseVector3(*offset_, "offset");
-    if (const auto& sc = scenario()) {
-      // The controlled point is the scenario's; setting it here as well must agree.
-      if (frame_.isSet() && frame != sc->frame)
-        throw std::invalid_argument("parameter 'frame': '" + frame + "' is not the scenario's controlled point ('" +
-                                    sc->frame + "', " + sc->file + ")");
-      if (offset_.isSet() && (offset_value_ - sc->offset).norm() > 1e-12)
-        throw std::invalid_argument("parameter 'offset': '" + *offset_ + "' is not the scenario's offset (" + sc->file + ")");
-      frame = sc->frame;
-      offset_value_ = sc->offset;
-    }
-    frame_index_ = model_->frameIndex(frame);
+    std::tie(frame_index_, offset_value_) = controlledPoint(scenario(), *model_);
     data_.emplace(*model_);
     const int n = model_->dof();
     ms_ = ModelState(n);
@@ -52,6 +46,33 @@ class Kinematics final : public RobotComponent {
   }
 
  private:
+  // The frame index and offset of the controlled point: the parameters', or the scenario's (a
+  // parameter set as well must agree). Throws ParameterError.
+  std::pair<int, Vector3d> controlledPoint(const std::optional<Scenario>& sc, const Model& model) const {
+    std::string frame = *frame_;
+    Vector3d offset;
+    try {
+      offset = parseVector3(*offset_, "offset");
+    } catch (const std::invalid_argument& e) {
+      const std::string why = e.what(), prefix = "parameter 'offset': ";
+      throw ParameterError("offset", why.rfind(prefix, 0) == 0 ? why.substr(prefix.size()) : why);
+    }
+    if (sc) {
+      if (frame_.isSet() && frame != sc->frame)
+        throw ParameterError("frame", "'" + frame + "' is not the scenario's controlled point ('" + sc->frame + "', " +
+                                          sc->file + ")");
+      if (offset_.isSet() && (offset - sc->offset).norm() > 1e-12)
+        throw ParameterError("offset", "'" + *offset_ + "' is not the scenario's offset (" + sc->file + ")");
+      frame = sc->frame;
+      offset = sc->offset;
+    }
+    try {
+      return {model.frameIndex(frame), offset};
+    } catch (const ModelError& e) {
+      throw ParameterError("frame", e.what());
+    }
+  }
+
   Input<msg::JointState> state_;
   Output<msg::ModelState> model_out_;
   Parameter<std::string> frame_, offset_;

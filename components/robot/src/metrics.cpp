@@ -84,6 +84,8 @@ class MetricsRecorder final : public RobotComponent {
 
   const std::optional<Metrics>& metrics() const { return metrics_; }
 
+  void checkRobotParameters(const std::optional<Scenario>& sc, const Model&) const override { needScenario(sc); }
+
   void onConfigure() override {
     loadRobot();
     scenario_value_ = requireScenario();

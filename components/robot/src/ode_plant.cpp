@@ -70,6 +70,11 @@ class OdePlant final : public RobotComponent {
                      Range<double>::atLeast(0.0));
   }
 
+  void checkRobotParameters(const std::optional<Scenario>& sc, const Model& model) const override {
+    checkNotGivenTwice(sc);
+    if (!sc) (void)initialAngles(model.dof());
+  }
+
   void onConfigure() override {
     loadRobot();
     const std::optional<Scenario>& sc = scenario();
@@ -88,12 +93,8 @@ class OdePlant final : public RobotComponent {
     parseVelocity(velocity_.value().c_str(), sensors.velocity);
     sensors.velocity_bandwidth = *velocity_bandwidth_;
     sensors.noise_counts = *noise_;
+    checkNotGivenTwice(sc);
     if (sc) {
-      for (const ParameterBase* p : std::initializer_list<const ParameterBase*>{
-               &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
-        if (p->isSet())
-          throw std::invalid_argument("parameter '" + p->name() + "': given by the scenario (" + sc->file +
-                                      "); set it there, or drop the scenario");
       q0 = sc->q0;
       qd0 = sc->qd0;
       if (sc->payload_mass > 0.0) addPointMass(model, model.frameIndex(sc->frame), sc->payload_mass, sc->payload_com);
@@ -102,10 +103,8 @@ class OdePlant final : public RobotComponent {
       cfg.friction = sc->friction;
       cfg.limits = sc->limits;
       sensors = sc->sensors;
-    } else if (!q0_->empty()) {
-      std::istringstream in(*q0_);
-      for (int i = 0; i < n; ++i)
-        if (!(in >> q0[i])) throw std::invalid_argument("parameter 'q0': expected " + std::to_string(n) + " numbers");
+    } else {
+      q0 = initialAngles(n);
     }
     plant_ = std::make_unique<Plant>(model, cfg);
     sensors_.emplace(model, sensors, cfg.dt);
@@ -162,6 +161,28 @@ class OdePlant final : public RobotComponent {
   }
 
  private:
+  // A plant setting the scenario gives may not be set here as well.
+  void checkNotGivenTwice(const std::optional<Scenario>& sc) const {
+    if (!sc) return;
+    for (const ParameterBase* p : std::initializer_list<const ParameterBase*>{
+             &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
+      if (p->isSet())
+        throw ParameterError(p->name(), "given by the scenario (" + sc->file + "); set it there, or drop the scenario");
+  }
+
+  // The initial angles of parameter q0 (without a scenario): n numbers, or empty for zeros.
+  VectorX initialAngles(int n) const {
+    VectorX q0 = VectorX::Zero(n);
+    if (q0_->empty()) return q0;
+    std::istringstream in(*q0_);
+    std::string rest;
+    for (int i = 0; i < n; ++i)
+      if (!(in >> q0[i]) || !std::isfinite(q0[i]))
+        throw ParameterError("q0", "expected " + std::to_string(n) + " numbers (rad), got '" + *q0_ + "'");
+    if (in >> rest) throw ParameterError("q0", "expected " + std::to_string(n) + " numbers (rad), got '" + *q0_ + "'");
+    return q0;
+  }
+
   static constexpr std::size_t kWindow = 256;      // command cycles tracked at once
   static constexpr std::uint64_t kSettleLag = 64;  // steps after which a cycle's count is final
   static constexpr std::uint64_t kNoCycle = ~std::uint64_t{0};

@@ -29,34 +29,20 @@ class RegionDetectorComponent final : public RobotComponent {
                      Range<double>::above(0.0));
   }
 
+  void checkRobotParameters(const std::optional<Scenario>& sc, const Model& model) const override {
+    try {
+      (void)makeSingularityModel(model, config(sc));
+    } catch (const ParameterError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw ParameterError(sc ? "scenario" : "model", e.what());
+    }
+  }
+
   void onConfigure() override {
     loadRobot();
     const Model model = buildRobot();
-    RegionDetectorConfig cfg;
-    parseSingularityModel(model_.value(), cfg.model);
-    cfg.wrist = *wrist_;
-    cfg.elbow = *elbow_;
-    cfg.shoulder = *shoulder_;
-    cfg.hysteresis = *hysteresis_;
-    cfg.svd_threshold = *svd_threshold_;
-    if (const auto& sc = scenario()) {
-      // The scenario's <regions> (its defaults when it has none): a parameter set here as well must
-      // agree with it.
-      const RegionDetectorConfig& s = sc->regions;
-      const auto agree = [&](const ParameterBase& p, bool same) {
-        if (p.isSet() && !same)
-          throw std::invalid_argument("parameter '" + p.name() + "': " + p.valueText() + " is not the scenario's (" +
-                                      sc->file + " <regions>); set it there");
-      };
-      agree(model_, cfg.model == s.model);
-      agree(wrist_, cfg.wrist == s.wrist);
-      agree(elbow_, cfg.elbow == s.elbow);
-      agree(shoulder_, cfg.shoulder == s.shoulder);
-      agree(hysteresis_, cfg.hysteresis == s.hysteresis);
-      agree(svd_threshold_, cfg.svd_threshold == s.svd_threshold);
-      cfg = s;
-    }
-    detector_ = makeSingularityModel(model, cfg);
+    detector_ = makeSingularityModel(model, config(scenario()));
     dof_ = model.dof();
     ms_ = ModelState(dof_);
     rs_ = RegionState();
@@ -74,6 +60,33 @@ class RegionDetectorComponent final : public RobotComponent {
   }
 
  private:
+  // The detector settings: the parameters', or the scenario's <regions> (its defaults when it has
+  // none), which a parameter set as well must agree with. Throws ParameterError.
+  RegionDetectorConfig config(const std::optional<Scenario>& sc) const {
+    RegionDetectorConfig cfg;
+    parseSingularityModel(model_.value(), cfg.model);
+    cfg.wrist = *wrist_;
+    cfg.elbow = *elbow_;
+    cfg.shoulder = *shoulder_;
+    cfg.hysteresis = *hysteresis_;
+    cfg.svd_threshold = *svd_threshold_;
+    if (sc) {
+      const RegionDetectorConfig& s = sc->regions;
+      const auto agree = [&](const ParameterBase& p, bool same) {
+        if (p.isSet() && !same)
+          throw ParameterError(p.name(), p.valueText() + " is not the scenario's (" + sc->file + " <regions>); set it there");
+      };
+      agree(model_, cfg.model == s.model);
+      agree(wrist_, cfg.wrist == s.wrist);
+      agree(elbow_, cfg.elbow == s.elbow);
+      agree(shoulder_, cfg.shoulder == s.shoulder);
+      agree(hysteresis_, cfg.hysteresis == s.hysteresis);
+      agree(svd_threshold_, cfg.svd_threshold == s.svd_threshold);
+      cfg = s;
+    }
+    return cfg;
+  }
+
   Input<msg::ModelState> model_in_;
   Output<msg::RegionState> regions_out_;
   EnumParameter model_;

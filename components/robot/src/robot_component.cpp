@@ -16,27 +16,50 @@ RobotComponent::RobotComponent() {
   declareDeploymentWide(scenario_);
 }
 
-void RobotComponent::loadRobot() {
-  scenario_value_.reset();
-  if (!scenario_->empty()) scenario_value_ = loadScenario(context().resolvePath(*scenario_));
+void RobotComponent::resolveRobot(std::optional<Scenario>& scenario, std::string& urdf) const {
+  scenario.reset();
+  try {
+    if (!scenario_->empty()) scenario = loadScenario(context().resolvePath(*scenario_));
+  } catch (const std::exception& e) {
+    throw framework::ParameterError("scenario", e.what());
+  }
   const std::string own = context().resolvePath(*urdf_);
-  if (!scenario_value_) {
-    urdf_path_ = own;
+  if (!scenario) {
+    urdf = own;
     return;
   }
-  urdf_path_ = scenario_value_->urdf;
+  urdf = scenario->urdf;
   if (!urdf_.isSet()) return;
   std::error_code ec;
-  if (!std::filesystem::equivalent(own, urdf_path_, ec) || ec)
-    throw std::invalid_argument("parameter 'urdf' (" + own + ") is not the robot of the scenario (" +
-                                scenario_value_->file + " names " + urdf_path_ + "); name the robot once");
+  if (!std::filesystem::equivalent(own, urdf, ec) || ec)
+    throw framework::ParameterError("urdf", "'" + own + "' is not the robot of the scenario (" + scenario->file +
+                                                " names " + urdf + "); name the robot once");
+}
+
+void RobotComponent::loadRobot() { resolveRobot(scenario_value_, urdf_path_); }
+
+void RobotComponent::checkParameters() const {
+  std::optional<Scenario> scenario;
+  std::string urdf;
+  resolveRobot(scenario, urdf);
+  std::optional<Model> model;
+  try {
+    model.emplace(buildModelFromUrdfFile(urdf));
+  } catch (const std::exception& e) {
+    throw framework::ParameterError(scenario ? "scenario" : "urdf", e.what());
+  }
+  checkRobotParameters(scenario, *model);
 }
 
 const Scenario& RobotComponent::requireScenario() const {
-  if (!scenario_value_)
-    throw std::invalid_argument("parameter 'scenario': type '" + context().type +
-                                "' needs a scenario (set it once under <deployment>)");
+  needScenario(scenario_value_);
   return *scenario_value_;
+}
+
+void RobotComponent::needScenario(const std::optional<Scenario>& scenario) const {
+  if (!scenario)
+    throw framework::ParameterError("scenario", "type '" + context().type +
+                                                    "' needs a scenario (set it once under <deployment>)");
 }
 
 Model RobotComponent::buildRobot() const { return buildModelFromUrdfFile(urdf_path_); }

@@ -23,11 +23,24 @@ class RobotComponent : public framework::Component {
  protected:
   RobotComponent();
 
-  // Loads the scenario (if named) and decides the robot; throws std::invalid_argument when the
-  // `urdf` and the scenario's robot disagree. Call first in onConfigure().
+  // Loads the scenario (if named) and decides the robot; throws framework::ParameterError (naming
+  // `scenario` or `urdf`) when the scenario cannot be read or the `urdf` and the scenario's robot
+  // disagree. Call first in onConfigure().
   void loadRobot();
+  // The parameter check of every robot component (framework::Component::checkParameters): the
+  // scenario read, the robot decided and its URDF built into a model (which refuses a physically
+  // impossible robot), then the component's own checkRobotParameters().
+  void checkParameters() const final;
+  // A component's own parameter checks, given the scenario (if any) and the robot's model: what its
+  // onConfigure() would refuse, written once and called from there too. Throws ParameterError.
+  virtual void checkRobotParameters(const std::optional<Scenario>& scenario, const Model& model) const {
+    (void)scenario;
+    (void)model;
+  }
   // The scenario, or an error naming the component when the deployment names none.
   const Scenario& requireScenario() const;
+  // Throws that error when `scenario` is empty (for checkRobotParameters()).
+  void needScenario(const std::optional<Scenario>& scenario) const;
   const std::optional<Scenario>& scenario() const { return scenario_value_; }
   // The robot's URDF (absolute path) and its model.
   const std::string& robotUrdf() const { return urdf_path_; }
@@ -36,6 +49,9 @@ class RobotComponent : public framework::Component {
   framework::Parameter<std::string> urdf_, scenario_;
 
  private:
+  // The scenario (if named) and the robot's URDF that the parameters name.
+  void resolveRobot(std::optional<Scenario>& scenario, std::string& urdf) const;
+
   std::optional<Scenario> scenario_value_;
   std::string urdf_path_;
 };

@@ -31,6 +31,8 @@ class Trajectory final : public RobotComponent {
                      "exit re-planning: as the active controller's law asks (auto), always the paper's, or never");
   }
 
+  void checkRobotParameters(const std::optional<Scenario>& sc, const Model&) const override { needScenario(sc); }
+
   void onConfigure() override {
     loadRobot();
     const Scenario& sc = requireScenario();
