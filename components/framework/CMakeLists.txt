@@ -43,6 +43,7 @@ add_library(singularis_framework SHARED
   src/parameter_override.cpp
   src/child_process.cpp
   src/supervisor.cpp
+  src/shm_cleanup.cpp
   src/atomic_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
 )

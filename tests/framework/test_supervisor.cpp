@@ -1,21 +1,25 @@
 // The process supervisor (supervisor.hpp) over real child processes: the built `singularis`
 // program running each process of tests/framework/supervised/three_processes.xml (toy components
 // from the test plugin), and shell children for the cases no deployment makes on purpose. Every
-// test has its own DDS domain (150..154). Also the parameter roles and overrides the CLI's
+// test has its own DDS domain (150..154, 160..161). Also the parameter roles and overrides the CLI's
 // --metrics and --set are built on (parameter_override.hpp).
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/parameter_override.hpp"
 #include "singularis/framework/registry.hpp"
+#include "singularis/framework/shm_cleanup.hpp"
 #include "singularis/framework/supervisor.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <set>
 #include <thread>
 
 namespace {
@@ -250,6 +254,99 @@ TEST(Supervisor, DestroyingItKillsWhatStillRuns) {
     ASSERT_EQ(s.wait(0.2), Supervisor::WaitResult::kTimeout);
   }
   EXPECT_EQ(kill(pid, 0), -1) << "the child outlived its supervisor";
+}
+
+// The files of /dev/shm.
+std::set<std::string> shmFiles() {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) names.insert(e.path().filename().string());
+  return names;
+}
+
+// The files of /dev/shm that process `pid` has mapped, as the kernel lists them (an independent
+// account of what the process uses, whatever the names say).
+std::set<std::string> mappedBy(pid_t pid) {
+  std::set<std::string> names;
+  std::ifstream maps("/proc/" + std::to_string(pid) + "/maps");
+  for (std::string line; std::getline(maps, line);) {
+    const auto at = line.find("/dev/shm/");
+    if (at == std::string::npos) continue;
+    std::string name = line.substr(at + 9);
+    if (const auto del = name.find(" (deleted)"); del != std::string::npos) name.erase(del);
+    names.insert(name);
+  }
+  return names;
+}
+
+// The data-sharing segments whose name says that `pid` made them.
+std::set<std::string> dataSharingOf(pid_t pid) {
+  std::set<std::string> names;
+  for (const std::string& n : shmFiles())
+    if (dataSharingOwnerPid16(n) == (pid & 0xffff)) names.insert(n);
+  return names;
+}
+
+TEST(Supervisor, AKilledProcessLeavesNoSharedMemoryAndALivePeersFilesStay) {
+  // Two deployments: `victim` loses a process to SIGKILL, `peer` runs on meanwhile (another domain).
+  Supervisor peer, victim;
+  startDeployment(peer, 161, {"counter.stop_after=0"});
+  startDeployment(victim, 160, {"counter.stop_after=0"});
+  letItRun(victim, 4.0);
+  ASSERT_EQ(peer.wait(0.0), Supervisor::WaitResult::kTimeout);
+  const pid_t sink = victim.pid("sink");
+  // The sink's segments: data-sharing ones by their name, checked against what the kernel says it
+  // maps; the SHM transport's by its maps (each with its "_el" lock file).
+  const std::set<std::string> mapped = mappedBy(sink);
+  const std::set<std::string> own_ds = dataSharingOf(sink);
+  ASSERT_FALSE(own_ds.empty()) << "the sink made no data-sharing segment: nothing to test";
+  for (const std::string& n : own_ds) EXPECT_EQ(mapped.count(n), 1u) << n << " is named after the sink but not mapped by it";
+  std::set<std::string> own_shm;
+  for (const std::string& n : mapped)
+    if (n.rfind("fastrtps_", 0) == 0 && n.rfind("fastrtps_port", 0) != 0) own_shm.insert(n);
+  ASSERT_FALSE(own_shm.empty()) << "the sink has no SHM-transport segment mapped";
+  // The live peer's files, which must survive.
+  std::set<std::string> peer_files;
+  for (const char* p : {"source", "sink", "failer"})
+    for (const std::string& n : mappedBy(peer.pid(p))) peer_files.insert(n);
+  for (const char* p : {"source", "sink", "failer"})
+    for (const std::string& n : dataSharingOf(peer.pid(p))) peer_files.insert(n);
+  ASSERT_FALSE(peer_files.empty());
+
+  ASSERT_EQ(kill(sink, SIGKILL), 0);
+  ASSERT_EQ(victim.wait(30.0), Supervisor::WaitResult::kEnded);
+  const SupervisorResult r = victim.result();
+  const std::set<std::string> after = shmFiles();
+  // Every process of the peer must still be alive here (not a zombie), else its files went with it.
+  for (const char* p : {"source", "sink", "failer"}) {
+    std::ifstream stat("/proc/" + std::to_string(peer.pid(p)) + "/stat");
+    std::string pid, comm, state;
+    stat >> pid >> comm >> state;
+    ASSERT_TRUE(stat && state != "Z") << "the peer's process '" << p << "' ended during the test: nothing to compare";
+  }
+  const std::vector<std::string>& removed = r.find("sink")->shm_removed;
+  for (const std::string& n : own_ds) {
+    EXPECT_EQ(after.count(n), 0u) << n << " outlived the sink";
+    EXPECT_NE(std::find(removed.begin(), removed.end(), n), removed.end()) << n;
+  }
+  for (const std::string& n : own_shm) {
+    EXPECT_EQ(after.count(n), 0u) << n << " outlived the sink";
+    EXPECT_EQ(after.count(n + "_el"), 0u) << n << "_el outlived the sink";
+  }
+  for (const std::string& n : peer_files) EXPECT_EQ(after.count(n), 1u) << "a live process's " << n << " was removed";
+  for (const std::string& n : removed) EXPECT_EQ(peer_files.count(n), 0u) << n;
+  // The peer still runs, and stops cleanly.
+  ASSERT_EQ(peer.wait(0.0), Supervisor::WaitResult::kTimeout);
+  peer.requestStop();
+  ASSERT_EQ(peer.wait(30.0), Supervisor::WaitResult::kEnded);
+  const SupervisorResult peer_result = peer.result();
+  for (const ProcessOutcome& p : peer_result.processes) EXPECT_TRUE(stoppedCleanly(p)) << p.reason << "\n" << failures(peer_result);
+}
+
+TEST(ShmCleanup, TheOwnerOfADataSharingSegmentIsReadFromItsGuidPrefix) {
+  // Fast DDS 2.x GuidUtils: vendor 01.0f, host id (2 bytes), pid & 0xffff little endian, random.
+  EXPECT_EQ(dataSharingOwnerPid16("fast_datasharing_01.0f.78.fd.0c.0a.b5.f2.00.00.00.00_0.0.1.4"), 0x0a0c);
+  EXPECT_EQ(dataSharingOwnerPid16("fastrtps_0d9a17cf09fc9d44"), -1);
+  EXPECT_EQ(dataSharingOwnerPid16("fast_datasharing_01.0f"), -1);
 }
 
 TEST(ProcessReport, RoundTripsEveryField) {

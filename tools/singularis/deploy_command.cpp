@@ -24,6 +24,7 @@
 #include "singularis/framework/parameter_override.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/shm_cleanup.hpp"
 #include "singularis/framework/supervisor.hpp"
 
 #include <nlohmann/json.hpp>
@@ -172,6 +173,7 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   // The recorder first: every writer of the deployment then waits for its reader (extra_readers),
   // so that cycle 0 is in the file.
   fw::ChildProcess recorder;
+  const auto recorder_started = std::chrono::system_clock::now();
   if (o.record) {
     const std::string ready = supervisor.directory() + "/record.ready";
     recorder = fw::ChildProcess::start("/proc/self/exe",
@@ -208,7 +210,7 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
     recorder.signal(SIGINT);
     if (!recorder.waitFor(30.0)) {
       recorder.signal(SIGKILL);
-      recorder.waitFor(5.0);
+      if (recorder.waitFor(5.0)) fw::removeShmOfDeadProcess(recorder.pid(), recorder_started);
       failures.push_back("the recorder did not stop within 30 s: killed (run singularis record --recover " + *o.record +
                          ")");
     } else if (!recorder.succeeded() && failures.empty()) {  // else it failed because the run did

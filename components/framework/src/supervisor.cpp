@@ -1,6 +1,7 @@
 #include "singularis/framework/supervisor.hpp"
 
 #include "singularis/framework/atomic_file.hpp"
+#include "singularis/framework/shm_cleanup.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -128,7 +129,18 @@ std::string SupervisorResult::formatReasons() const {
 
 Supervisor::Supervisor(SupervisorOptions options) : options_(std::move(options)), dir_("singularis-deploy") {}
 
-Supervisor::~Supervisor() = default;  // ~ChildProcess kills what still runs, then ~TemporaryDirectory
+Supervisor::~Supervisor() {
+  // What still runs is killed; its shared-memory files go too. Then ~TemporaryDirectory.
+  for (Child& c : children_) {
+    if (!c.process.running()) continue;
+    c.process.signal(SIGKILL);
+    if (!c.process.waitFor(5.0)) continue;
+    try {
+      ended(c);
+    } catch (...) {  // a destructor does not throw; the files stay
+    }
+  }
+}
 
 std::string Supervisor::reportFile(const std::string& name) const { return dir_.path() + "/" + name + ".report.json"; }
 
@@ -136,8 +148,9 @@ void Supervisor::start(const std::string& name, const std::string& executable, s
   for (const Child& c : children_)
     if (c.name == name) throw std::runtime_error("a process named '" + name + "' is already supervised");
   std::remove(reportFile(name).c_str());
+  const auto started = std::chrono::system_clock::now();
   Child c{name, ChildProcess::start(executable, std::move(args), options_.program + ": cannot start process '" + name + "'"),
-          false};
+          false, started, {}};
   children_.push_back(std::move(c));
 }
 
@@ -170,11 +183,17 @@ void Supervisor::fail(const std::string& name, const std::string& why) {
   stopAll(Clock::now());
 }
 
+void Supervisor::ended(Child& c) {
+  if (options_.shm_dir.empty()) return;
+  c.shm_removed = removeShmOfDeadProcess(c.process.pid(), c.started, options_.shm_dir);
+}
+
 Supervisor::WaitResult Supervisor::wait(double timeout_s) {
   const Clock::time_point start = Clock::now();
   while (true) {
     for (Child& c : children_) {
       if (!c.process.running() || c.process.poll()) continue;
+      ended(c);
       const Clock::time_point now = Clock::now();
       if (!any_ended_) first_end_ = now;
       any_ended_ = true;
@@ -213,6 +232,7 @@ SupervisorResult Supervisor::result() {
     ProcessOutcome o;
     o.name = c.name;
     o.wait_status = c.process.waitStatus();
+    o.shm_removed = c.shm_removed;
     const std::string file = reportFile(c.name);
     std::ifstream probe(file);
     if (!probe) {

@@ -18,7 +18,9 @@
 //   * after one process has ended cleanly, the others get options.follow_timeout to end (they hear
 //     of it over DDS) before they are sent SIGTERM;
 //   * a process still running options.stop_timeout after SIGTERM is killed (SIGKILL) and that is a
-//     failure ("process 'x' did not stop within 10 s of SIGTERM: killed").
+//     failure ("process 'x' did not stop within 10 s of SIGTERM: killed");
+//   * once a process has ended, the shared-memory files Fast DDS left for it in /dev/shm are
+//     removed (removeShmOfDeadProcess, shm_cleanup.hpp; options.shm_dir).
 // Each child writes its report (writeProcessReport) to reportFile(its name) in the private
 // directory; result() reads and merges them and adds a failure for every component that ended in
 // Error. The directory and whatever is in it are removed when the Supervisor is destroyed; so is
@@ -43,6 +45,8 @@ struct SupervisorOptions {
   std::function<bool()> cancelled;
   // Prefix of the line a child prints when it cannot be executed.
   std::string program = "singularis deploy";
+  // Where Fast DDS keeps its shared-memory files; empty: no clean-up.
+  std::string shm_dir = "/dev/shm";
 };
 
 struct ProcessOutcome {
@@ -52,6 +56,8 @@ struct ProcessOutcome {
   // The reason its report gives ("finished", "stopped by SIGTERM", ...), or why there is none:
   // "no report (killed by signal 9 (Killed))", "unreadable report (...)".
   std::string reason;
+  // The shared-memory files it left, removed after it ended (shm_cleanup.hpp).
+  std::vector<std::string> shm_removed;
 };
 
 struct SupervisorResult {
@@ -103,7 +109,10 @@ class Supervisor {
     std::string name;
     ChildProcess process;
     bool killed = false;  // by the stop timeout (already a failure)
+    std::chrono::system_clock::time_point started;
+    std::vector<std::string> shm_removed;
   };
+  void ended(Child& c);
   void stopAll(std::chrono::steady_clock::time_point now);
 
   SupervisorOptions options_;

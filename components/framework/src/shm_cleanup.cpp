@@ -1,0 +1,84 @@
+#include "singularis/framework/shm_cleanup.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+namespace singularis::framework {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Whether some live process has the 16 low bits `pid16` (pid_max may exceed 65536).
+bool liveProcessWithPid16(int pid16) {
+  long pid_max = 4194304;
+  std::ifstream in("/proc/sys/kernel/pid_max");
+  in >> pid_max;
+  for (long p = pid16; p <= pid_max; p += 65536) {
+    if (p == 0) continue;
+    if (::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM) return true;
+  }
+  return false;
+}
+
+// Whether someone holds a flock on `path` (false if it cannot be opened: nothing to protect).
+bool locked(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // releases our lock, if we took it
+  return held;
+}
+
+}  // namespace
+
+int dataSharingOwnerPid16(const std::string& name) {
+  static const std::regex re("^fast_datasharing_([0-9a-f]{2}\\.){11}[0-9a-f]{2}_.*");
+  if (!std::regex_match(name, re)) return -1;
+  const std::size_t at = std::string("fast_datasharing_").size();
+  const auto byte = [&](int i) { return std::stoi(name.substr(at + 3 * static_cast<std::size_t>(i), 2), nullptr, 16); };
+  return byte(4) | (byte(5) << 8);
+}
+
+std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_clock::time_point started,
+                                                const std::string& shm_dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  const int pid16 = static_cast<int>(pid & 0xffff);
+  const bool ambiguous = liveProcessWithPid16(pid16);
+  static const std::regex segment_lock("^fastrtps_[0-9a-f]{16}_el$");
+  const auto now = std::chrono::system_clock::now();
+  const auto since = std::chrono::system_clock::to_time_t(started) - 1;
+  const auto settled = std::chrono::system_clock::to_time_t(now) - 1;
+  auto remove = [&](const fs::path& p) {
+    if (fs::remove(p, ec)) removed.push_back(p.filename().string());
+  };
+  std::vector<fs::path> locks;
+  for (const fs::directory_entry& e : fs::directory_iterator(shm_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!ambiguous && dataSharingOwnerPid16(name) == pid16) {
+      remove(e.path());
+    } else if (std::regex_match(name, segment_lock)) {
+      locks.push_back(e.path());
+    }
+  }
+  for (const fs::path& lock : locks) {
+    struct stat st {};
+    if (::stat(lock.c_str(), &st) != 0 || st.st_mtime < since || st.st_mtime > settled) continue;
+    if (locked(lock.string())) continue;
+    const std::string s = lock.string();
+    remove(fs::path(s.substr(0, s.size() - 3)));  // the segment, then its lock
+    remove(lock);
+  }
+  return removed;
+}
+
+}  // namespace singularis::framework
