@@ -230,6 +230,56 @@ elif mode == "failures":
               "SIGINT: no monitoring report: %r" % err)
         left = subprocess.run(["pgrep", "-f", "--", "--domain %d" % (domain + 2)], capture_output=True, text=True)
         check(left.stdout.strip() == "", "processes left running after SIGINT: %r" % left.stdout)
+
+        # A failed deploy --record leaves no temporary folder (the supervisor's, under TMPDIR) and no
+        # FILE.partial-*: a deployment that fails to start, and a recorder killed during the run.
+        own_tmp = os.path.join(tmp, "own-tmpdir")
+        os.mkdir(own_tmp)
+        env = dict(os.environ, TMPDIR=own_tmp)
+        rec_dir = os.path.join(tmp, "rec")
+        os.mkdir(rec_dir)
+        rec = os.path.join(rec_dir, "failed.mcap")
+        r = subprocess.run([exe, "deploy", os.path.join(tmp, "bad-configure.xml"), "--domain", str(domain + 3),
+                            "--record", rec, "--quiet"], capture_output=True, text=True, env=env)
+        check(r.returncode == 1 and "component 'plant'" in r.stderr, "record, failed start: exit %d %r"
+              % (r.returncode, r.stderr[-800:]))
+        check(os.listdir(own_tmp) == [], "record, failed start: left in TMPDIR: %r" % os.listdir(own_tmp))
+        check([f for f in os.listdir(rec_dir) if f != "failed.mcap"] == [],
+              "record, failed start: left %r" % os.listdir(rec_dir))
+        rec = os.path.join(rec_dir, "killed-recorder.mcap")
+        rt_split = os.path.join(tmp, "rt-split.xml")
+        open(rt_split, "w").write(absolutise(open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")).read()))
+        p = subprocess.Popen([exe, "deploy", rt_split, "--domain", str(domain + 3), "--record", rec, "--quiet",
+                              "--duration", "6"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        recorder = None
+        for _ in range(200):
+            time.sleep(0.05)
+            out = subprocess.run(["pgrep", "-f", "--", "record --output " + rec], capture_output=True,
+                                 text=True).stdout.split()
+            if out:
+                recorder = int(out[0])
+                break
+        check(recorder is not None, "the recorder never appeared")
+        if recorder is not None:
+            time.sleep(4.0)  # realtime: running by now, and the run goes on without the recorder
+            os.kill(recorder, signal.SIGKILL)
+        try:
+            out, err = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+            check(False, "the deployment did not end after its recorder was killed")
+        check(p.returncode == 1 and "the recorder failed (killed by signal 9 (Killed)) (run singularis record "
+              "--recover %s)" % rec in err, "killed recorder: exit %d %r" % (p.returncode, err[-800:]))
+        check(os.listdir(own_tmp) == [], "killed recorder: left in TMPDIR: %r" % os.listdir(own_tmp))
+        check(sorted(os.listdir(rec_dir)) == ["failed.mcap", "killed-recorder.mcap"],
+              "killed recorder: left %r" % os.listdir(rec_dir))
+        r = subprocess.run([exe, "record", "--recover", os.path.join(tmp, "bad-configure.xml")], capture_output=True,
+                           text=True)
+        check(r.returncode == 2 and not os.path.exists(os.path.join(tmp, "bad-configure.xml.recovering")),
+              "record --recover of a file that is not MCAP: exit %d, %r, left %r"
+              % (r.returncode, r.stderr, [f for f in os.listdir(tmp) if "recovering" in f]))
     cli.finish()
 else:
     sys.exit("unknown mode " + mode)

@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -210,12 +211,17 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
     recorder.signal(SIGINT);
     if (!recorder.waitFor(30.0)) {
       recorder.signal(SIGKILL);
-      if (recorder.waitFor(5.0)) fw::removeShmOfDeadProcess(recorder.pid(), recorder_started);
+      recorder.waitFor(5.0);
       failures.push_back("the recorder did not stop within 30 s: killed (run singularis record --recover " + *o.record +
                          ")");
+    } else if (WIFSIGNALED(recorder.waitStatus())) {  // killed: the file is cut wherever it was
+      failures.push_back("the recorder failed (" + fw::describeExit(recorder.waitStatus()) +
+                         ") (run singularis record --recover " + *o.record + ")");
     } else if (!recorder.succeeded() && failures.empty()) {  // else it failed because the run did
       failures.push_back("the recorder failed (" + fw::describeExit(recorder.waitStatus()) + ")");
     }
+    // A recorder that did not end cleanly leaves its shared memory, removed as a supervised child's.
+    if (!recorder.running() && !recorder.succeeded()) fw::removeShmOfDeadProcess(recorder.pid(), recorder_started);
   }
   if (!o.quiet)
     std::cerr << "singularis deploy: " << deployment.name << " ended\n"

@@ -71,8 +71,17 @@ int runRecordCommand(int argc, char** argv) {
   if (args.has("recover")) {
     const std::string path = args.get("recover");
     const std::string tmp = path + ".recovering";
-    const mcap::RecoverResult r = mcap::recover(path, tmp);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw UsageError("cannot replace '" + path + "'");
+    mcap::RecoverResult r;
+    try {
+      r = mcap::recover(path, tmp);
+    } catch (...) {
+      std::remove(tmp.c_str());  // what was written of the rewrite
+      throw;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      throw UsageError("cannot replace '" + path + "'");
+    }
     std::cout << path << ": " << (r.input_complete ? "was complete; " : "cut at byte " + std::to_string(r.cut_offset) +
                                                                             " (" + r.stop_reason + "); ")
               << "rewritten with a summary: " << r.messages << " messages in " << r.chunks_written << " chunks, "
