@@ -12,11 +12,14 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <unistd.h>
+#include <utime.h>
 
 #include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -347,6 +350,61 @@ TEST(ShmCleanup, TheOwnerOfADataSharingSegmentIsReadFromItsGuidPrefix) {
   EXPECT_EQ(dataSharingOwnerPid16("fast_datasharing_01.0f.78.fd.0c.0a.b5.f2.00.00.00.00_0.0.1.4"), 0x0a0c);
   EXPECT_EQ(dataSharingOwnerPid16("fastrtps_0d9a17cf09fc9d44"), -1);
   EXPECT_EQ(dataSharingOwnerPid16("fast_datasharing_01.0f"), -1);
+}
+
+// Sets the modification time of `path` `seconds` back.
+void age(const std::string& path, int seconds) {
+  const std::time_t t = std::time(nullptr) - seconds;
+  struct utimbuf times {t, t};
+  ASSERT_EQ(utime(path.c_str(), &times), 0) << path;
+}
+
+TEST(TemporaryDirectory, OneLeftByAKilledProcessIsRemovedByTheNextAndALiveOneStays) {
+  TemporaryDirectory base("singularis-test");
+  const char* old = std::getenv("TMPDIR");
+  const std::string saved = old ? old : "";
+  setenv("TMPDIR", base.path().c_str(), 1);
+  // A child makes its directory, says where, and is killed with SIGKILL: the directory stays.
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    TemporaryDirectory mine("singularis-stale");
+    const std::string line = mine.path() + "\n";
+    if (write(fds[1], line.data(), line.size()) < 0) _exit(1);
+    pause();
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string killed;
+  char ch;
+  while (read(fds[0], &ch, 1) == 1 && ch != '\n') killed += ch;
+  close(fds[0]);
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int st = 0;
+  ASSERT_EQ(waitpid(child, &st, 0), child);
+  ASSERT_TRUE(std::filesystem::is_directory(killed)) << killed;
+  std::string live;
+  {
+    TemporaryDirectory alive("singularis-stale");  // held by this process: never removed
+    live = alive.path();
+    const std::string unlocked = base.path() + "/singularis-stale-NOLOCK";  // not ours to judge
+    std::filesystem::create_directory(unlocked);
+    age(killed + "/.lock", 10);
+    age(live + "/.lock", 10);
+    TemporaryDirectory next("singularis-stale");
+    EXPECT_FALSE(std::filesystem::exists(killed)) << "the killed process's directory outlived the next one's start";
+    EXPECT_TRUE(std::filesystem::is_directory(live)) << "a live process's directory was removed";
+    EXPECT_TRUE(std::filesystem::is_directory(unlocked));
+    // A lock younger than 5 s may be one being made: left alone.
+    std::filesystem::create_directory(base.path() + "/singularis-stale-YOUNG1");
+    std::ofstream(base.path() + "/singularis-stale-YOUNG1/.lock");
+    TemporaryDirectory again("singularis-stale");
+    EXPECT_TRUE(std::filesystem::is_directory(base.path() + "/singularis-stale-YOUNG1"));
+  }
+  EXPECT_FALSE(std::filesystem::exists(live));
+  if (old) setenv("TMPDIR", saved.c_str(), 1); else unsetenv("TMPDIR");
 }
 
 TEST(ProcessReport, RoundTripsEveryField) {

@@ -1,6 +1,9 @@
 #include "singularis/framework/child_process.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -10,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -102,17 +106,50 @@ bool ChildProcess::succeeded() const {
   return pid_ > 0 && ended_ && WIFEXITED(status_) && WEXITSTATUS(status_) == 0;
 }
 
+namespace {
+
+// Removes `base`/PREFIX-* directories of this user whose ".lock" is older than 5 s and unlocked.
+void removeStaleDirectories(const std::string& base, const std::string& prefix) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::time_t settled = std::time(nullptr) - 5;
+  for (const fs::directory_entry& e : fs::directory_iterator(base, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix + "-", 0) != 0 || name.size() != prefix.size() + 7) continue;
+    struct stat st {};
+    const std::string lock = e.path().string() + "/.lock";
+    if (::lstat(e.path().c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != ::geteuid()) continue;
+    if (::stat(lock.c_str(), &st) != 0 || st.st_mtime > settled) continue;
+    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    if (free) fs::remove_all(e.path(), ec);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
 TemporaryDirectory::TemporaryDirectory(const std::string& prefix) {
   const char* env = std::getenv("TMPDIR");
-  std::string tmpl = std::string(env != nullptr && *env != '\0' ? env : "/tmp") + "/" + prefix + "-XXXXXX";
+  const std::string base = env != nullptr && *env != '\0' ? env : "/tmp";
+  removeStaleDirectories(base, prefix);
+  std::string tmpl = base + "/" + prefix + "-XXXXXX";
   if (mkdtemp(tmpl.data()) == nullptr)
     throw std::runtime_error("cannot create a temporary directory '" + tmpl + "': " + strerror(errno));
   path_ = tmpl;
+  const std::string lock = path_ + "/.lock";
+  lock_fd_ = ::open(lock.c_str(), O_CREAT | O_RDONLY | O_CLOEXEC, 0600);
+  if (lock_fd_ >= 0 && ::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd_);
+    lock_fd_ = -1;
+  }
 }
 
 TemporaryDirectory::~TemporaryDirectory() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+  if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
 }  // namespace singularis::framework

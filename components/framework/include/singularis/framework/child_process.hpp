@@ -50,7 +50,10 @@ class ChildProcess {
 };
 
 // A directory of this process's own (mkdtemp: mode 0700 under $TMPDIR, else /tmp), removed with
-// everything in it when destroyed.
+// everything in it when destroyed. It holds a lock file (".lock", flock held while the directory
+// lives), so that a directory left by a process killed with SIGKILL is known to be stale: creating
+// one removes the stale directories of the same prefix that this user owns (whose lock nobody holds
+// and is older than 5 s; a directory without a lock file is left alone).
 class TemporaryDirectory {
  public:
   // `prefix`: the directory's name before the random part ("singularis-deploy"). Throws
@@ -63,6 +66,7 @@ class TemporaryDirectory {
 
  private:
   std::string path_;
+  int lock_fd_ = -1;
 };
 
 }  // namespace singularis::framework
