@@ -10,6 +10,9 @@ from cli_check import CliCheck  # noqa: E402
 import tempfile
 
 exe = sys.argv[1]
+CORPUS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "bad_urdf")
+NEGATIVE_MASS = os.path.join(CORPUS, "negative_mass.urdf")
+REVERSED = os.path.join(CORPUS, "limits_reversed.urdf")
 cli = CliCheck(exe, "model", "cli.model")
 check, run = cli.check, cli.run
 
@@ -55,6 +58,10 @@ for args, needle in [
     (["--q", "0,0,0,0,0,0", "--urdf", "/nonexistent.urdf"], "/nonexistent.urdf: cannot open URDF file"),
     (["--q", "0,0,0,0,0,0", "--urdf", bad.name], bad.name + ":1: malformed XML"),
     (["--q", "0,0,0,0,0,0", "--bogus", "1"], "unknown option --bogus"),
+    # A physically impossible robot (the URDF corpus of the model library): the file, line, link,
+    # field and value.
+    (["--q", "0", "--urdf", NEGATIVE_MASS], NEGATIVE_MASS + ":9: link 'upper': <mass> value -2: expected a finite number > 0 kg"),
+    (["--q", "0", "--urdf", REVERSED], REVERSED + ":18: joint 'shoulder': <limit> lower 1 > upper -1: expected lower <= upper"),
     (["--json"], "option --q is required"),
 ]:
     r = run(*args)
