@@ -31,8 +31,8 @@ const tinyxml2::XMLElement* child(const tinyxml2::XMLElement* e, const char* tag
   return e ? e->FirstChildElement(tag) : nullptr;
 }
 
-// A number as the file writes it: urdfdom reads "nan" or "1e999" as 0 (and then zeroes the whole
-// inertia), so the checks read the attribute's own text. `parsed`: urdfdom's value, used when the
+// A number as the file writes it: urdfdom reads "nan" as 0 and "1e999" zeroes the whole inertia,
+// so the checks read the attribute's own text (a decimal number; anything else reads as NaN). `parsed`: urdfdom's value, used when the
 // attribute is absent. Text that is not a number reads as NaN.
 struct Number {
   double value;
@@ -41,6 +41,9 @@ struct Number {
 Number number(const tinyxml2::XMLElement* e, const char* attr, double parsed) {
   const char* t = e ? e->Attribute(attr) : nullptr;
   if (t == nullptr) return {parsed, num(parsed)};
+  // Decimal numbers only: strtod also reads hexadecimal, "inf" and "nan", which urdfdom does not.
+  for (const char* c = t; *c; ++c)
+    if (!std::strchr("0123456789+-.eE \t\n", *c)) return {std::nan(""), t};
   char* end = nullptr;
   double v = std::strtod(t, &end);
   while (end && (*end == ' ' || *end == '\t' || *end == '\n')) ++end;
