@@ -96,6 +96,9 @@ elif mode == "failures":
                          ([good, "--set", "plant.nope=1"], "component 'plant' (ode_plant) has no parameter 'nope'"),
                          ([good, "--set", "controller.law=nolaw"],
                           "component 'controller' parameter 'law': 'nolaw' is not one of"),
+                         # checked by the component as the validator checks it (checkParameters)
+                         ([good, "--set", "kinematics.offset=0 0"],
+                          "component 'kinematics': parameter 'offset': expected three numbers \"x y z\", got '0 0'"),
                          ([], "expected one deployment file")]:
         r = run(*args)
         check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))

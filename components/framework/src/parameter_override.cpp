@@ -1,5 +1,6 @@
 #include "singularis/framework/parameter_override.hpp"
 
+#include "access.hpp"
 #include "singularis/framework/registry.hpp"
 
 #include <memory>
@@ -45,11 +46,15 @@ ParameterOverride parseParameterOverride(const std::string& text) {
 void applyParameterOverride(Deployment& deployment, const ComponentRegistry& registry, const ParameterOverride& o) {
   const std::string where = deployment.file + ": " + describe(o) + ": ";
   ComponentSpec* spec = nullptr;
+  const ProcessSpec* process = nullptr;
   std::string names;
   for (ProcessSpec& p : deployment.processes)
     for (ComponentSpec& c : p.components) {
       names += (names.empty() ? "" : ", ") + c.name;
-      if (c.name == o.component) spec = &c;
+      if (c.name == o.component) {
+        spec = &c;
+        process = &p;
+      }
     }
   if (spec == nullptr) throw OverrideError(where + "no component '" + o.component + "' (its components: " + names + ")");
   const std::unique_ptr<Component> comp = construct(registry, *spec, deployment.file);
@@ -63,6 +68,22 @@ void applyParameterOverride(Deployment& deployment, const ComponentRegistry& reg
   std::string why;
   if (!p->set(o.value, why))
     throw OverrideError(where + "component '" + o.component + "' parameter '" + o.parameter + "': " + why);
+  // The component's own check of its parameter set with the new value (Component::checkParameters),
+  // as the validator makes it: what configure would refuse is refused here, before anything starts.
+  for (const ParamSetting& s : spec->params)
+    if (ParameterBase* q = comp->findParameter(s.name); q != nullptr && s.name != o.parameter) q->set(s.value, why);
+  ComponentContext& cc = detail::ComponentAccess::context(*comp);
+  cc.name = spec->name;
+  cc.type = spec->type;
+  cc.process = process->name;
+  cc.time_mode = deployment.time_mode;
+  cc.period = spec->trigger.kind == TriggerSpec::Kind::kPeriodic ? spec->trigger.period : 0.0;
+  cc.base_dir = deployment.base_dir;
+  try {
+    comp->checkParameters();
+  } catch (const std::exception& e) {
+    throw OverrideError(where + "component '" + o.component + "': " + e.what());
+  }
   for (ParamSetting& s : spec->params)
     if (s.name == o.parameter) {
       s.value = o.value;

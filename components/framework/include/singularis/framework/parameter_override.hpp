@@ -41,7 +41,7 @@ struct ParameterOverride {
 ParameterOverride parseParameterOverride(const std::string& text);
 
 // Sets the parameter (replacing the file's <param> or adding one) after checking it against the
-// component's declaration. Throws OverrideError: "FILE: --set plant.gain=x: component 'plant'
+// component's declaration and the component's own check of its parameter set (checkParameters). Throws OverrideError: "FILE: --set plant.gain=x: component 'plant'
 // (type) has no parameter 'gain' (its parameters: ...)", "... 'x' is not a number", ...
 void applyParameterOverride(Deployment& deployment, const ComponentRegistry& registry, const ParameterOverride& o);
 
