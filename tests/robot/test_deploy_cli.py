@@ -96,6 +96,9 @@ elif mode == "failures":
                          ([good, "--set", "plant.nope=1"], "component 'plant' (ode_plant) has no parameter 'nope'"),
                          ([good, "--set", "controller.law=nolaw"],
                           "component 'controller' parameter 'law': 'nolaw' is not one of"),
+                         # checked by the component as the validator checks it (checkParameters)
+                         ([good, "--set", "kinematics.offset=0 0"],
+                          "component 'kinematics': parameter 'offset': expected three numbers \"x y z\", got '0 0'"),
                          ([], "expected one deployment file")]:
         r = run(*args)
         check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))
@@ -120,26 +123,44 @@ elif mode == "failures":
               "two metrics components: exit %d, %r" % (r.returncode, r.stderr))
         check(not os.path.exists(os.path.join(tmp, "m.json")), "a metrics file was written by a refused run")
 
-        # A component whose configure throws (the scenario file does not exist: the value parses, so
-        # validation passes): exit 1, the message names the process and the component, no metrics file.
-        bad = os.path.join(tmp, "bad-configure.xml")
+        # A scenario that does not exist: validation refuses it (as configure would), exit 2, nothing
+        # started, no metrics file.
+        bad = os.path.join(tmp, "bad-scenario.xml")
         t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
                          '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
-        check(t != text, "bad-configure case does not apply")
+        check(t != text, "bad-scenario case does not apply")
         open(bad, "w").write(t)
         m = os.path.join(tmp, "bad.json")
         r = run(bad, "--domain", str(domain), "--metrics", m)
-        check(r.returncode == 1, "configure failure: exit %d" % r.returncode)
-        check("component 'plant'" in r.stderr and "/no/such/scenario.xml" in r.stderr,
+        check(r.returncode == 2 and "deployment parameter 'scenario': /no/such/scenario.xml: cannot open scenario file"
+              in r.stderr and "ended" not in r.stderr, "missing scenario: exit %d, %r" % (r.returncode, r.stderr[-800:]))
+        check(not os.path.exists(m), "a metrics file was written by a refused run")
+
+        # A component whose configure throws: a robot the model accepts (a link without <inertial>
+        # is a massless frame) but the plant cannot simulate (a moving body without mass): exit 1,
+        # the message names the process and the component, no metrics file.
+        urdf = open(os.path.join(deploy_dir, "robots", "puma560.urdf")).read()
+        inertial6 = re.search(r'(<link name="link6">\s*)<inertial>.*?</inertial>', urdf, flags=re.S)
+        check(inertial6 is not None, "link 6 inertial not found")
+        open(os.path.join(tmp, "massless6.urdf"), "w").write(urdf.replace(inertial6.group(0), inertial6.group(1)))
+        sc = open(os.path.join(deploy_dir, "scenarios", "wrist-crossing.xml")).read()
+        open(os.path.join(tmp, "massless6.xml"), "w").write(sc.replace("<plant ", '<robot urdf="massless6.urdf"/>\n  <plant ', 1))
+        bad = os.path.join(tmp, "bad-configure.xml")
+        t = text.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
+                         '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
+        open(bad, "w").write(t)
+        r = run(bad, "--domain", str(domain), "--metrics", m)
+        check(r.returncode == 1, "configure failure: exit %d %r" % (r.returncode, r.stderr[-800:]))
+        check("component 'plant'" in r.stderr and "link 'link6'" in r.stderr,
               "configure failure not named: %r" % r.stderr)
         check("process 'main' failed" in r.stderr, "the failed process is not named: %r" % r.stderr)
         check(not os.path.exists(m), "a metrics file was written by a failed run")
-        # The same over three processes: every process reports its configure failure and exits 1;
-        # none dies of a signal (the plant once crashed building its report without a plant).
+        # The same over three processes: the plant's process reports its configure failure and exits
+        # 1, none dies of a signal (the plant once crashed building its report without a plant).
         bad_split = os.path.join(tmp, "bad-configure-split.xml")
         t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read())
         t2 = t.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
-                       '<param name="scenario" value="/no/such/scenario.xml"/>', 1)
+                       '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
         check(t2 != t, "bad-configure split case does not apply")
         open(bad_split, "w").write(t2)
         r = run(bad_split, "--domain", str(domain))
@@ -212,6 +233,56 @@ elif mode == "failures":
               "SIGINT: no monitoring report: %r" % err)
         left = subprocess.run(["pgrep", "-f", "--", "--domain %d" % (domain + 2)], capture_output=True, text=True)
         check(left.stdout.strip() == "", "processes left running after SIGINT: %r" % left.stdout)
+
+        # A failed deploy --record leaves no temporary folder (the supervisor's, under TMPDIR) and no
+        # FILE.partial-*: a deployment that fails to start, and a recorder killed during the run.
+        own_tmp = os.path.join(tmp, "own-tmpdir")
+        os.mkdir(own_tmp)
+        env = dict(os.environ, TMPDIR=own_tmp)
+        rec_dir = os.path.join(tmp, "rec")
+        os.mkdir(rec_dir)
+        rec = os.path.join(rec_dir, "failed.mcap")
+        r = subprocess.run([exe, "deploy", os.path.join(tmp, "bad-configure.xml"), "--domain", str(domain + 3),
+                            "--record", rec, "--quiet"], capture_output=True, text=True, env=env)
+        check(r.returncode == 1 and "component 'plant'" in r.stderr, "record, failed start: exit %d %r"
+              % (r.returncode, r.stderr[-800:]))
+        check(os.listdir(own_tmp) == [], "record, failed start: left in TMPDIR: %r" % os.listdir(own_tmp))
+        check([f for f in os.listdir(rec_dir) if f != "failed.mcap"] == [],
+              "record, failed start: left %r" % os.listdir(rec_dir))
+        rec = os.path.join(rec_dir, "killed-recorder.mcap")
+        rt_split = os.path.join(tmp, "rt-split.xml")
+        open(rt_split, "w").write(absolutise(open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")).read()))
+        p = subprocess.Popen([exe, "deploy", rt_split, "--domain", str(domain + 3), "--record", rec, "--quiet",
+                              "--duration", "6"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        recorder = None
+        for _ in range(200):
+            time.sleep(0.05)
+            out = subprocess.run(["pgrep", "-f", "--", "record --output " + rec], capture_output=True,
+                                 text=True).stdout.split()
+            if out:
+                recorder = int(out[0])
+                break
+        check(recorder is not None, "the recorder never appeared")
+        if recorder is not None:
+            time.sleep(4.0)  # realtime: running by now, and the run goes on without the recorder
+            os.kill(recorder, signal.SIGKILL)
+        try:
+            out, err = p.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+            check(False, "the deployment did not end after its recorder was killed")
+        check(p.returncode == 1 and "the recorder failed (killed by signal 9 (Killed)) (run singularis record "
+              "--recover %s)" % rec in err, "killed recorder: exit %d %r" % (p.returncode, err[-800:]))
+        check(os.listdir(own_tmp) == [], "killed recorder: left in TMPDIR: %r" % os.listdir(own_tmp))
+        check(sorted(os.listdir(rec_dir)) == ["failed.mcap", "killed-recorder.mcap"],
+              "killed recorder: left %r" % os.listdir(rec_dir))
+        r = subprocess.run([exe, "record", "--recover", os.path.join(tmp, "bad-configure.xml")], capture_output=True,
+                           text=True)
+        check(r.returncode == 2 and not os.path.exists(os.path.join(tmp, "bad-configure.xml.recovering")),
+              "record --recover of a file that is not MCAP: exit %d, %r, left %r"
+              % (r.returncode, r.stderr, [f for f in os.listdir(tmp) if "recovering" in f]))
     cli.finish()
 else:
     sys.exit("unknown mode " + mode)

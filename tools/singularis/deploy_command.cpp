@@ -24,10 +24,12 @@
 #include "singularis/framework/parameter_override.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/shm_cleanup.hpp"
 #include "singularis/framework/supervisor.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -203,6 +205,7 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   // The recorder first: every writer of the deployment then waits for its reader (extra_readers),
   // so that cycle 0 is in the file.
   fw::ChildProcess recorder;
+  const auto recorder_started = std::chrono::system_clock::now();
   if (o.record) {
     const std::string ready = supervisor.directory() + "/record.ready";
     recorder = fw::ChildProcess::start("/proc/self/exe",
@@ -242,9 +245,14 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
       recorder.waitFor(5.0);
       failures.push_back("the recorder did not stop within 30 s: killed (run singularis record --recover " + *o.record +
                          ")");
+    } else if (WIFSIGNALED(recorder.waitStatus())) {  // killed: the file is cut wherever it was
+      failures.push_back("the recorder failed (" + fw::describeExit(recorder.waitStatus()) +
+                         ") (run singularis record --recover " + *o.record + ")");
     } else if (!recorder.succeeded() && failures.empty()) {  // else it failed because the run did
       failures.push_back("the recorder failed (" + fw::describeExit(recorder.waitStatus()) + ")");
     }
+    // A recorder that did not end cleanly leaves its shared memory, removed as a supervised child's.
+    if (!recorder.running() && !recorder.succeeded()) fw::removeShmOfDeadProcess(recorder.pid(), recorder_started);
   }
   if (!o.quiet)
     std::cerr << "singularis deploy: " << deployment.name << " ended\n"
