@@ -211,22 +211,22 @@ Supervisor::WaitResult Supervisor::wait(double timeout_s) {
     // The children that ended since the last look; those whose own reason is about themselves
     // (or who left none) first, so that a follower that ended in the same pass as the process it
     // follows is seen after it.
-    std::vector<std::pair<Child*, std::string>> ended;
+    std::vector<std::pair<Child*, std::string>> failed;
     for (Child& c : children_) {
       if (!c.process.running() || c.process.poll()) continue;
       ended(c);
       const Clock::time_point now = Clock::now();
       if (!any_ended_) first_end_ = now;
       any_ended_ = true;
-      if (!c.process.succeeded() && !c.killed) ended.emplace_back(&c, reportedReason(c.name));
+      if (!c.process.succeeded() && !c.killed) failed.emplace_back(&c, reportedReason(c.name));
     }
     const auto aboutAnother = [](const Child& c, const std::string& why) {
       return why.rfind("process '", 0) == 0 && why.rfind("process '" + c.name + "'", 0) != 0;
     };
-    std::stable_sort(ended.begin(), ended.end(), [&](const auto& a, const auto& b) {
+    std::stable_sort(failed.begin(), failed.end(), [&](const auto& a, const auto& b) {
       return !aboutAnother(*a.first, a.second) && aboutAnother(*b.first, b.second);
     });
-    for (const auto& [c, why] : ended) {
+    for (const auto& [c, why] : failed) {
       // A process that stopped because another one failed (its supervision found it, and its
       // report says so) is not a second failure once that one is known; before, it is the news
       // and its reason names the culprit.
