@@ -18,6 +18,22 @@
 
 namespace singularis::framework {
 
+std::string describeScheduling(const SchedulingSpec& s) {
+  std::string t;
+  if (s.priority > 0 || s.policy == "other") t = s.policy;
+  if (s.priority > 0) t += " priority " + std::to_string(s.priority);
+  if (!s.cpus.empty()) {
+    t += t.empty() ? "cpus" : " cpus";
+    for (int c : s.cpus) t += " " + std::to_string(c);
+  }
+  if (s.lock_memory) t += t.empty() ? "lock_memory" : " lock_memory";
+  return t.empty() ? "nothing" : t;
+}
+
+bool runsOnSharedExecutor(const ProcessSpec& process, const ComponentSpec& component) {
+  return process.executor == "shared" && component.trigger.kind == TriggerSpec::Kind::kData && !component.scheduling;
+}
+
 // deploy/schema/deployment.xsd, embedded at build time (schema_text.cpp).
 extern const char* const kDeploymentSchemaText;
 
@@ -92,6 +108,28 @@ std::string joinNames(const std::vector<std::string>& names, const char* none = 
 double toDouble(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 
 // The model of the file. The schema has been checked, so every value has the right form.
+// A <scheduling> element (of a process or a component; the schema has checked its values).
+SchedulingSpec readScheduling(const XmlDocument& doc, const xmlNode* se) {
+  SchedulingSpec s;
+  s.where = doc.where(se);
+  bool has = false;
+  const std::string prio = detail::attribute(se, "priority", &has);
+  if (has) s.priority = std::atoi(prio.c_str());
+  const std::string policy = detail::attribute(se, "policy", &has);
+  if (has) s.policy = policy;
+  s.policy_given = has;
+  for (const std::string& cpu : splitWords(detail::attribute(se, "cpus"))) s.cpus.push_back(std::atoi(cpu.c_str()));
+  const std::string lock = detail::attribute(se, "lock_memory");
+  s.lock_memory = lock == "true" || lock == "1";
+  if (s.lock_memory) {
+    const std::string heap = detail::attribute(se, "prefault_heap_mib", &has);
+    s.prefault_heap = static_cast<std::size_t>(has ? std::atoi(heap.c_str()) : 64) << 20;
+    const std::string stack = detail::attribute(se, "prefault_stack_kib", &has);
+    s.prefault_stack = static_cast<std::size_t>(has ? std::atoi(stack.c_str()) : 512) << 10;
+  }
+  return s;
+}
+
 void readModel(const XmlDocument& doc, Deployment& d) {
   const xmlNode* root = doc.root();
   d.name = detail::attribute(root, "name");
@@ -139,6 +177,15 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     d.status.qos = detail::attribute(e, "qos");
     d.status.where = doc.where(e, "qos");
   }
+  for (const xmlNode* e : detail::children(root, "budget")) {
+    BudgetSpec b;
+    b.component = detail::attribute(e, "component");
+    b.counter = detail::attribute(e, "counter");
+    b.per = detail::attribute(e, "per");
+    b.max = toDouble(detail::attribute(e, "max"));
+    b.where = doc.where(e);
+    d.budgets.push_back(std::move(b));
+  }
   for (const xmlNode* pe : detail::children(root, "process")) {
     ProcessSpec p;
     p.name = detail::attribute(pe, "name");
@@ -150,6 +197,7 @@ void readModel(const XmlDocument& doc, Deployment& d) {
     }
     p.where = doc.where(pe);
     p.profile_where = doc.where(pe, "participant_profile");
+    for (const xmlNode* se : detail::children(pe, "scheduling")) p.scheduling = readScheduling(doc, se);
     for (const xmlNode* ce : detail::children(pe, "component")) {
       ComponentSpec c;
       c.type = detail::attribute(ce, "type");
@@ -170,17 +218,7 @@ void readModel(const XmlDocument& doc, Deployment& d) {
         const std::string deadline = detail::attribute(te, "deadline", &has);
         if (has) t.deadline = toDouble(deadline);
       }
-      for (const xmlNode* se : detail::children(ce, "scheduling")) {
-        SchedulingSpec s;
-        s.where = doc.where(se);
-        const std::string prio = detail::attribute(se, "priority", &has);
-        if (has) s.priority = std::atoi(prio.c_str());
-        const std::string policy = detail::attribute(se, "policy", &has);
-        if (has) s.policy = policy;
-        for (const std::string& cpu : splitWords(detail::attribute(se, "cpus")))
-          s.cpus.push_back(std::atoi(cpu.c_str()));
-        c.scheduling = s;
-      }
+      for (const xmlNode* se : detail::children(ce, "scheduling")) c.scheduling = readScheduling(doc, se);
       for (const xmlNode* ke : detail::children(ce)) {
         if (detail::isElement(ke, "param")) {
           c.params.push_back(
@@ -226,6 +264,7 @@ class Checker {
     checkTopics();
     checkStatus();
     checkProcesses();
+    checkBudgets();
     checkSwitchGroups();
     for (ProcessSpec& p : d_.processes)
       for (ComponentSpec& c : p.components) checkComponent(c);
@@ -296,12 +335,21 @@ class Checker {
         if (!cfresh)
           diag_.error(c.where, c.name, "",
                       "component name used twice in the deployment (first at " + ct->second.str() + ")");
-        if (p.executor == "shared" && c.scheduling && c.trigger.period <= 0.0)
-          diag_.error(c.scheduling->where, c.name, "",
-                      "a data-triggered component of process '" + p.name +
-                          "' runs on the process's shared executor, so it cannot have a scheduling of its own "
-                          "(use executor=\"dedicated\" on the process)");
       }
+      if (p.scheduling) checkScheduling(*p.scheduling, "", "process '" + p.name + "': ");
+    }
+  }
+
+  // Every budget names a component of the deployment (its counters are known only once it ran).
+  void checkBudgets() {
+    for (const BudgetSpec& b : d_.budgets) {
+      if (d_.findComponent(b.component) != nullptr) continue;
+      std::vector<std::string> names;
+      for (const ProcessSpec& p : d_.processes)
+        for (const ComponentSpec& c : p.components) names.push_back(c.name);
+      diag_.error(b.where, "", "",
+                  "budget on component '" + b.component + "', which the deployment does not have; its components: " +
+                      joinNames(names));
     }
   }
 
@@ -367,7 +415,7 @@ class Checker {
     checkParameters(c, *comp);
     checkBindings(c, *comp);
     checkTrigger(c, *comp);
-    checkScheduling(c);
+    if (c.scheduling) checkScheduling(*c.scheduling, c.name, "");
   }
 
   // A deployment-wide parameter: its first explicit value (the deployment's own, else the first
@@ -572,17 +620,25 @@ class Checker {
     }
   }
 
-  void checkScheduling(const ComponentSpec& c) {
-    if (!c.scheduling) return;
-    const SchedulingSpec& s = *c.scheduling;
+  // Ranges are the schema's; what is left: combinations. Whether the CPUs exist and the machine
+  // allows the policy are facts of the host that runs the process (the runtime reports them; a
+  // CPU this host lacks is only a warning here: the process may run on another host).
+  void checkScheduling(const SchedulingSpec& s, const std::string& component, const std::string& process) {
     if (s.policy == "other" && s.priority != 0)
-      diag_.warning(s.where, c.name, "", "priority is ignored with policy 'other'");
+      diag_.error(s.where, component, "",
+                  process + "priority " + std::to_string(s.priority) +
+                      " with policy 'other': a priority needs policy fifo or rr (or leave the priority out)");
+    if (s.policy != "other" && s.priority == 0 && s.policy_given)
+      diag_.error(s.where, component, "", process + "policy '" + s.policy + "' needs a priority (1..99)");
     const unsigned n = std::thread::hardware_concurrency();
-    for (int cpu : s.cpus)
-      if (n > 0 && static_cast<unsigned>(cpu) >= n)
-        diag_.warning(
-            s.where, c.name, "",
-            "CPU " + std::to_string(cpu) + " does not exist on this machine (" + std::to_string(n) + " CPUs)");
+    for (std::size_t i = 0; i < s.cpus.size(); ++i) {
+      if (std::find(s.cpus.begin(), s.cpus.begin() + static_cast<long>(i), s.cpus[i]) != s.cpus.begin() + static_cast<long>(i))
+        diag_.error(s.where, component, "", process + "CPU " + std::to_string(s.cpus[i]) + " listed twice in cpus");
+      if (n > 0 && static_cast<unsigned>(s.cpus[i]) >= n)
+        diag_.warning(s.where, component, "",
+                      process + "CPU " + std::to_string(s.cpus[i]) + " does not exist on this machine (" + std::to_string(n) +
+                          " CPUs): a process that runs here will not get this affinity");
+    }
   }
 
   std::vector<Deployment::Endpoint> validEndpoints(const std::string& topic, PortDirection direction) const {

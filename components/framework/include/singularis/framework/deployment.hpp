@@ -8,6 +8,7 @@
 #include "singularis/framework/diagnostics.hpp"
 #include "singularis/framework/qos.hpp"
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,10 +38,30 @@ struct TriggerSpec {
   SourceLocation where;
 };
 
+// <scheduling> of a process (every thread of it: the components', the executor's, the middleware's)
+// or of a component (its own thread). See components/framework/README.md, "Scheduling".
 struct SchedulingSpec {
-  int priority = 0;             // 1..99 with policy fifo or rr; 0: the default scheduler
+  int priority = 0;             // 1..99 with policy fifo or rr; 0: the policy is left as it is
   std::string policy = "fifo";  // "fifo", "rr" or "other"
-  std::vector<int> cpus;        // CPU affinity; empty: any
+  bool policy_given = false;    // the policy attribute is written (fifo or rr then needs a priority)
+  std::vector<int> cpus;        // CPU affinity; empty: left as it is
+  // Process only: mlockall(MCL_CURRENT | MCL_FUTURE), then this much heap and stack touched once
+  // (and the heap kept: no trimming, no mmap'ed allocations) so that the cycles do not page-fault.
+  bool lock_memory = false;
+  std::size_t prefault_heap = 0;   // bytes
+  std::size_t prefault_stack = 0;  // bytes
+  SourceLocation where;
+};
+
+// "fifo priority 80 cpus 0 1 lock_memory": what a <scheduling> asks for, for messages.
+std::string describeScheduling(const SchedulingSpec& s);
+
+// <budget>: checked against the final report (Component::counters()) by singularis deploy: the
+// counter of the component, divided by the counter `per` of the same component if given, must not
+// exceed `max` (components/framework/include/singularis/framework/budget.hpp).
+struct BudgetSpec {
+  std::string component, counter, per;
+  double max = 0.0;
   SourceLocation where;
 };
 
@@ -62,10 +83,18 @@ struct ProcessSpec {
   // "dedicated": a thread per component; "shared": the data-triggered components share one thread
   // that runs them in declaration order (periodic components keep their own thread).
   std::string executor = "dedicated";
+  // Applied by Runtime::start() to the thread calling it and every thread the process already has,
+  // before any DDS entity exists, so that every thread created afterwards inherits it.
+  std::optional<SchedulingSpec> scheduling;
   std::vector<ComponentSpec> components;
   SourceLocation where;
   SourceLocation profile_where;  // its participant_profile attribute
 };
+
+// Whether `component` of `process` runs on the process's shared executor thread: a data-triggered
+// component of a process with executor="shared" that asks for no scheduling of its own (a
+// component with <scheduling> gets a thread of its own, with that scheduling).
+bool runsOnSharedExecutor(const ProcessSpec& process, const ComponentSpec& component);
 
 struct TopicSpec {
   std::string name, type;
@@ -110,6 +139,7 @@ struct Deployment {
   std::vector<TopicSpec> topics;
   std::vector<ProcessSpec> processes;
   StatusSpec status;
+  std::vector<BudgetSpec> budgets;
 
   const TopicSpec* findTopic(const std::string& name) const;
   const ProcessSpec* findProcess(const std::string& name) const;
