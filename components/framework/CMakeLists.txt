@@ -34,6 +34,7 @@ add_library(singularis_framework SHARED
   src/runtime/dds_entities.cpp
   src/runtime/switch_groups.cpp
   src/runtime/executor.cpp
+  src/runtime/scheduling.cpp
   src/runtime/barrier.cpp
   src/runtime/status.cpp
   src/runtime/loader.cpp

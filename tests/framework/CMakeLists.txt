@@ -54,6 +54,16 @@ target_compile_definitions(singularis_framework_rt_tests PRIVATE
   FWTEST_PROFILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../deploy/profiles")
 gtest_discover_tests(singularis_framework_rt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
+# Scheduling and memory locking as the kernel sees them: its own executable (a process's scheduling
+# and locked memory stay with the test process). DDS domains 170..175.
+add_executable(singularis_framework_sched_tests test_scheduling.cpp)
+target_link_libraries(singularis_framework_sched_tests PRIVATE singularis::framework singularis::robot_msgs GTest::gtest
+                                                               GTest::gtest_main)
+target_compile_definitions(singularis_framework_sched_tests PRIVATE
+  FWTEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}")
+gtest_discover_tests(singularis_framework_sched_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # The process supervisor over real child processes: the built singularis program running the
 # processes of supervised/three_processes.xml (toy plugin components), and shell children.
 add_executable(singularis_supervisor_tests test_supervisor.cpp)

@@ -9,6 +9,7 @@
 #include "runtime/executor.hpp"
 #include "runtime/instance.hpp"
 #include "runtime/loader.hpp"
+#include "runtime/scheduling.hpp"
 #include "runtime/service.hpp"
 #include "runtime/status.hpp"
 #include "runtime/switch_groups.hpp"
@@ -60,6 +61,19 @@ struct Runtime::Impl {
     }
   }
 
+  // The process's <scheduling>, before any DDS entity exists: every thread created afterwards (the
+  // middleware's, the executor's, the components') inherits it.
+  void scheduleProcess() {
+    if (!ctx.process->scheduling) return;
+    const SchedulingSpec& s = *ctx.process->scheduling;
+    const std::string problems = rt::applyProcessScheduling(s);
+    if (problems.empty()) return;
+    const std::string what = s.where.str() + ": " + ctx.name() + ": the machine refused the scheduling '" +
+                             describeScheduling(s) + "': " + problems;
+    if (ctx.opt.strict_scheduling) throw RuntimeError(what);
+    ctx.log << "singularis: warning: " << what << " (running without it)\n";
+  }
+
   void activateDeclared() {
     for (auto& in : instances) {
       if (!in->spec->start_active) continue;
@@ -107,6 +121,7 @@ void Runtime::start() {
   if (m.started) return;
   m.started = true;
   try {
+    m.scheduleProcess();
     m.loader.readRunningText();
     m.instantiate();
     m.switches.build();

@@ -77,12 +77,12 @@ fdds::Topic* DdsEntities::topic(const std::string& name, const TopicType& type) 
 
 bool DdsEntities::isLocal(const Instance& in, const PortBinding& b, const Deployment& dep,
                           const ProcessSpec* here) const {
-  if (ctx_.process->executor != "shared" || in.spec->trigger.kind != TriggerSpec::Kind::kData) return false;
+  if (!runsOnSharedExecutor(*here, *in.spec)) return false;
   if (b.direction != PortDirection::kInput) return false;
   const auto writers = dep.endpoints(b.topic, PortDirection::kOutput);
   if (writers.empty()) return false;
   for (const Deployment::Endpoint& e : writers)
-    if (e.process != here || e.component->trigger.kind != TriggerSpec::Kind::kData) return false;
+    if (e.process != here || !runsOnSharedExecutor(*here, *e.component)) return false;
   return true;
 }
 

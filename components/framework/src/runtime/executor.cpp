@@ -1,12 +1,12 @@
 #include "executor.hpp"
 
+#include "scheduling.hpp"
 #include "switch_groups.hpp"
 
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <pthread.h>
-#include <sched.h>
 
 #include <algorithm>
 #include <chrono>
@@ -266,36 +266,15 @@ std::future<std::string> Executor::startThread(Instance* in) {
 }
 
 std::string Executor::applyScheduling(const Instance& in) {
-  if (!in.spec->scheduling) return {};
-  const SchedulingSpec& s = *in.spec->scheduling;
-  std::string problems;
-  if (s.priority > 0 && s.policy != "other") {
-    sched_param param{};
-    param.sched_priority = s.priority;
-    const int policy = s.policy == "rr" ? SCHED_RR : SCHED_FIFO;
-    const int rc = pthread_setschedparam(pthread_self(), policy, &param);
-    if (rc != 0)
-      problems += "cannot set " + s.policy + " priority " + std::to_string(s.priority) + ": " + std::strerror(rc) +
-                  " (needs CAP_SYS_NICE or an rtprio limit)";
-  }
-  if (!s.cpus.empty()) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    for (int cpu : s.cpus) CPU_SET(cpu, &set);
-    const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    if (rc != 0)
-      problems += std::string(problems.empty() ? "" : "; ") + "cannot set the CPU affinity: " + std::strerror(rc);
-  }
-  return problems;
+  return in.spec->scheduling ? applyThreadScheduling(*in.spec->scheduling) : std::string();
 }
 
 void Executor::start() {
   std::vector<std::future<std::string>> ready;
   std::vector<Instance*> ready_of;
-  const bool use_shared = ctx_.process->executor == "shared";
   for (auto& inp : instances_) {
     Instance* in = inp.get();
-    if (use_shared && in->spec->trigger.kind == TriggerSpec::Kind::kData) {
+    if (runsOnSharedExecutor(*ctx_.process, *in->spec)) {
       shared_.push_back(in);
       continue;
     }
@@ -319,11 +298,13 @@ void Executor::start() {
   std::string problems;
   for (std::size_t i = 0; i < ready.size(); ++i) {
     const std::string p = ready[i].get();
-    if (!p.empty()) problems += "\n  " + ready_of[i]->spec->where.str() + ": " + who(ctx_, *ready_of[i]) + ": " + p;
+    if (!p.empty())
+      problems += "\n  " + ready_of[i]->spec->scheduling->where.str() + ": " + who(ctx_, *ready_of[i]) + ": " + p;
   }
   if (!problems.empty()) {
-    if (ctx_.opt.strict_scheduling) throw RuntimeError(ctx_.name() + ": scheduling failed:" + problems);
-    ctx_.log << "singularis: warning: " << ctx_.name() << ": scheduling not applied:" << problems << "\n";
+    if (ctx_.opt.strict_scheduling) throw RuntimeError(ctx_.name() + ": the machine refused the scheduling:" + problems);
+    ctx_.log << "singularis: warning: " << ctx_.name() << ": the machine refused the scheduling (running without it):"
+             << problems << "\n";
   }
 }
 

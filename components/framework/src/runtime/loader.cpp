@@ -165,7 +165,7 @@ LoadOutcome Loader::load(const std::string& fragment, const std::string& library
                   " members already");
   if (instances_.size() >= kMaxInstances)
     return refuse("process '" + ctx_.process->name + "' has " + std::to_string(kMaxInstances) + " components already");
-  const bool on_executor = ctx_.process->executor == "shared" && spec->trigger.kind == TriggerSpec::Kind::kData;
+  const bool on_executor = runsOnSharedExecutor(*ctx_.process, *spec);
   if (on_executor && !executor_.sharedRunning())
     return refuse("process '" + ctx_.process->name + "' has executor=\"shared\" but no executor thread runs (it has no "
                   "data-triggered component)");

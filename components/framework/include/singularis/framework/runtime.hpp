@@ -61,7 +61,9 @@ struct RuntimeOptions {
   // CLOCK_MONOTONIC time of cycle 0 for periodic triggers, ns; 0: the moment start() activates.
   // (Processes of one deployment on one host can share an epoch so their cycles line up.)
   std::int64_t epoch_ns = 0;
-  // Fail start() when a priority or CPU affinity cannot be applied (default: warn and go on).
+  // Fail start() when the machine refuses a <scheduling> of the process (policy, priority, CPU
+  // affinity, memory locking) or of a component (default: warn, naming the process or component,
+  // what was asked and errno's text, and go on: the deployment's budgets catch the overload).
   bool strict_scheduling = false;
   // Seconds of deployment time (cycle time: simulated in lockstep, since the epoch in realtime)
   // after which no component runs a cycle; overrides the deployment's `duration`. 0: no limit.
