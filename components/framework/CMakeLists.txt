@@ -28,6 +28,7 @@ add_library(singularis_framework SHARED
   src/xml_document.cpp
   src/qos.cpp
   src/deployment.cpp
+  src/budget.cpp
   src/participant.cpp
   src/runtime.cpp
   src/runtime/instance.cpp

@@ -12,13 +12,18 @@
 // COMPONENT.PARAM=VALUE (repeatable) sets any parameter; both are checked like the file's <param>
 // before anything starts.
 //
-// Exit status: 0 when every process ended cleanly; 1 when a component or a process failed (the
-// message names it); 2 for a bad command line or a deployment that does not validate (nothing
-// was started).
+// --strict-scheduling makes a <scheduling> the machine refuses an error that stops the process
+// (default: a warning naming the process or component, what was asked and why it was refused).
+//
+// Exit status: 0 when every process ended cleanly within every <budget>; 1 when a component or a
+// process failed (the message names it); 2 for a bad command line or a deployment that does not
+// validate (nothing was started); 3 (kBudgetExceededExit) when the run ended cleanly but exceeded
+// a budget (a warning names the budget, the measured value and the limit).
 #include "args.hpp"
 #include "commands.hpp"
 #include "report.hpp"
 
+#include "singularis/framework/budget.hpp"
 #include "singularis/framework/child_process.hpp"
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/parameter_override.hpp"
@@ -67,6 +72,7 @@ struct Options {
   std::optional<std::string> record;      // record every topic to this MCAP file from the first cycle
   int extra_readers = 0;                  // (internal) readers outside the deployment (the recorder)
   bool quiet = false;
+  bool strict_scheduling = false;
 };
 
 // The parameters declared as the run's result file, in the whole deployment or in `process`.
@@ -89,6 +95,19 @@ std::optional<std::string> readText(const std::string& path) {
   return s.str();
 }
 
+// Every budget of the deployment against `report`: exceeded ones as warnings, the others unless
+// quiet. Returns `status`, or kBudgetExceededExit if it was 0 and a budget is exceeded.
+int checkBudgets(const fw::Deployment& d, const std::vector<fw::ComponentReport>& report, int status, bool quiet) {
+  const std::vector<fw::BudgetCheck> checks = fw::checkBudgets(d, report);
+  for (const fw::BudgetCheck& c : checks) {
+    if (c.checked && c.exceeded)
+      std::cerr << "singularis deploy: warning: over budget: " << c.message << "\n";
+    else if (!quiet)
+      std::cerr << "singularis deploy: " << c.message << "\n";
+  }
+  return status == 0 && fw::anyExceeded(checks) ? fw::kBudgetExceededExit : status;
+}
+
 // ---- one process ----
 
 int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& registry, const Options& o) {
@@ -97,6 +116,7 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
   ro.domain = o.domain;
   ro.duration = o.duration;
   ro.extra_readers = o.extra_readers;
+  ro.strict_scheduling = o.strict_scheduling;
   ro.cancelled = [] { return g_signal != 0; };
   installSignalHandlers();
   fw::Runtime runtime(deployment, name, registry, ro);
@@ -143,6 +163,8 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
   if (!o.report_out && o.metrics) {
     if (const auto json = readText(*o.metrics)) std::cout << metricsMarkdownTable({nlohmann::ordered_json::parse(*json)});
   }
+  // Under a supervisor (--report-out), the supervisor checks the budgets on every process's report.
+  if (!o.report_out) status = checkBudgets(deployment, report, status, o.quiet);
   return status;
 }
 
@@ -194,6 +216,7 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
     if (!result_file.empty() && results.front().process == p.name)
       args.insert(args.end(), {"--set", results.front().component + "." + results.front().parameter + "=" + result_file});
     if (o.record) args.insert(args.end(), {"--extra-readers", "1"});
+    if (o.strict_scheduling) args.push_back("--strict-scheduling");
     supervisor.start(p.name, "/proc/self/exe", args);
   }
   if (!o.quiet)
@@ -229,7 +252,7 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
       status = 1;
     }
   }
-  return status;
+  return checkBudgets(deployment, result.components, status, o.quiet);
 }
 
 // An output file named on the command line (--metrics, --record): checked before anything starts,
@@ -269,10 +292,10 @@ void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options
 
 int runDeployCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, {"process", "domain", "duration", "metrics", "report-out", "record", "extra-readers"},
-                  {"quiet"}, {"set"});
+                  {"quiet", "strict-scheduling"}, {"set"});
   if (args.positional().size() != 1)
     throw UsageError("expected one deployment file: singularis deploy FILE.xml [--process NAME] [--domain N] "
-                     "[--duration S] [--metrics FILE] [--set COMPONENT.PARAM=VALUE]...");
+                     "[--duration S] [--metrics FILE] [--set COMPONENT.PARAM=VALUE]... [--strict-scheduling]");
   Options o;
   o.file = args.positional().front();
   if (args.has("process")) o.process = args.get("process");
@@ -290,6 +313,7 @@ int runDeployCommand(int argc, char** argv) {
   o.sets = args.getAll("set");
   if (args.has("report-out")) o.report_out = args.get("report-out");
   o.quiet = args.has("quiet");
+  o.strict_scheduling = args.has("strict-scheduling");
   if (args.has("record")) {
     if (args.has("process"))
       throw UsageError("--record records the whole deployment from the supervisor; with --process, run "

@@ -27,6 +27,7 @@
 #include "singularis/model/sensors.hpp"
 #include "singularis/plant/plant.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -118,7 +119,7 @@ class OdePlant final : public RobotComponent {
   }
 
   void onActivate() override {
-    missing_ = late_ = 0;
+    missing_ = late_ = hold_run_ = longest_hold_ = 0;
     without_ = two_ = source_changes_ = stragglers_ = 0;
     settled_upto_ = 0;
     tag_.fill(kNoCycle);
@@ -149,6 +150,11 @@ class OdePlant final : public RobotComponent {
         code = stepWith(*applied);
       }
     }
+    // The longest run of consecutive steps that held the arm (hold_steps counts them all).
+    if (code != StepCode::kOk && code != StepCode::kRepeated && code != StepCode::kFault)  // Plant::advance's hold
+      longest_hold_ = std::max(longest_hold_, ++hold_run_);
+    else
+      hold_run_ = 0;
     sensors_->measure(plant_->output().q, plant_->output().qd);
     const bool last = cycles_ > 0 && plant_->output().step >= cycles_;
     if (last)
@@ -262,6 +268,7 @@ class OdePlant final : public RobotComponent {
   VectorX q0_value_, qd0_value_, tau_, bad_size_;
   std::uint64_t cycles_ = 0;
   std::uint64_t missing_ = 0, late_ = 0;
+  std::uint64_t hold_run_ = 0, longest_hold_ = 0;  // steps
 
  public:
   std::vector<std::pair<std::string, double>> counters() const override {
@@ -272,6 +279,7 @@ class OdePlant final : public RobotComponent {
             {"commands_late", static_cast<double>(late_)},
             {"hold_steps", static_cast<double>(c.hold_steps)},
             {"timeout_hold_steps", static_cast<double>(c.timeout_hold_steps)},
+            {"longest_hold_steps", static_cast<double>(longest_hold_)},
             {"nonfinite_commands", static_cast<double>(c.nonfinite_commands)},
             {"saturated_steps", static_cast<double>(c.saturated_steps)},
             {"cycles_without_command", static_cast<double>(without_)},
