@@ -20,7 +20,12 @@
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
+  <!-- Overload is not silent: a run over one of these budgets exits with status 3. -->
+  <budget component="plant" counter="commands_missing" per="steps" max="0.05"/>
+  <budget component="plant" counter="hold_steps" per="steps" max="0.01"/>
+  <budget component="plant" counter="longest_hold_steps" max="50"/>
   <process name="main" participant_profile="singularis_participant" executor="shared">
+    <scheduling policy="fifo" priority="80" lock_memory="true"/>
     <component type="ode_plant" name="plant">
       <trigger period="0.001"/>
       <param name="command_timeout" value="0.005"/>

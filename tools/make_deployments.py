@@ -26,6 +26,12 @@ LAW = "paper"
 # The controller swap: (instance name, law), the first one active.
 SWAP_CONTROLLERS = [("paper", "paper"), ("dls", "dls"), ("reduced_null", "reduced-null")]
 SWAP_SCENARIO = "wrist-shuttle"
+# Realtime: every process runs SCHED_FIFO at this priority with its memory locked (every thread of
+# it, the middleware's too: the framework applies it before the process's DDS participant exists),
+# and the run states what it tolerates of the plant's counters (the plant holds the arm after
+# command_timeout without a command). Measured on a loaded 2-core machine (docs/realtime.md).
+RT_SCHEDULING = '<scheduling policy="fifo" priority="80" lock_memory="true"/>'
+RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 
 
 def components(scenario, mode):
@@ -164,8 +170,15 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>{swap_topics}
   <status topic="singularis/status" period="1.0" qos="status"/>"""]
+    if mode != "lockstep":
+        out.append("  <!-- Overload is not silent: a run over one of these budgets exits with status 3. -->")
+        for counter, per, limit in RT_BUDGETS:
+            per_attr = f' per="{per}"' if per else ""
+            out.append(f'  <budget component="plant" counter="{counter}"{per_attr} max="{limit}"/>')
     for pname, comps in groups:
         out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
+        if mode != "lockstep":
+            out.append("    " + RT_SCHEDULING)
         out.extend(c[x] for x in comps)
         out.append("  </process>")
     out.append("</deployment>\n")

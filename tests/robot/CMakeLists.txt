@@ -26,3 +26,9 @@ endforeach()
 add_test(NAME deploy.failures COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_deploy_cli.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy failures 120)
 set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)
+
+# The realtime deployment's budgets against a run without any command (its controller never
+# activated): exit status 3 and a warning per budget, supervised and as one process. Domains 176, 177.
+add_test(NAME deploy.budget COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_budget_cli.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy 176)
+set_tests_properties(deploy.budget PROPERTIES TIMEOUT 120)
