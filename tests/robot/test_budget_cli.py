@@ -9,7 +9,8 @@ that never gets activated: no command ever reaches the plant, which holds the ar
 command timeout, as it does when the controller starves; the metrics component, which runs on
 the commands, left out): run under the supervisor and as one
 process (--process), each exits with status 3 and a warning naming each budget, the measured
-value and the limit; the plant's own counters in the report agree with the measured values.
+value and the limit (and a budget on kinematics' cycles, one of the runtime's figures of every
+component, too); the plant's own counters in the report agree with the measured values.
 """
 import os
 import re
@@ -42,6 +43,8 @@ check(starved in text, "the controller element was not found")
 # a failure of its own): left out.
 text, n = re.subn(r'\n\s*<component type="metrics".*?</component>', "", text, flags=re.S)
 check(n == 1, "the metrics element was not found")
+# A budget on one of the runtime's own figures (every component has them): kinematics runs.
+text = text.replace('  <process name="main"', '  <budget component="kinematics" counter="cycles" max="0"/>\n  <process name="main"', 1)
 
 with tempfile.TemporaryDirectory() as tmp:
     path = os.path.join(tmp, "starved.xml")
@@ -59,6 +62,8 @@ with tempfile.TemporaryDirectory() as tmp:
             if m:
                 check(float(m.group(2)) == float(limit), "%s: %s: limit %s, expected %s" % (how, what, m.group(2), limit))
                 check(float(m.group(1)) > float(limit), "%s: %s: %s is not over %s" % (how, what, m.group(1), limit))
+        m = re.search(r"warning: over budget: .*budget of component 'kinematics': cycles = (\d+), exceeds max 0\n", r.stderr)
+        check(m is not None and int(m.group(1)) > 500, "%s: no over-budget warning for kinematics' cycles: %s" % (how, r.stderr))
         # The plant really held: its counters in the report (a row per component, counters after it).
         m = re.search(r"\bcommands_missing (\d+)", r.stderr)
         s = re.search(r"\bsteps (\d+)", r.stderr)

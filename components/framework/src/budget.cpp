@@ -1,29 +1,51 @@
 #include "singularis/framework/budget.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <iomanip>
 #include <limits>
+#include <optional>
 #include <sstream>
+#include <utility>
 
 namespace singularis::framework {
 namespace {
 
-const double* findCounter(const ComponentReport& r, const std::string& name) {
-  for (const auto& [k, v] : r.counters)
-    if (k == name) return &v;
-  return nullptr;
+// The component's counters, then the runtime's own figures of every component.
+std::vector<std::pair<std::string, double>> countersOf(const ComponentReport& r) {
+  std::vector<std::pair<std::string, double>> v = r.counters;
+  for (const auto& [name, value] :
+       {std::pair<const char*, std::uint64_t>{"cycles", r.cycles}, {"missed_cycles", r.missed_cycles},
+        {"deadline_misses", r.deadline_misses}, {"update_errors", r.update_errors},
+        {"write_failures", r.write_failures}, {"samples_overwritten", r.samples_overwritten}}) {
+    bool own = false;
+    for (const auto& kv : r.counters) own = own || kv.first == name;
+    if (!own) v.emplace_back(name, static_cast<double>(value));
+  }
+  return v;
 }
 
+std::optional<double> findCounter(const std::vector<std::pair<std::string, double>>& counters,
+                                  const std::string& name) {
+  for (const auto& [k, v] : counters)
+    if (k == name) return v;
+  return std::nullopt;
+}
+
+// Counts in full, ratios to 4 digits.
 std::string number(double v) {
   std::ostringstream s;
-  s.precision(4);
-  s << v;
+  if (v == std::floor(v) && std::fabs(v) < 1e15)
+    s << static_cast<long long>(v);
+  else
+    s << std::setprecision(4) << v;
   return s.str();
 }
 
-std::string counterNames(const ComponentReport& r) {
+std::string counterNames(const std::vector<std::pair<std::string, double>>& counters) {
   std::string t;
-  for (const auto& kv : r.counters) t += (t.empty() ? "" : ", ") + kv.first;
-  return t.empty() ? "none" : t;
+  for (const auto& kv : counters) t += (t.empty() ? "" : ", ") + kv.first;
+  return t;
 }
 
 BudgetCheck check(const BudgetSpec& b, const ComponentReport& r) {
@@ -31,24 +53,21 @@ BudgetCheck check(const BudgetSpec& b, const ComponentReport& r) {
   c.budget = &b;
   c.checked = true;
   const std::string head = b.where.str() + ": budget of component '" + b.component + "': ";
-  const double* num = findCounter(r, b.counter);
-  const double* den = b.per.empty() ? nullptr : findCounter(r, b.per);
-  for (const auto& [name, found] : {std::pair{b.counter, num != nullptr}, std::pair{b.per, b.per.empty() || den}})
+  const std::vector<std::pair<std::string, double>> counters = countersOf(r);
+  const std::optional<double> num = findCounter(counters, b.counter);
+  const std::optional<double> den = b.per.empty() ? std::optional<double>(1.0) : findCounter(counters, b.per);
+  for (const auto& [name, found] : {std::pair{b.counter, num.has_value()}, std::pair{b.per, den.has_value()}})
     if (!found) {
       c.exceeded = true;
-      c.message = head + "it reports no counter '" + name + "' (its counters: " + counterNames(r) + ")";
+      c.message = head + "it reports no counter '" + name + "' (its counters: " + counterNames(counters) + ")";
       return c;
     }
-  const std::string what = b.counter + (b.per.empty() ? "" : " / " + b.per);
-  if (den == nullptr)
-    c.value = *num;
-  else if (*den > 0.0)
-    c.value = *num / *den;
-  else
-    c.value = *num > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+  const double n = num.value_or(0.0), d = den.value_or(1.0);
+  c.value = d > 0.0 ? n / d : (n > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
   c.exceeded = !(c.value <= b.max);
+  const std::string what = b.counter + (b.per.empty() ? "" : " / " + b.per);
   c.message = head + what + " = " + number(c.value) + (c.exceeded ? ", exceeds max " : ", within max ") + number(b.max);
-  if (den != nullptr) c.message += " (" + number(*num) + " of " + number(*den) + ")";
+  if (!b.per.empty()) c.message += " (" + number(n) + " of " + number(d) + ")";
   return c;
 }
 

@@ -4,7 +4,9 @@
 //   <budget component="plant" counter="commands_missing" per="steps" max="0.02"/>
 //
 // holds when the counter, divided by the same component's counter `per` (if given), is at most
-// `max`. singularis deploy checks every budget against the merged report of all processes (with
+// `max`. A counter is one of the component's counters(), or one of the runtime's own figures of
+// every component: cycles, missed_cycles, deadline_misses, update_errors, write_failures,
+// samples_overwritten (the component's own counter of that name, if any, comes first). singularis deploy checks every budget against the merged report of all processes (with
 // --process, those of its own process), prints one line per budget with the measured value and
 // the limit, and exits with kBudgetExceededExit when a budget is exceeded and nothing failed.
 #pragma once
