@@ -183,7 +183,7 @@ bool DdsEntities::connectLoaded(Instance& in, const Deployment& nd, bool on_exec
         if (!on_executor) {
           why = who(ctx_, *x, xb.port) + " reads topic '" + b.topic +
                 "' by the shared executor's local delivery (it has no DDS reader), which a component on a thread "
-                "of its own cannot feed (load a data-triggered component, or run process '" +
+                "of its own cannot feed (load a data-triggered component without a <scheduling>, or run process '" +
                 ctx_.process->name + "' with executor=\"dedicated\")";
           return false;
         }

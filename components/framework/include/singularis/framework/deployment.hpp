@@ -81,7 +81,8 @@ struct ProcessSpec {
   std::string name;
   std::string participant_profile;  // empty: Fast DDS defaults
   // "dedicated": a thread per component; "shared": the data-triggered components share one thread
-  // that runs them in declaration order (periodic components keep their own thread).
+  // that runs them in declaration order (periodic components, and components with a <scheduling>
+  // of their own, keep their own thread: runsOnSharedExecutor).
   std::string executor = "dedicated";
   // Applied by Runtime::start() to the thread calling it and every thread the process already has,
   // before any DDS entity exists, so that every thread created afterwards inherits it.
