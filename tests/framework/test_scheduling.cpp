@@ -221,7 +221,7 @@ TEST(Scheduling, ACpuThatDoesNotExistForAComponentIsAWarningByDefault) {
 }
 
 // In a child process without the privilege (root drops to nobody; everyone's limits lowered to 0),
-// start() with `sched` fails; returns the message, or why the child could not get there.
+// start() fails; returns "refused: " and the message, or why the child could not get there.
 std::string refusedInChild(const ValidationResult& v, ComponentRegistry& reg, int domain) {
   int fds[2];
   if (pipe(fds) != 0) return "pipe failed";
@@ -260,6 +260,7 @@ TEST(Scheduling, APriorityWithoutThePrivilegeIsAnErrorWithErrnoText) {
   fwtest::registerTestComponents(reg);
   const ValidationResult v = validatedText(deploymentText(R"(<scheduling policy="fifo" priority="10"/>)", ""), reg);
   const std::string m = refusedInChild(v, reg, 174);
+  if (m == "cannot drop root") GTEST_SKIP() << "root cannot become nobody here (a container without setuid)";
   ASSERT_EQ(m.rfind("refused: ", 0), 0u) << m;
   EXPECT_NE(m.find("process 'main'"), std::string::npos) << m;
   EXPECT_NE(m.find("cannot set fifo priority 10: Operation not permitted"), std::string::npos) << m;
@@ -271,6 +272,7 @@ TEST(Scheduling, MemoryLockingWithoutThePrivilegeIsAnErrorWithErrnoText) {
   fwtest::registerTestComponents(reg);
   const ValidationResult v = validatedText(deploymentText(R"(<scheduling lock_memory="true"/>)", ""), reg);
   const std::string m = refusedInChild(v, reg, 175);
+  if (m == "cannot drop root") GTEST_SKIP() << "root cannot become nobody here (a container without setuid)";
   ASSERT_EQ(m.rfind("refused: ", 0), 0u) << m;
   EXPECT_NE(m.find("process 'main'"), std::string::npos) << m;
   EXPECT_NE(m.find("cannot lock memory (mlockall): "), std::string::npos) << m;
