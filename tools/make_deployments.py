@@ -30,7 +30,11 @@ SWAP_SCENARIO = "wrist-shuttle"
 # it, the middleware's too: the framework applies it before the process's DDS participant exists),
 # and the run states what it tolerates of the plant's counters (the plant holds the arm after
 # command_timeout without a command). Measured on a loaded 2-core machine (docs/realtime.md).
-RT_SCHEDULING = '<scheduling policy="fifo" priority="80" lock_memory="true"/>'
+RT_SCHEDULING = '<scheduling policy="fifo" priority="80"{cpus} lock_memory="true"/>'
+# Split over processes: the plant alone on CPU 1, estimation and control on CPU 0 (halved the steps
+# without a fresh command against no affinity on the 2-core VM; a machine without CPU 1 warns and
+# runs without the affinity).
+RT_SPLIT_CPUS = {"plant": "1", "estimation": "0", "control": "0"}
 RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 
 
@@ -178,7 +182,8 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
     for pname, comps in groups:
         out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
         if mode != "lockstep":
-            out.append("    " + RT_SCHEDULING)
+            cpus = ' cpus="%s"' % RT_SPLIT_CPUS[pname] if split else ""
+            out.append("    " + RT_SCHEDULING.format(cpus=cpus))
         out.extend(c[x] for x in comps)
         out.append("  </process>")
     out.append("</deployment>\n")

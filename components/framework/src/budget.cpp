@@ -82,7 +82,8 @@ std::vector<BudgetCheck> checkBudgets(const Deployment& deployment, const std::v
     if (r == nullptr) {
       BudgetCheck c;
       c.budget = &b;
-      c.message = b.where.str() + ": budget of component '" + b.component + "': not checked here (not in this process)";
+      c.message = b.where.str() + ": budget of component '" + b.component +
+                  "': not checked (not in the report: it runs in another process, or its process did not report)";
       checks.push_back(c);
       continue;
     }
