@@ -29,13 +29,13 @@ add_library(singularis_framework SHARED
   src/qos.cpp
   src/deployment.cpp
   src/budget.cpp
+  src/scheduling.cpp
   src/participant.cpp
   src/runtime.cpp
   src/runtime/instance.cpp
   src/runtime/dds_entities.cpp
   src/runtime/switch_groups.cpp
   src/runtime/executor.cpp
-  src/runtime/scheduling.cpp
   src/runtime/barrier.cpp
   src/runtime/status.cpp
   src/runtime/loader.cpp

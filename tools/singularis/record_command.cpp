@@ -2,6 +2,9 @@
 // SIGTERM; then completes the file and prints per-topic counts. `--recover FILE` rewrites a
 // file cut short (a recorder killed with SIGKILL) into a complete one with a summary.
 //
+// With --deployment, a recorder of a realtime deployment whose processes ask for a real-time
+// priority runs one priority below the lowest of them (framework::observerScheduling).
+//
 // It records the topics whose types it can describe: the framework's own types, those of the
 // deployment's <plugin> libraries (--deployment) and those of every --plugin LIB (repeatable: a
 // name found on SINGULARIS_PLUGIN_PATH and beside the framework library, or a path to the .so).
@@ -14,6 +17,7 @@
 #include "singularis/mcap/types.hpp"
 #include "singularis/record/recorder.hpp"
 #include "singularis/framework/registry.hpp"
+#include "singularis/framework/scheduling.hpp"
 
 #include <chrono>
 #include <csignal>
@@ -118,6 +122,16 @@ int runRecordCommand(int argc, char** argv) {
     o.known = dt.topics;
     o.metadata.push_back(dt.metadata);
     if (!args.has("domain")) o.domain = dt.domain;
+    // A realtime deployment's samples are taken from its writers' data-sharing pools: a recorder
+    // preempted by normal-priority work loses them. Before the recorder's DDS entities exist (its
+    // middleware threads inherit it): one priority below the deployment, which it never delays.
+    if (dt.scheduling) {
+      const std::string problems = framework::applyProcessScheduling(*dt.scheduling);
+      if (!problems.empty())
+        std::cerr << "singularis record: warning: the machine refused the scheduling '"
+                  << framework::describeScheduling(*dt.scheduling) << "' (one below the deployment's): " << problems
+                  << " (recording without it)\n";
+    }
   }
   for (const framework::TopicType* t : registry.topicTypes()) o.types.push_back(*t);
 

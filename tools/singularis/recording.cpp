@@ -4,6 +4,7 @@
 
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
+#include "singularis/framework/scheduling.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,7 @@ DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> do
   const framework::Deployment& d = v.deployment;
   DeploymentTopics out;
   out.domain = domain ? *domain : d.domain;
+  out.scheduling = framework::observerScheduling(d);
   for (const framework::TopicSpec& t : d.topics) {
     const auto writers = d.endpoints(t.name, framework::PortDirection::kOutput);
     if (writers.empty()) continue;

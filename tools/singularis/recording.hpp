@@ -2,6 +2,7 @@
 // and the deployment's description stored in a recording (for singularis analyze).
 #pragma once
 
+#include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/mcap/types.hpp"
 #include "singularis/record/recorder.hpp"
@@ -16,6 +17,8 @@ struct DeploymentTopics {
   std::vector<record::KnownTopic> topics;  // every declared topic with a writer, its writers' reliability
   mcap::Metadata metadata;                 // "singularis.deployment": file, name, time mode, scenario, controller
   int domain = 0;
+  // A realtime deployment's recorder keeps its pace one priority below it (observerScheduling).
+  std::optional<framework::SchedulingSpec> scheduling;
 };
 
 // Validates the deployment (errors: UsageError with the diagnostics), loading its plugins into

@@ -3,13 +3,14 @@
 // them. The units own their state; this file owns only the start/stop sequence, wait() and settle().
 #include "singularis/framework/runtime.hpp"
 
+#include "singularis/framework/scheduling.hpp"
+
 #include "runtime/barrier.hpp"
 #include "runtime/context.hpp"
 #include "runtime/dds_entities.hpp"
 #include "runtime/executor.hpp"
 #include "runtime/instance.hpp"
 #include "runtime/loader.hpp"
-#include "runtime/scheduling.hpp"
 #include "runtime/service.hpp"
 #include "runtime/status.hpp"
 #include "runtime/switch_groups.hpp"
@@ -66,7 +67,7 @@ struct Runtime::Impl {
   void scheduleProcess() {
     if (!ctx.process->scheduling) return;
     const SchedulingSpec& s = *ctx.process->scheduling;
-    const std::string problems = rt::applyProcessScheduling(s);
+    const std::string problems = applyProcessScheduling(s);
     if (problems.empty()) return;
     const std::string what = s.where.str() + ": " + ctx.name() + ": the machine refused the scheduling '" +
                              describeScheduling(s) + "': " + problems;

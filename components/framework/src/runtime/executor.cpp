@@ -1,7 +1,8 @@
 #include "executor.hpp"
 
-#include "scheduling.hpp"
 #include "switch_groups.hpp"
+
+#include "singularis/framework/scheduling.hpp"
 
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>

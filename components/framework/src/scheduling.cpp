@@ -1,4 +1,4 @@
-#include "scheduling.hpp"
+#include "singularis/framework/scheduling.hpp"
 
 #include <alloca.h>
 #include <dirent.h>
@@ -9,13 +9,14 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <vector>
 
-namespace singularis::framework::rt {
+namespace singularis::framework {
 namespace {
 
 std::string limitText(int resource, const char* unit, unsigned long long scale) {
@@ -144,4 +145,19 @@ std::string applyProcessScheduling(const SchedulingSpec& s) {
   return problems;
 }
 
-}  // namespace singularis::framework::rt
+std::optional<SchedulingSpec> observerScheduling(const Deployment& d) {
+  std::optional<SchedulingSpec> out;
+  for (const ProcessSpec& p : d.processes) {
+    if (!p.scheduling || p.scheduling->priority <= 0 || p.scheduling->policy == "other") continue;
+    if (!out) {
+      out = SchedulingSpec{};
+      out->policy = p.scheduling->policy;
+      out->priority = p.scheduling->priority;
+    }
+    out->priority = std::min(out->priority, p.scheduling->priority);
+  }
+  if (out) out->priority = std::max(1, out->priority - 1);
+  return out;
+}
+
+}  // namespace singularis::framework

@@ -1,0 +1,35 @@
+// Applying a <scheduling> element (deployment.hpp, SchedulingSpec): to the calling thread (a
+// component's own thread) or to the whole process (every thread it has, then memory locking).
+// Runtime::start() applies the process's before any DDS entity exists; a program that must keep
+// pace with a deployment (its recorder) can apply one to itself. Never on a real-time path.
+//
+// Each function returns "" when everything asked was applied, else one text per refusal, each
+// naming what was asked and the errno text the kernel gave ("cannot set fifo priority 80:
+// Operation not permitted (...)"); the caller names the process or component and decides whether
+// it is an error (RuntimeOptions::strict_scheduling) or a warning.
+#pragma once
+
+#include "singularis/framework/deployment.hpp"
+
+#include <optional>
+#include <string>
+
+namespace singularis::framework {
+
+// The calling thread's policy and priority (a priority, or policy="other" written), then its CPU
+// affinity (cpus).
+std::string applyThreadScheduling(const SchedulingSpec& s);
+
+// Every thread the process has now (listed in /proc/self/task; threads created afterwards inherit
+// policy, priority and affinity from the thread that creates them), then, with lock_memory,
+// mlockall(MCL_CURRENT | MCL_FUTURE), malloc kept from trimming or mmap'ing, and the heap and the
+// calling thread's stack reserves touched once.
+std::string applyProcessScheduling(const SchedulingSpec& s);
+
+// For a program that reads a deployment's topics and must keep its pace without taking it from
+// the deployment (a recorder of a realtime run): the real-time policy of the deployment's
+// processes at one priority below the lowest of them (no affinity, no memory locking); nothing
+// when no process asks for a real-time priority.
+std::optional<SchedulingSpec> observerScheduling(const Deployment& d);
+
+}  // namespace singularis::framework
