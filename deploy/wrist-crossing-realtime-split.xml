@@ -26,7 +26,7 @@
   <budget component="plant" counter="hold_steps" per="steps" max="0.01"/>
   <budget component="plant" counter="longest_hold_steps" max="50"/>
   <process name="plant" participant_profile="singularis_participant" executor="shared">
-    <scheduling policy="fifo" priority="80" cpus="1" lock_memory="true"/>
+    <scheduling policy="fifo" priority="80" lock_memory="true"/>
     <component type="ode_plant" name="plant">
       <trigger period="0.001"/>
       <param name="command_timeout" value="0.005"/>
@@ -37,7 +37,7 @@
     </component>
   </process>
   <process name="estimation" participant_profile="singularis_participant" executor="shared">
-    <scheduling policy="fifo" priority="80" cpus="0" lock_memory="true"/>
+    <scheduling policy="fifo" priority="80" lock_memory="true"/>
     <component type="kinematics" name="kinematics">
       <trigger inputs="state"/>
       <input port="state" topic="joint_state" qos="rt_state"/>
@@ -50,7 +50,7 @@
     </component>
   </process>
   <process name="control" participant_profile="singularis_participant" executor="shared">
-    <scheduling policy="fifo" priority="80" cpus="0" lock_memory="true"/>
+    <scheduling policy="fifo" priority="80" lock_memory="true"/>
     <component type="trajectory" name="trajectory">
       <trigger inputs="model regions"/>
       <input port="model" topic="model_state" qos="rt_state"/>

@@ -31,10 +31,11 @@ SWAP_SCENARIO = "wrist-shuttle"
 # and the run states what it tolerates of the plant's counters (the plant holds the arm after
 # command_timeout without a command). Measured on a loaded 2-core machine (docs/realtime.md).
 RT_SCHEDULING = '<scheduling policy="fifo" priority="80"{cpus} lock_memory="true"/>'
-# Split over processes: the plant alone on CPU 1, estimation and control on CPU 0 (halved the steps
-# without a fresh command against no affinity on the 2-core VM; a machine without CPU 1 warns and
-# runs without the affinity).
-RT_SPLIT_CPUS = {"plant": "1", "estimation": "0", "control": "0"}
+# No CPU affinity: pinning the plant to CPU 1 and the others to CPU 0 halved the steps without a
+# fresh command on the 2-core VM, but a Fast DDS data-sharing listener that spins (after a foreign
+# writer: issue 13) then starves every FIFO thread of the same priority pinned to its CPU, and
+# estimation and control no longer stopped (killed after 10 s of SIGTERM in switch.cli).
+RT_SPLIT_CPUS = {}
 RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 
 
@@ -182,7 +183,7 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
     for pname, comps in groups:
         out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
         if mode != "lockstep":
-            cpus = ' cpus="%s"' % RT_SPLIT_CPUS[pname] if split else ""
+            cpus = ' cpus="%s"' % RT_SPLIT_CPUS[pname] if split and pname in RT_SPLIT_CPUS else ""
             out.append("    " + RT_SCHEDULING.format(cpus=cpus))
         out.extend(c[x] for x in comps)
         out.append("  </process>")
