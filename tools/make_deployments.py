@@ -26,6 +26,17 @@ LAW = "paper"
 # The controller swap: (instance name, law), the first one active.
 SWAP_CONTROLLERS = [("paper", "paper"), ("dls", "dls"), ("reduced_null", "reduced-null")]
 SWAP_SCENARIO = "wrist-shuttle"
+# Realtime: every process runs SCHED_FIFO at this priority with its memory locked (every thread of
+# it, the middleware's too: the framework applies it before the process's DDS participant exists),
+# and the run states what it tolerates of the plant's counters (the plant holds the arm after
+# command_timeout without a command). Measured on a loaded 2-core machine (docs/realtime.md).
+RT_SCHEDULING = '<scheduling policy="fifo" priority="80"{cpus} lock_memory="true"/>'
+# No CPU affinity: pinning the plant to CPU 1 and the others to CPU 0 halved the steps without a
+# fresh command on the 2-core VM, but a Fast DDS data-sharing listener that spins (after a foreign
+# writer: issue 13) then starves every FIFO thread of the same priority pinned to its CPU, and
+# estimation and control no longer stopped (killed after 10 s of SIGTERM in switch.cli).
+RT_SPLIT_CPUS = {}
+RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 
 
 def components(scenario, mode):
@@ -164,8 +175,16 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>{swap_topics}
   <status topic="singularis/status" period="1.0" qos="status"/>"""]
+    if mode != "lockstep":
+        out.append("  <!-- Overload is not silent: a run over one of these budgets exits with status 3. -->")
+        for counter, per, limit in RT_BUDGETS:
+            per_attr = f' per="{per}"' if per else ""
+            out.append(f'  <budget component="plant" counter="{counter}"{per_attr} max="{limit}"/>')
     for pname, comps in groups:
         out.append(f'  <process name="{pname}" participant_profile="singularis_participant" executor="shared">')
+        if mode != "lockstep":
+            cpus = ' cpus="%s"' % RT_SPLIT_CPUS[pname] if split and pname in RT_SPLIT_CPUS else ""
+            out.append("    " + RT_SCHEDULING.format(cpus=cpus))
         out.extend(c[x] for x in comps)
         out.append("  </process>")
     out.append("</deployment>\n")

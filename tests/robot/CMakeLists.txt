@@ -35,3 +35,9 @@ set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
 add_test(NAME deploy.netns COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_netns.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy 125)
 set_tests_properties(deploy.netns PROPERTIES TIMEOUT 300)
+
+# The realtime deployment's budgets against a run without any command (its controller never
+# activated): exit status 3 and a warning per budget, supervised and as one process. Domains 176, 177.
+add_test(NAME deploy.budget COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_budget_cli.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy 176)
+set_tests_properties(deploy.budget PROPERTIES TIMEOUT 120)

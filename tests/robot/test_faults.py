@@ -151,7 +151,8 @@ for peer in ("plant", "control"):
 with tempfile.TemporaryDirectory() as tmp:
     with open(os.path.join(deploy_dir, "wrist-crossing-split.xml")) as f:
         text = f.read()
-    text = text.replace("  <process ", '  <liveliness lease="3"/>\n  <process ', 1)
+    anchor = "  <budget " if "  <budget " in text else "  <process "  # the schema's order
+    text = text.replace(anchor, '  <liveliness lease="3"/>\n' + anchor, 1)
     for sub in ("profiles/", "scenarios/", "robots/"):
         for attr in ('file="', 'value="'):
             text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))

@@ -3,6 +3,8 @@
 // them. The units own their state; this file owns only the start/stop sequence, wait() and settle().
 #include "singularis/framework/runtime.hpp"
 
+#include "singularis/framework/scheduling.hpp"
+
 #include "runtime/barrier.hpp"
 #include "runtime/context.hpp"
 #include "runtime/dds_entities.hpp"
@@ -66,6 +68,19 @@ struct Runtime::Impl {
     }
   }
 
+  // The process's <scheduling>, before any DDS entity exists: every thread created afterwards (the
+  // middleware's, the executor's, the components') inherits it.
+  void scheduleProcess() {
+    if (!ctx.process->scheduling) return;
+    const SchedulingSpec& s = *ctx.process->scheduling;
+    const std::string problems = applyProcessScheduling(s);
+    if (problems.empty()) return;
+    const std::string what = s.where.str() + ": " + ctx.name() + ": the machine refused the scheduling '" +
+                             describeScheduling(s) + "': " + problems;
+    if (ctx.opt.strict_scheduling) throw RuntimeError(what);
+    ctx.log << "singularis: warning: " << what << " (running without it)\n";
+  }
+
   void activateDeclared() {
     for (auto& in : instances) {
       if (!in->spec->start_active) continue;
@@ -113,6 +128,7 @@ void Runtime::start() {
   if (m.started) return;
   m.started = true;
   try {
+    m.scheduleProcess();
     m.loader.readRunningText();
     m.instantiate();
     m.switches.build();
