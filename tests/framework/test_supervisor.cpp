@@ -157,6 +157,22 @@ TEST(Supervisor, AProcessThatDiesIsNamedAndTheOthersAreStopped) {
   EXPECT_EQ(component(r, "scale"), nullptr);          // its report died with it
 }
 
+// The failer's onCleanup never returns: its process gives up stopping after the deployment's
+// stop_timeout (2 s in the file) by itself, says so and exits 1, long before the supervisor's own
+// SIGKILL (10 s after SIGTERM here).
+TEST(Supervisor, AProcessWhoseStopHangsExitsAfterTheDeploymentsStopTimeout) {
+  Supervisor s;
+  startDeployment(s, 155, {"counter.stop_after=100", "fail.fail_in=cleanup"});
+  ASSERT_EQ(s.wait(60.0), Supervisor::WaitResult::kEnded);
+  const SupervisorResult r = s.result();
+  const ProcessOutcome& failer = *r.find("failer");
+  EXPECT_TRUE(exitedWith(failer.wait_status, 1)) << describeExit(failer.wait_status);  // not SIGKILL
+  EXPECT_FALSE(failer.has_report);  // it exits without its cleanup, the report included
+  ASSERT_FALSE(r.failures.empty());
+  EXPECT_EQ(r.failures[0], "process 'failer' failed (exit status 1)") << failures(r);
+  for (const char* p : {"source", "sink"}) EXPECT_TRUE(exitedWith(r.find(p)->wait_status, 0)) << p;
+}
+
 TEST(Supervisor, AComponentThatFailsFailsItsProcessAndIsNamed) {
   Supervisor s;
   startDeployment(s, 152, {"counter.stop_after=0", "fail.fail_in=update"});

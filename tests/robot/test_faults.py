@@ -111,7 +111,24 @@ def counter(err, name):
     return int(m.group(1)) if m else None
 
 
-realtime = os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")
+def unscheduled(path, tmp):
+    """A copy of a shipped deployment without its <scheduling> (paths made absolute). Faults are
+    injected under the normal scheduler: after a peer's death Fast DDS 2.9's data-sharing listener
+    may spin, and at FIFO 80 on a 2-core machine that starves every other test for seconds."""
+    with open(path) as fh:
+        text = fh.read()
+    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+    for sub in ("profiles/", "scenarios/", "robots/"):
+        for attr in ('file="', 'value="'):
+            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    out = os.path.join(tmp, "unscheduled-" + os.path.basename(path))
+    with open(out, "w") as fh:
+        fh.write(text)
+    return out
+
+
+scratch = tempfile.TemporaryDirectory()
+realtime = unscheduled(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), scratch.name)
 
 # ---- kill -9 of the control process, realtime ----
 procs = start_processes(realtime, base_domain)
@@ -210,4 +227,5 @@ fails = [l for l in err.splitlines() if l.startswith("singularis deploy: process
 check(bool(fails) and "'estimation'" in fails[0],
       "supervised: the first failure does not name 'estimation': %s" % "\n".join(fails or [err]))
 
+scratch.cleanup()
 cli.finish()

@@ -94,6 +94,22 @@ def close(a, b, path=""):
     return [] if a == b else ["%s: %r vs %r" % (path, a, b)]
 
 
+def unscheduled(path, tmp):
+    """A copy of a shipped deployment without its <scheduling> (paths made absolute). Faults are
+    injected under the normal scheduler: after a peer's death Fast DDS 2.9's data-sharing listener
+    may spin, and at FIFO 80 on a 2-core machine that starves every other test for seconds."""
+    with open(path) as fh:
+        text = fh.read()
+    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+    for sub in ("profiles/", "scenarios/", "robots/"):
+        for attr in ('file="', 'value="'):
+            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    out = os.path.join(tmp, "unscheduled-" + os.path.basename(path))
+    with open(out, "w") as fh:
+        fh.write(text)
+    return out
+
+
 try:
     hosts = Hosts("sg%d" % os.getpid(), HOSTS)
 except (RuntimeError, OSError) as e:
@@ -101,7 +117,8 @@ except (RuntimeError, OSError) as e:
     cli.finish()
 
 lockstep = os.path.join(deploy_dir, "wrist-crossing-split.xml")
-realtime = os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")
+scratch = tempfile.TemporaryDirectory()
+realtime = unscheduled(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), scratch.name)
 with tempfile.TemporaryDirectory() as tmp:
     # ---- lockstep over UDP: the metrics of sim ----
     sim_json, dep_json = os.path.join(tmp, "sim.json"), os.path.join(tmp, "deploy.json")
@@ -122,8 +139,8 @@ with tempfile.TemporaryDirectory() as tmp:
 
 # ---- realtime over UDP: figures ----
 res = finish(start(realtime, base_domain + 1))
-for p in HOSTS:
-    check(res[p][0] == 0, "realtime: %s exit %r: %s" % (p, res[p][0], res[p][1]))
+for p in HOSTS:  # 3: over one of its budgets (a loaded machine, the normal scheduler), figures below
+    check(res[p][0] in (0, 3), "realtime: %s exit %r: %s" % (p, res[p][0], res[p][1]))
 plant = res["plant"][1]
 print("realtime over veth: plant steps %s, cycles_without_command %s, commands_late %s, hold_steps %s" %
       (counter(plant, "steps"), counter(plant, "cycles_without_command"), counter(plant, "commands_late"),
@@ -152,4 +169,5 @@ check(re.search(r"process '(plant|estimation)' was not heard from", reason(err, 
       "link down: control does not name the peer it lost: %s" % err)
 
 hosts.teardown()
+scratch.cleanup()
 cli.finish()

@@ -35,6 +35,8 @@
 #include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -122,6 +124,16 @@ void stopWithin(fw::Runtime& runtime, const std::string& process, double timeout
   std::condition_variable cv;
   bool done = false;
   std::thread watchdog([&] {
+    // Above the process's own real-time priority, if it has one: a Fast DDS data-sharing listener
+    // that spins after a peer died (Fast DDS 2.9) at the process's FIFO priority must not keep
+    // the watchdog from ending the process. (Best effort: without the privilege it keeps the
+    // inherited policy.)
+    int policy = SCHED_OTHER;
+    sched_param sp{};
+    if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && (policy == SCHED_FIFO || policy == SCHED_RR)) {
+      sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
     std::unique_lock<std::mutex> lock(m);
     if (cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return done; })) return;
     std::cerr << "singularis deploy: process '" << process << "' did not stop within " << timeout

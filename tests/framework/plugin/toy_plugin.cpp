@@ -3,7 +3,9 @@
 #include "singularis/framework/registry.hpp"
 #include "singularis/robot_msgs/topic_types.hpp"
 
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 namespace toys {
 
@@ -90,7 +92,8 @@ class Fail final : public Component {
  public:
   Fail() {
     declareOutput(out_, "out", "never written");
-    declareParameter(where_, "fail_in", "none", {"none", "configure", "activate", "update"}, "the hook that fails");
+    declareParameter(where_, "fail_in", "none", {"none", "configure", "activate", "update", "cleanup"},
+                     "the hook that fails (cleanup: it never returns, a stop that hangs)");
   }
   void onConfigure() override {
     if (where_.value() == "configure") throw std::runtime_error("told to fail in configure");
@@ -100,6 +103,10 @@ class Fail final : public Component {
   }
   UpdateCode update(const CycleInfo&) noexcept override {
     return where_.value() == "update" ? UpdateCode::kError : UpdateCode::kOk;
+  }
+  void onCleanup() override {
+    if (where_.value() == "cleanup")
+      while (true) std::this_thread::sleep_for(std::chrono::seconds(1));
   }
 
  private:

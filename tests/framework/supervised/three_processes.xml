@@ -1,8 +1,9 @@
 <?xml version="1.0"?>
 <!-- Three processes of toy components (the plugin built in tests/framework/plugin), run by the
      process supervisor, one `singularis deploy` child per process (test_supervisor.cpp).
-     The counter stops the run after `stop_after` cycles; `fail_in` makes the failer fail. -->
-<deployment name="supervised" domain="150" time_mode="realtime" match_timeout="20">
+     The counter stops the run after `stop_after` cycles; `fail_in` makes the failer fail.
+     stop_timeout 2 s: a process whose stop hangs (fail_in=cleanup) gives up after 2 s. -->
+<deployment name="supervised" domain="150" time_mode="realtime" match_timeout="20" stop_timeout="2">
   <profiles file="../../../deploy/profiles/singularis-qos.xml"/>
   <plugin library="singularis_test_toys"/>
   <topic name="state" type="JointState"/>
