@@ -22,6 +22,7 @@ import signal
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
@@ -32,9 +33,24 @@ ap.add_argument("deploy_dir")
 ap.add_argument("--trials", type=int, default=10)
 ap.add_argument("--domain", type=int, default=140)
 ap.add_argument("--modes", default="process-kill,process-stop,supervised-kill,netns-linkdown")
+ap.add_argument("--scheduled", action="store_true", help="keep the deployment's <scheduling> (FIFO 80)")
 a = ap.parse_args()
 exe = os.path.abspath(a.exe)
-f = os.path.join(os.path.abspath(a.deploy_dir), "wrist-crossing-realtime-split.xml")
+deploy_dir = os.path.abspath(a.deploy_dir)
+# Under the normal scheduler unless --scheduled: after a peer's death Fast DDS 2.9's data-sharing
+# listener may spin, and at the shipped FIFO 80 two such threads froze a 2-core machine for
+# minutes (docs/realtime.md).
+with open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")) as fh:
+    text = fh.read()
+if not a.scheduled:
+    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+for sub in ("profiles/", "scenarios/", "robots/"):
+    for attr in ('file="', 'value="'):
+        text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+scratch = tempfile.TemporaryDirectory()
+f = os.path.join(scratch.name, "realtime-split.xml")
+with open(f, "w") as fh:
+    fh.write(text)
 PROCESSES = ("plant", "estimation", "control")
 
 
