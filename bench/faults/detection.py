@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Time from a fault to its detection and to the survivors' stop, per mode (issue 13's figure).
 
-  bench/faults/detection.py build/bin/singularis deploy [--trials 10] [--domain 140] [--modes M,...]
+  bench/faults/detection.py build/bin/singularis deploy [--trials 10] [--domain 40] [--modes M,...]
 
-Modes (realtime split, deploy/wrist-crossing-realtime-split.xml, lease 0.05 s):
+Modes (realtime split, deploy/wrist-crossing-realtime-split.xml, the default lease 0.25 s):
   process-kill      each process started with --process; kill -9 of control
   process-stop      the same; SIGSTOP of estimation (continued after the run)
   supervised-kill   `deploy FILE` (the supervisor); kill -9 of the control child
@@ -31,7 +31,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("exe")
 ap.add_argument("deploy_dir")
 ap.add_argument("--trials", type=int, default=10)
-ap.add_argument("--domain", type=int, default=140)
+ap.add_argument("--domain", type=int, default=40)
 ap.add_argument("--modes", default="process-kill,process-stop,supervised-kill,netns-linkdown")
 ap.add_argument("--scheduled", action="store_true", help="keep the deployment's <scheduling> (FIFO 80)")
 a = ap.parse_args()

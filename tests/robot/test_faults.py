@@ -5,7 +5,7 @@ on separate hosts) or under the supervisor (`deploy FILE`): real processes, real
   test_faults.py EXE DEPLOY_DIR DOMAIN
 
   * realtime, kill -9 of the control process: the plant and estimation exit 1 naming 'control',
-    having not heard from it for at least the lease (0.05 s); the plant held the arm
+    having not heard from it for at least the lease (0.25 s); the plant held the arm
     (timeout_hold_steps > 0 in its report);
   * realtime, SIGSTOP of estimation for 1.5 s (longer than the lease): the plant and control exit
     1 naming 'estimation'; estimation, continued, exits 1 saying that it was not running, and
@@ -142,7 +142,7 @@ for p in ("plant", "estimation"):
     check(rc == 1, "kill: %s exit %r, expected 1: %s" % (p, rc, err))
     check("process 'control'" in reason(err, p), "kill: %s does not name 'control': %s" % (p, err))
     s = silence_ms(err, "control")
-    check(s is None or s >= 50, "kill: %s reports a silence of %r ms, below the 50 ms lease" % (p, s))
+    check(s is None or s >= 250, "kill: %s reports a silence of %r ms, below the 250 ms lease" % (p, s))
 held = counter(res["plant"][1], "timeout_hold_steps")
 check(held is not None and held > 0, "kill: the plant did not hold the arm (timeout_hold_steps %r)" % (held,))
 

@@ -160,7 +160,7 @@ for p in ("plant", "estimation"):
     check(rc == 1, "link down: %s exit %r, expected 1: %s" % (p, rc, err))
     check("process 'control'" in reason(err, p), "link down: %s does not name 'control': %s" % (p, err))
     m = re.search(r"process 'control' was not heard from for (\d+) ms", err)
-    check(m is None or int(m.group(1)) >= 50, "link down: %s: a silence below the lease: %s" % (p, reason(err, p)))
+    check(m is None or int(m.group(1)) >= 250, "link down: %s: a silence below the lease: %s" % (p, reason(err, p)))
 held = counter(res["plant"][1], "timeout_hold_steps")
 check(held is not None and held > 0, "link down: the plant did not hold the arm (timeout_hold_steps %r)" % (held,))
 rc, err = res["control"]

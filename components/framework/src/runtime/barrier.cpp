@@ -8,7 +8,12 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <thread>
 
@@ -174,6 +179,22 @@ void ProcessBarrier::takeStates(std::map<std::string, bool>& gone) {
 }
 
 void ProcessBarrier::supervise() {
+  // Above the process's own real-time priority, if it has one: after a peer's death Fast DDS
+  // 2.9's data-sharing listener may spin at the process's FIFO priority and starve every other
+  // thread of that priority, the main thread included, which then never stops the process. This
+  // thread still runs then, and ends the process when it has not stopped within stop_timeout of
+  // a finding (best effort: without the privilege it keeps the inherited policy).
+  {
+    int policy = SCHED_OTHER;
+    sched_param sp{};
+    if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && (policy == SCHED_FIFO || policy == SCHED_RR)) {
+      sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
+  }
+  // The lockstep settle (at most 2 s) and stop() itself.
+  const std::int64_t stop_bound = static_cast<std::int64_t>((ctx_.d.stop_timeout + 2.0) * 1e9);
+  std::int64_t found_at = 0;
   const std::int64_t lease = static_cast<std::int64_t>(ctx_.d.livelinessLease() * 1e9 + 0.5);
   const std::int64_t tick = std::max<std::int64_t>(lease / 5, 1000000);
   std::map<std::string, bool> gone;  // peers that said they stop: no longer expected to beat
@@ -210,7 +231,24 @@ void ProcessBarrier::supervise() {
     beat_writer_->write(&beat, fdds::HANDLE_NIL);
     while (beat_reader_->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK)
       if (info.valid_data && in.deployment().to_string() == ctx_.d.name) heard_[in.process().to_string()] = now;
+    if (outcome_ && found_at == 0) found_at = now;
+    if (found_at != 0 && now - found_at > stop_bound) {
+      std::fprintf(stderr, "singularis: process '%s' did not stop within %.3g s of: %s; exiting without cleanup\n",
+                   ctx_.process->name.c_str(), ctx_.d.stop_timeout + 2.0, outcome_reason_.c_str());
+      std::_Exit(1);
+    }
     if (!armed) continue;  // states are the start thread's until arrive() (pollStarting)
+    // Stopped in the middle of this pass (after the wake-up check): what arrived meanwhile, a peer
+    // declaring this process failed among it, must not be read before this process's own news.
+    const std::int64_t later = monotonicNs();
+    if (later - now > lease - tick) {
+      setOutcome(Runtime::WaitResult::kError,
+                 "process '" + ctx_.process->name + "' was not running for " + milliseconds(later - now + tick) +
+                     ", longer than the deployment's liveliness lease of " + milliseconds(lease) +
+                     " (stopped or starved): the other processes will have declared it failed");
+      since = later;
+      continue;
+    }
     takeStates(gone);
     for (const ProcessSpec& p : ctx_.d.processes) {
       if (&p == ctx_.process || gone.count(p.name) != 0) continue;

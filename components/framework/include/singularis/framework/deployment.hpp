@@ -140,9 +140,10 @@ struct StatusSpec {
 struct LivelinessSpec {
   std::optional<double> lease;  // s, as written; leaseFor() gives the default
   SourceLocation where;
-  // The bound: the written lease, else 0.05 s in realtime (tens of 1 kHz cycles) and 0.25 s in
-  // lockstep (no wall-clock loop to protect; a loaded machine may not run a process for 50 ms).
-  double leaseFor(TimeMode mode) const { return lease ? *lease : (mode == TimeMode::kRealtime ? 0.05 : 0.25); }
+  // The bound: the written lease, else 0.25 s. A process of the normal scheduler on a loaded
+  // 2-core machine was seen not running for 65 ms, so 0.05 s declared healthy processes failed
+  // (CI, 1 run in 2); a real-time-scheduled deployment on a host of its own can state tens of ms.
+  double leaseFor(TimeMode) const { return lease ? *lease : 0.25; }
 };
 
 struct Deployment {
