@@ -180,11 +180,11 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
     if (g_signal != 0) continue;
     reason = runtime.waitReason();
     if (r == fw::Runtime::WaitResult::kError || r == fw::Runtime::WaitResult::kPeerFailed) status = 1;
-    // Lockstep: let the cycles in flight complete (an observer's last one) before stopping.
-    // Realtime has no such tail (the periodic components never go quiet): stop at once.
-    if ((r == fw::Runtime::WaitResult::kFinished || r == fw::Runtime::WaitResult::kPeerStopped) &&
-        deployment.time_mode == fw::TimeMode::kLockstep && g_signal == 0)
-      runtime.settle(0.1, 2.0);
+    // Let the cycles in flight complete (an observer's last one) before stopping. In realtime at
+    // most 0.2 s: the periodic components that have not finished never go quiet.
+    if ((r == fw::Runtime::WaitResult::kFinished || r == fw::Runtime::WaitResult::kPeerStopped) && g_signal == 0)
+      runtime.settle(deployment.time_mode == fw::TimeMode::kLockstep ? 0.1 : 0.05,
+                     deployment.time_mode == fw::TimeMode::kLockstep ? 2.0 : 0.2);
     break;
   }
   stopWithin(runtime, name, deployment.stop_timeout);
