@@ -26,6 +26,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
+from run_checks import running  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("exe")
@@ -52,17 +53,6 @@ f = os.path.join(scratch.name, "realtime-split.xml")
 with open(f, "w") as fh:
     fh.write(text)
 PROCESSES = ("plant", "estimation", "control")
-
-
-def running(pid):
-    try:
-        for t in os.listdir("/proc/%d/task" % pid):
-            with open("/proc/%d/task/%s/comm" % (pid, t)) as fh:
-                if fh.read().strip() in ("executor", "plant"):
-                    return True
-    except OSError:
-        pass
-    return False
 
 
 def wait_running(pids):

@@ -62,7 +62,7 @@ target_link_libraries(singularis_framework_sched_tests PRIVATE singularis::frame
 target_compile_definitions(singularis_framework_sched_tests PRIVATE
   FWTEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   FWTEST_PLUGIN_DIR="${fwtest_plugin_dir}")
-gtest_discover_tests(singularis_framework_sched_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+gtest_discover_tests(singularis_framework_sched_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The process supervisor over real child processes: the built singularis program running the
 # processes of supervised/three_processes.xml (toy plugin components), and shell children.

@@ -29,36 +29,12 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from run_checks import close, counter, reason, running, unscheduled  # noqa: E402
 
 exe, deploy_dir, base_domain = sys.argv[1], os.path.abspath(sys.argv[2]), int(sys.argv[3])
 cli = CliCheck(exe, "deploy", "deploy.faults")
 check = cli.check
 PROCESSES = ("plant", "estimation", "control")
-
-
-def close(a, b, path=""):
-    """Differences between two JSON values (numbers to 1e-9 relative)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        out = [] if set(a) == set(b) else ["%s: keys %s vs %s" % (path, sorted(a), sorted(b))]
-        for k in set(a) & set(b):
-            out += close(a[k], b[k], path + "." + k)
-        return out
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        return [] if abs(a - b) <= 1e-9 * max(1.0, abs(b)) else ["%s: %r vs %r" % (path, a, b)]
-    return [] if a == b else ["%s: %r vs %r" % (path, a, b)]
-
-
-def running(pid):
-    """Whether the process has started its components: the thread of its shared executor, or of
-    the plant (a periodic component has a thread of its own, named after it), exists."""
-    try:
-        for t in os.listdir("/proc/%d/task" % pid):
-            with open("/proc/%d/task/%s/comm" % (pid, t)) as f:
-                if f.read().strip() in ("executor", "plant"):
-                    return True
-    except OSError:
-        pass
-    return False
 
 
 def wait_running(pids, what):
@@ -98,37 +74,8 @@ def silence_ms(err, peer):
     return int(m.group(1)) if m else None
 
 
-def reason(err, p):
-    """The reason process `p` gives for its end ("process 'p': REASON"), or ''."""
-    for line in err.splitlines():
-        if line.startswith("process '%s': " % p):
-            return line
-    return ""
-
-
-def counter(err, name):
-    m = re.search(r"\b%s (\d+)" % name, err)
-    return int(m.group(1)) if m else None
-
-
-def unscheduled(path, tmp):
-    """A copy of a shipped deployment without its <scheduling> (paths made absolute). Faults are
-    injected under the normal scheduler: after a peer's death Fast DDS 2.9's data-sharing listener
-    may spin, and at FIFO 80 on a 2-core machine that starves every other test for seconds."""
-    with open(path) as fh:
-        text = fh.read()
-    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
-    for sub in ("profiles/", "scenarios/", "robots/"):
-        for attr in ('file="', 'value="'):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
-    out = os.path.join(tmp, "unscheduled-" + os.path.basename(path))
-    with open(out, "w") as fh:
-        fh.write(text)
-    return out
-
-
 scratch = tempfile.TemporaryDirectory()
-realtime = unscheduled(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), scratch.name)
+realtime = unscheduled(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, scratch.name)
 
 # ---- kill -9 of the control process, realtime ----
 procs = start_processes(realtime, base_domain)
