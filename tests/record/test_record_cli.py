@@ -32,6 +32,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from run_checks import copy_of  # noqa: E402
 
 exe, deploy_dir, test_dir, check_mjs, mode, domain = sys.argv[1:7]
 deploy_dir, test_dir = os.path.abspath(deploy_dir), os.path.abspath(test_dir)
@@ -137,7 +138,8 @@ with tempfile.TemporaryDirectory() as tmp:
                   "plot_figures --recording: %d %r" % (p.returncode, p.stderr[-800:]))
 
     elif mode == "realtime":
-        f = os.path.join(deploy_dir, "wrist-crossing-realtime.xml")
+        # (without its overload budget: a timing figure, measured by bench/deploy/load_figure.py)
+        f = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime.xml"), deploy_dir, tmp, budgets=False)
         rec = os.path.join(tmp, "rt.mcap")
         r = run("deploy", f, "--domain", str(domain), "--record", rec, "--duration", "3")
         check(r.returncode == 0, "realtime deploy --record failed: %s" % r.stderr[-2000:])

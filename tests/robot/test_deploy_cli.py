@@ -21,22 +21,9 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from run_checks import close, copy_of  # noqa: E402
 
 exe, deploy_dir, mode = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
-
-
-def close(a, b, path=""):
-    """Differences between two JSON values (numbers to 1e-9 relative)."""
-    if isinstance(a, dict) and isinstance(b, dict):
-        out = []
-        if set(a) != set(b):
-            out.append("%s: keys %s vs %s" % (path, sorted(a), sorted(b)))
-        for k in set(a) & set(b):
-            out += close(a[k], b[k], path + "." + k)
-        return out
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        return [] if abs(a - b) <= 1e-9 * max(1.0, abs(b)) else ["%s: %r vs %r" % (path, a, b)]
-    return [] if a == b else ["%s: %r vs %r" % (path, a, b)]
 
 
 def absolutise(text):
@@ -84,7 +71,7 @@ elif mode == "failures":
     check, run = cli.check, cli.run
     good = os.path.join(deploy_dir, "wrist-crossing.xml")
     text = absolutise(open(good).read())
-    split_text = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")).read())
+    rt_split_path = os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")
 
     # Bad command lines: exit 2, one line, nothing started.
     for args, needle in [([good, "--process", "nope", "--domain", str(domain)], "no process 'nope'"),
@@ -187,8 +174,9 @@ elif mode == "failures":
         check("steps 1000," in r.stderr, "duration: the plant did not stop at 1000 steps: %r" % r.stderr)
 
         # A process killed with SIGKILL: the others stop cleanly, the exit status is 1 and says which.
-        split = os.path.join(tmp, "split.xml")
-        open(split, "w").write(split_text)
+        # Under the normal scheduler (copy_of: a fault at FIFO 80 starves the tests beside it) and,
+        # for Ctrl-C, without the overload budget (a timing figure, not this test's subject).
+        split = copy_of(rt_split_path, deploy_dir, tmp, scheduling=False, budgets=False)
         p = subprocess.Popen([exe, "deploy", split, "--domain", str(domain + 1)], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
         victim = None
@@ -250,8 +238,7 @@ elif mode == "failures":
         check([f for f in os.listdir(rec_dir) if f != "failed.mcap"] == [],
               "record, failed start: left %r" % os.listdir(rec_dir))
         rec = os.path.join(rec_dir, "killed-recorder.mcap")
-        rt_split = os.path.join(tmp, "rt-split.xml")
-        open(rt_split, "w").write(absolutise(open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")).read()))
+        rt_split = copy_of(rt_split_path, deploy_dir, tmp, scheduling=False)
         p = subprocess.Popen([exe, "deploy", rt_split, "--domain", str(domain + 3), "--record", rec, "--quiet",
                               "--duration", "6"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)

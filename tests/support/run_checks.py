@@ -1,6 +1,6 @@
 """Shared by the deployment tests and benchmarks that run real processes: JSON comparison, what a
 process's stderr report says, whether a process has started its components, and a copy of a
-shipped deployment without its real-time scheduling."""
+shipped deployment without its real-time scheduling or its overload budgets."""
 import os
 import re
 
@@ -44,17 +44,35 @@ def counter(err, name):
     return int(m.group(1)) if m else None
 
 
-def unscheduled(path, deploy_dir, tmp):
-    """A copy of a shipped deployment without its <scheduling> (paths made absolute). Faults are
-    injected under the normal scheduler: after a peer's death Fast DDS 2.9's data-sharing listener
-    may spin, and at FIFO 80 on a 2-core machine that starves every other test for seconds."""
+def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
+    """A copy of a shipped deployment (paths made absolute), without its <scheduling> and/or its
+    <budget> elements.
+
+    * scheduling=False: faults are injected under the normal scheduler. After a peer's death Fast
+      DDS 2.9's shared-memory listener may spin (eProsima/Fast-DDS#2398); at FIFO 80 on a 2-core
+      machine that starves every other test (a 1 s interprocess lock timeout then fails their
+      writes) until the process has stopped.
+    * budgets=False: a test whose subject is not timing (a signal, a switch, a recording) does not
+      assert the deployment's overload budget, which is a timing figure: on a loaded test machine
+      it may be exceeded. The budgets are tested by deploy.budget and measured by
+      bench/deploy/load_figure.py."""
     with open(path) as fh:
         text = fh.read()
-    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+    if not scheduling:
+        text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+    if not budgets:
+        text = re.sub(r"\s*<!--[^>]*budget[^>]*-->", "", text)
+        text = re.sub(r"\s*<budget [^>]*/>", "", text)
     for sub in ("profiles/", "scenarios/", "robots/"):
         for attr in ('file="', 'value="'):
             text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
-    out = os.path.join(tmp, "unscheduled-" + os.path.basename(path))
+    name = ("" if scheduling else "unscheduled-") + ("" if budgets else "nobudget-") + os.path.basename(path)
+    out = os.path.join(tmp, name)
     with open(out, "w") as fh:
         fh.write(text)
     return out
+
+
+def unscheduled(path, deploy_dir, tmp):
+    """copy_of() without the real-time scheduling: for fault injection."""
+    return copy_of(path, deploy_dir, tmp, scheduling=False)

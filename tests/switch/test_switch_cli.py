@@ -10,7 +10,8 @@ not active; BEST_EFFORT; no deployment on the domain (exit 1); `--load` of a fou
 the running control process (refused with the validator's reason for a port on a topic of another
 type, a name already used, an unknown process), then switched to and back. At the end of the run: the metrics JSON
 has the switches the plant saw (from, to, cycles, torque jump ratio <= 2, the plant's counts), and the
-end-of-run report names the active controller, since when, and the number of switches.
+end-of-run report names the active controller, since when, and the number of switches. The
+deployment runs without its overload budget (a timing figure, measured by the benchmarks).
 """
 import json
 import os
@@ -23,6 +24,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from run_checks import copy_of  # noqa: E402
 
 exe, deploy_dir, domain = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
 cli = CliCheck(exe, "switch", "switch.cli")
@@ -50,7 +52,10 @@ check(r.returncode == 1 and "no deployment with a switch group answers on domain
 
 with tempfile.TemporaryDirectory() as tmp:
     metrics = os.path.join(tmp, "m.json")
-    dep = subprocess.Popen([exe, "deploy", os.path.join(deploy_dir, "controller-swap.xml"), "--domain", domain,
+    # The shipped deployment, scheduling included, without its overload budget: a timing figure
+    # (bench/deploy/load_figure.py), not what this test asserts.
+    swap = copy_of(os.path.join(deploy_dir, "controller-swap.xml"), deploy_dir, tmp, budgets=False)
+    dep = subprocess.Popen([exe, "deploy", swap, "--domain", domain,
                             "--duration", "120", "--metrics", metrics],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(2.5)

@@ -107,7 +107,10 @@ std::int64_t Executor::runCycle(Instance& in, std::uint64_t cycle, double time, 
     if (in.deadline_ns > 0 && exec > in.deadline_ns) ComponentStats::bump(in.stats.deadline_misses);
     if (code == UpdateCode::kError) {
       ComponentStats::bump(in.stats.update_errors);
-      enterError(in, "update() returned an error at cycle " + std::to_string(cycle));
+      std::string e = "update() returned an error at cycle " + std::to_string(cycle);
+      for (const auto& w : in.writers)
+        if (w->lastFailure()[0] != '\0') e += "; port '" + (w->binding != nullptr ? w->binding->port : std::string("?")) + "': " + w->lastFailure();
+      enterError(in, e);
     } else if (code == UpdateCode::kFinished) {
       in.stats.state_since_cycle.store(cycle, std::memory_order_relaxed);
       in.state.store(LifecycleState::kFinished);

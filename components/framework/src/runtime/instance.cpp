@@ -2,10 +2,35 @@
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
+#include <cstdio>
+#include <exception>
+
 namespace singularis::framework::rt {
 
 using detail::ComponentAccess;
 using detail::PortAccess;
+
+namespace {
+
+const char* returnCodeName(const ReturnCode_t& rc) noexcept {
+  switch (rc()) {
+    case ReturnCode_t::RETCODE_ERROR: return "RETCODE_ERROR";
+    case ReturnCode_t::RETCODE_UNSUPPORTED: return "RETCODE_UNSUPPORTED";
+    case ReturnCode_t::RETCODE_BAD_PARAMETER: return "RETCODE_BAD_PARAMETER";
+    case ReturnCode_t::RETCODE_PRECONDITION_NOT_MET: return "RETCODE_PRECONDITION_NOT_MET";
+    case ReturnCode_t::RETCODE_OUT_OF_RESOURCES: return "RETCODE_OUT_OF_RESOURCES";
+    case ReturnCode_t::RETCODE_NOT_ENABLED: return "RETCODE_NOT_ENABLED";
+    case ReturnCode_t::RETCODE_IMMUTABLE_POLICY: return "RETCODE_IMMUTABLE_POLICY";
+    case ReturnCode_t::RETCODE_INCONSISTENT_POLICY: return "RETCODE_INCONSISTENT_POLICY";
+    case ReturnCode_t::RETCODE_ALREADY_DELETED: return "RETCODE_ALREADY_DELETED";
+    case ReturnCode_t::RETCODE_TIMEOUT: return "RETCODE_TIMEOUT";
+    case ReturnCode_t::RETCODE_NO_DATA: return "RETCODE_NO_DATA";
+    case ReturnCode_t::RETCODE_ILLEGAL_OPERATION: return "RETCODE_ILLEGAL_OPERATION";
+    default: return "an unknown return code";
+  }
+}
+
+}  // namespace
 
 bool DdsWriter::write(void* sample) noexcept {
   // Lockstep flow control: a KEEP_ALL writer never gets more than a quarter of its history ahead
@@ -22,12 +47,26 @@ bool DdsWriter::write(void* sample) noexcept {
   try {
     if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
       since_ack = 0;
-      if (writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) != ReturnCode_t::RETCODE_OK)
+      const ReturnCode_t rc = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0));
+      if (rc != ReturnCode_t::RETCODE_OK) {
+        fail("the readers did not acknowledge within 30 s: wait_for_acknowledgments() returned ", returnCodeName(rc));
         return false;
+      }
     }
-    ok = writer != nullptr && writer->write(sample, fdds::HANDLE_NIL) == ReturnCode_t::RETCODE_OK;
+    if (writer == nullptr) {
+      fail("no DataWriter", "");
+    } else {
+      const ReturnCode_t rc = writer->write(sample, fdds::HANDLE_NIL);
+      ok = rc == ReturnCode_t::RETCODE_OK;
+      if (ok)
+        failure_[0] = '\0';
+      else
+        fail("DataWriter::write() returned ", returnCodeName(rc));
+    }
+  } catch (const std::exception& e) {
+    fail("Fast DDS threw: ", e.what());
   } catch (...) {
-    ok = false;
+    fail("Fast DDS threw an exception", "");
   }
   // Readers on the same executor thread get the sample directly (see DdsEntities::connect).
   for (InputBase* in : local) {
@@ -35,6 +74,10 @@ bool DdsWriter::write(void* sample) noexcept {
     PortAccess::commit(*in, realtimeNs());
   }
   return ok;
+}
+
+void DdsWriter::fail(const char* what, const char* detail) noexcept {
+  std::snprintf(failure_, sizeof failure_, "%s%s", what, detail);
 }
 
 void Instance::setError(const std::string& e) {

@@ -70,12 +70,20 @@ enum Pending : int { kNone = 0, kActivate = 1, kDeactivate = 2 };
 class DdsWriter final : public detail::WriterHandle {
  public:
   bool write(void* sample) noexcept override;
+  // Why the last failed write failed ("" after a successful one): the error message of a
+  // component whose update() then returns an error names it. Written and read by the thread that
+  // runs the component; fixed size, so recording a failure never allocates.
+  const char* lastFailure() const noexcept { return failure_; }
   std::vector<InputBase*> local;  // input ports fed directly by this writer (DdsEntities::connect)
   int ack_every = 0, since_ack = 0;
   OutputBase* port = nullptr;
   const PortBinding* binding = nullptr;
   fdds::DataWriter* writer = nullptr;
   int expected_readers = 0;
+
+ private:
+  void fail(const char* what, const char* detail) noexcept;
+  char failure_[160] = {};
 };
 
 struct DdsReader {
