@@ -21,6 +21,9 @@
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
+  <!-- A process not heard from for this long is declared failed (at FIFO 80: see the
+       liveliness section of docs/realtime.md). -->
+  <liveliness lease="0.05"/>
   <!-- Overload is not silent: a run over one of these budgets exits with status 3. -->
   <budget component="plant" counter="commands_missing" per="steps" max="0.05"/>
   <budget component="plant" counter="hold_steps" per="steps" max="0.01"/>

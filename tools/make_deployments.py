@@ -36,6 +36,12 @@ RT_SCHEDULING = '<scheduling policy="fifo" priority="80"{cpus} lock_memory="true
 # writer: issue 13) then starves every FIFO thread of the same priority pinned to its CPU, and
 # estimation and control no longer stopped (killed after 10 s of SIGTERM in switch.cli).
 RT_SPLIT_CPUS = {}
+# Realtime with more than one process: each process's heartbeat and its peers' reception run above
+# the loop at the highest FIFO priority (the framework's supervision, docs/realtime.md), so a
+# lease of a few tens of heartbeats' worth of a 1 kHz loop holds on a loaded machine: a dead,
+# stopped or unreachable process is declared within 50 ms (bench/faults/detection.py). The
+# framework's default (0.25 s) is for deployments under the normal scheduler.
+RT_LEASE = "0.05"
 RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 
 
@@ -175,6 +181,10 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False):
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>{swap_topics}
   <status topic="singularis/status" period="1.0" qos="status"/>"""]
+    if mode != "lockstep" and split:
+        out.append("  <!-- A process not heard from for this long is declared failed (at FIFO 80: see the\n"
+                   "       liveliness section of docs/realtime.md). -->")
+        out.append(f'  <liveliness lease="{RT_LEASE}"/>')
     if mode != "lockstep":
         out.append("  <!-- Overload is not silent: a run over one of these budgets exits with status 3. -->")
         for counter, per, limit in RT_BUDGETS:

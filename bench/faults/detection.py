@@ -3,7 +3,8 @@
 
   bench/faults/detection.py build/bin/singularis deploy [--trials 10] [--domain 40] [--modes M,...]
 
-Modes (realtime split, deploy/wrist-crossing-realtime-split.xml, the default lease 0.25 s):
+Modes (realtime split, deploy/wrist-crossing-realtime-split.xml; by default under the normal
+scheduler with the framework's default lease, 0.25 s; --scheduled: as shipped, FIFO 80 and 50 ms):
   process-kill      each process started with --process; kill -9 of control
   process-stop      the same; SIGSTOP of estimation (continued after the run)
   supervised-kill   `deploy FILE` (the supervisor); kill -9 of the control child
@@ -26,7 +27,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
-from run_checks import running  # noqa: E402
+from run_checks import copy_of, running  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("exe")
@@ -34,24 +35,16 @@ ap.add_argument("deploy_dir")
 ap.add_argument("--trials", type=int, default=10)
 ap.add_argument("--domain", type=int, default=40)
 ap.add_argument("--modes", default="process-kill,process-stop,supervised-kill,netns-linkdown")
-ap.add_argument("--scheduled", action="store_true", help="keep the deployment's <scheduling> (FIFO 80)")
+ap.add_argument("--scheduled", action="store_true",
+                help="the shipped deployment as it is: FIFO 80 and a 50 ms lease (needs the privilege)")
 a = ap.parse_args()
 exe = os.path.abspath(a.exe)
 deploy_dir = os.path.abspath(a.deploy_dir)
-# Under the normal scheduler unless --scheduled: after a peer's death Fast DDS 2.9's data-sharing
-# listener may spin, and at the shipped FIFO 80 two such threads froze a 2-core machine for
-# minutes (docs/realtime.md).
-with open(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")) as fh:
-    text = fh.read()
-if not a.scheduled:
-    text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
-for sub in ("profiles/", "scenarios/", "robots/"):
-    for attr in ('file="', 'value="'):
-        text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+# Under the normal scheduler (and the framework's default lease, 0.25 s) unless --scheduled: the
+# shipped deployment as it is, FIFO 80 and its 50 ms lease (docs/realtime.md).
 scratch = tempfile.TemporaryDirectory()
-f = os.path.join(scratch.name, "realtime-split.xml")
-with open(f, "w") as fh:
-    fh.write(text)
+f = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, scratch.name,
+            scheduling=a.scheduled)
 PROCESSES = ("plant", "estimation", "control")
 
 

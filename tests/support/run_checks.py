@@ -51,7 +51,9 @@ def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
     * scheduling=False: faults are injected under the normal scheduler. After a peer's death Fast
       DDS 2.9's shared-memory listener may spin (eProsima/Fast-DDS#2398); at FIFO 80 on a 2-core
       machine that starves every other test (a 1 s interprocess lock timeout then fails their
-      writes) until the process has stopped.
+      writes) until the process has stopped. The deployment's <liveliness> goes too: the
+      shipped 50 ms lease is stated for FIFO 80; under the normal scheduler the framework's
+      default (0.25 s) applies.
     * budgets=False: a test whose subject is not timing (a signal, a switch, a recording) does not
       assert the deployment's overload budget, which is a timing figure: on a loaded test machine
       it may be exceeded. The budgets are tested by deploy.budget and measured by
@@ -60,6 +62,8 @@ def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
         text = fh.read()
     if not scheduling:
         text = re.sub(r"\s*<scheduling [^>]*/>", "", text)
+        text = re.sub(r"\s*<!--[^>]*liveliness section[^>]*-->", "", text)
+        text = re.sub(r"\s*<liveliness [^>]*/>", "", text)
     if not budgets:
         text = re.sub(r"\s*<!--[^>]*budget[^>]*-->", "", text)
         text = re.sub(r"\s*<budget [^>]*/>", "", text)

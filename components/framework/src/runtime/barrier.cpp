@@ -24,6 +24,35 @@ constexpr const char* kProcessTopic = "singularis/processes";
 constexpr const char* kHeartbeatTopic = "singularis/heartbeat";
 
 std::string milliseconds(std::int64_t ns) { return std::to_string((ns + 500000) / 1000000) + " ms"; }
+
+// While it lives, the calling thread of a real-time process runs at the highest FIFO priority,
+// and so does every thread it creates (a thread inherits its creator's policy): the supervision
+// participant's own Fast DDS threads (receive, events) and the supervision thread. Above the
+// process's components, so that neither the loop's load nor a Fast DDS 2.9 shared-memory
+// listener spinning at the process's priority after a peer's death (eProsima/Fast-DDS#2398)
+// delays a heartbeat or its reception past the lease, and the supervision thread can still end
+// a process whose stop hangs. Best effort: without the privilege nothing changes.
+class AboveTheProcess {
+ public:
+  AboveTheProcess() {
+    if (pthread_getschedparam(pthread_self(), &policy_, &saved_) != 0 ||
+        (policy_ != SCHED_FIFO && policy_ != SCHED_RR))
+      return;
+    sched_param sp{};
+    sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+    raised_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  }
+  ~AboveTheProcess() {
+    if (raised_) pthread_setschedparam(pthread_self(), policy_, &saved_);
+  }
+  AboveTheProcess(const AboveTheProcess&) = delete;
+  AboveTheProcess& operator=(const AboveTheProcess&) = delete;
+
+ private:
+  int policy_ = SCHED_OTHER;
+  sched_param saved_{};
+  bool raised_ = false;
+};
 }  // namespace
 
 void ProcessBarrier::create() {
@@ -36,6 +65,7 @@ void ProcessBarrier::create() {
   po.profile = ctx_.process->participant_profile;
   po.udp_only = true;
   po.context = ctx_.process->where.str() + ": " + ctx_.name();
+  const AboveTheProcess above;  // for the participant's threads and the supervision thread
   try {
     participant_ = std::make_unique<DdsParticipant>(ctx_.domain, po);
   } catch (const DdsSetupError& e) {
@@ -179,19 +209,9 @@ void ProcessBarrier::takeStates(std::map<std::string, bool>& gone) {
 }
 
 void ProcessBarrier::supervise() {
-  // Above the process's own real-time priority, if it has one: after a peer's death Fast DDS
-  // 2.9's data-sharing listener may spin at the process's FIFO priority and starve every other
-  // thread of that priority, the main thread included, which then never stops the process. This
-  // thread still runs then, and ends the process when it has not stopped within stop_timeout of
-  // a finding (best effort: without the privilege it keeps the inherited policy).
-  {
-    int policy = SCHED_OTHER;
-    sched_param sp{};
-    if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && (policy == SCHED_FIFO || policy == SCHED_RR)) {
-      sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
-      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    }
-  }
+  // Created above the process's real-time priority, if it has one (AboveTheProcess): it still
+  // runs when the process's own threads are starved, and ends the process when it has not
+  // stopped within stop_timeout of a finding.
   // The lockstep settle (at most 2 s) and stop() itself.
   const std::int64_t stop_bound = static_cast<std::int64_t>((ctx_.d.stop_timeout + 2.0) * 1e9);
   std::int64_t found_at = 0;
