@@ -36,11 +36,11 @@ RT_SCHEDULING = '<scheduling policy="fifo" priority="80"{cpus} lock_memory="true
 # writer: issue 13) then starves every FIFO thread of the same priority pinned to its CPU, and
 # estimation and control no longer stopped (killed after 10 s of SIGTERM in switch.cli).
 RT_SPLIT_CPUS = {}
-# Realtime with more than one process: each process's heartbeat and its peers' reception run above
-# the loop at the highest FIFO priority (the framework's supervision, docs/realtime.md), so a
-# lease of a few tens of heartbeats' worth of a 1 kHz loop holds on a loaded machine: a dead,
-# stopped or unreachable process is declared within 50 ms (bench/faults/detection.py). The
-# framework's default (0.25 s) is for deployments under the normal scheduler.
+# Realtime with more than one process: the heartbeats and their reception run at FIFO 80 with the
+# loop, above any normal-priority work, so a lease of 50 cycles of a 1 kHz loop holds on a loaded
+# machine: a dead, stopped or unreachable process is declared within 50-60 ms
+# (bench/faults/detection.py --scheduled). The framework's default (0.25 s) is for deployments
+# under the normal scheduler.
 RT_LEASE = "0.05"
 RT_BUDGETS = [("commands_missing", "steps", "0.05"), ("hold_steps", "steps", "0.01"), ("longest_hold_steps", None, "50")]
 

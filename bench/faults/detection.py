@@ -73,21 +73,24 @@ def separate(domain, victim, sig, wrap=None, fault=None):
         argv = [exe, "deploy", f, "--process", p, "--domain", str(domain)]
         procs[p] = subprocess.Popen(wrap(p, argv) if wrap else argv, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.PIPE, text=True)
-    wait_running([pr.pid for pr in procs.values()])
-    t0 = time.monotonic()
-    if fault:
-        fault()
-    else:
-        procs[victim].send_signal(sig)
-    ends, errs = [], {}
-    for p, pr in procs.items():
-        if p == victim and sig == signal.SIGSTOP:
-            continue
-        _, errs[p] = pr.communicate(timeout=60)
-        ends.append(time.monotonic() - t0)
-    if sig == signal.SIGSTOP:
-        procs[victim].send_signal(signal.SIGKILL)
-        procs[victim].communicate()
+    try:
+        wait_running([pr.pid for pr in procs.values()])
+        t0 = time.monotonic()
+        if fault:
+            fault()
+        else:
+            procs[victim].send_signal(sig)
+        ends, errs = [], {}
+        for p, pr in procs.items():
+            if p == victim and sig == signal.SIGSTOP:
+                continue
+            _, errs[p] = pr.communicate(timeout=60)
+            ends.append(time.monotonic() - t0)
+    finally:  # a failed trial leaves nothing running (the next one would compete with it)
+        for pr in procs.values():
+            if pr.poll() is None:
+                pr.kill()
+                pr.communicate()
     survivors = [p for p in PROCESSES if p != victim]
     detections = [s for s in (silence(errs[p]) for p in survivors) if s is not None]
     return (min(detections) if detections else None, max(ends) * 1000.0, held(errs.get("plant", "")))
@@ -96,6 +99,16 @@ def separate(domain, victim, sig, wrap=None, fault=None):
 def supervised(domain):
     sup = subprocess.Popen([exe, "deploy", f, "--domain", str(domain)], stdout=subprocess.DEVNULL,
                            stderr=subprocess.PIPE, text=True)
+    try:
+        return kill_child(sup, domain)
+    finally:
+        if sup.poll() is None:  # a failed trial: the supervisor and its children go
+            sup.kill()
+            sup.communicate()
+            subprocess.run(["pkill", "-9", "-f", "deploy %s --process .* --domain %d" % (f, domain)])
+
+
+def kill_child(sup, domain):
     victim = None
     deadline = time.monotonic() + 30
     while victim is None:
@@ -113,6 +126,18 @@ def supervised(domain):
     return (silence(err), (time.monotonic() - t0) * 1000.0, held(err))
 
 
+def remove_new_shm(before):
+    """The trial's processes are all gone: the shared-memory files that appeared during it are
+    theirs (a killed process leaves its data-sharing segments and ports), and the next trial on
+    the same domain must not find them (a Fast DDS listener at FIFO 80 spun on such leftovers)."""
+    for name in set(os.listdir("/dev/shm")) - before:
+        if name.startswith(("fast_datasharing_", "fastrtps_", "sem.fastrtps_")):
+            try:
+                os.unlink(os.path.join("/dev/shm", name))
+            except OSError:
+                pass
+
+
 rows = []
 domain = a.domain
 for mode in a.modes.split(","):
@@ -123,6 +148,7 @@ for mode in a.modes.split(","):
         hosts = Hosts("sgb%d" % os.getpid(), PROCESSES)
     for i in range(a.trials):
         domain = a.domain + (domain - a.domain + 1) % 20
+        before = set(os.listdir("/dev/shm"))
         try:
             if mode == "process-kill":
                 results.append(separate(domain, "control", signal.SIGKILL))
@@ -136,6 +162,7 @@ for mode in a.modes.split(","):
                                         fault=lambda: hosts.link("control", up=False)))
         except (RuntimeError, subprocess.TimeoutExpired) as e:
             print("%s trial %d: %s" % (mode, i, e), file=sys.stderr)
+        remove_new_shm(before)
     if hosts:
         hosts.teardown()
 

@@ -47,7 +47,7 @@ TEST(Plugin, LoadedByNameFromTheDeploymentAndRun) {
   EXPECT_EQ(reg.find("test_sink")->library, "");  // registered in-process
 
   RuntimeOptions ro;
-  ro.domain = 97;
+  ro.domain = 87;  // (97 is Runtime.CyclesThatCanNoLongerCompleteAreSkipped's: ctest runs them side by side)
   Runtime rt(v.deployment, "main", reg, ro);
   rt.start();
   for (int i = 0; i < 15000 && rt.state("sink") != LifecycleState::kFinished; ++i)

@@ -294,7 +294,7 @@ TEST(Runtime, ThrowInActivateStopsCleanlyAndSaysWhich) {
   text.replace(text.find("value=\"configure\""), 17, "value=\"activate\"");
   ValidationResult v = validateDeploymentText(text, path("good/throws_in_activate.xml"), reg);
   ASSERT_TRUE(v.ok()) << v.diagnostics.format();
-  Runtime rt(v.deployment, "main", reg, onDomain(95));
+  Runtime rt(v.deployment, "main", reg, onDomain(88));
   try {
     rt.start();
     FAIL() << "start() should have thrown";

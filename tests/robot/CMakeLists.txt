@@ -23,12 +23,16 @@ foreach(_scenario wrist-crossing elbow-retraction shoulder-crossing wrist-hold b
     math(EXPR _domain "${_domain} + 1")
   endforeach()
 endforeach()
+# Domains 120-123 (the test uses its base and the next three).
 add_test(NAME deploy.failures COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_deploy_cli.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy failures 120)
 set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)
 # Faults in running split deployments (kill -9, SIGSTOP longer and shorter than the lease, supervised).
+# Domains 140-143. (At 121-124 they overlapped deploy.failures', which ctest runs beside it: the
+# two tests' deployments on one domain matched each other's writers, and a lockstep write failed
+# on the fresh-clone CI run.)
 add_test(NAME deploy.faults COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py $<TARGET_FILE:singularis>
-         ${PROJECT_SOURCE_DIR}/deploy 121)
+         ${PROJECT_SOURCE_DIR}/deploy 140)
 set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
 # The split deployment on three network namespaces joined by veth links (UDP only): lockstep
 # metrics equal sim's, realtime figures, a link taken down (needs root; never skipped).

@@ -25,34 +25,6 @@ constexpr const char* kHeartbeatTopic = "singularis/heartbeat";
 
 std::string milliseconds(std::int64_t ns) { return std::to_string((ns + 500000) / 1000000) + " ms"; }
 
-// While it lives, the calling thread of a real-time process runs at the highest FIFO priority,
-// and so does every thread it creates (a thread inherits its creator's policy): the supervision
-// participant's own Fast DDS threads (receive, events) and the supervision thread. Above the
-// process's components, so that neither the loop's load nor a Fast DDS 2.9 shared-memory
-// listener spinning at the process's priority after a peer's death (eProsima/Fast-DDS#2398)
-// delays a heartbeat or its reception past the lease, and the supervision thread can still end
-// a process whose stop hangs. Best effort: without the privilege nothing changes.
-class AboveTheProcess {
- public:
-  AboveTheProcess() {
-    if (pthread_getschedparam(pthread_self(), &policy_, &saved_) != 0 ||
-        (policy_ != SCHED_FIFO && policy_ != SCHED_RR))
-      return;
-    sched_param sp{};
-    sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
-    raised_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-  }
-  ~AboveTheProcess() {
-    if (raised_) pthread_setschedparam(pthread_self(), policy_, &saved_);
-  }
-  AboveTheProcess(const AboveTheProcess&) = delete;
-  AboveTheProcess& operator=(const AboveTheProcess&) = delete;
-
- private:
-  int policy_ = SCHED_OTHER;
-  sched_param saved_{};
-  bool raised_ = false;
-};
 }  // namespace
 
 void ProcessBarrier::create() {
@@ -65,7 +37,6 @@ void ProcessBarrier::create() {
   po.profile = ctx_.process->participant_profile;
   po.udp_only = true;
   po.context = ctx_.process->where.str() + ": " + ctx_.name();
-  const AboveTheProcess above;  // for the participant's threads and the supervision thread
   try {
     participant_ = std::make_unique<DdsParticipant>(ctx_.domain, po);
   } catch (const DdsSetupError& e) {
@@ -162,8 +133,10 @@ void ProcessBarrier::pollStarting() {
       std::int64_t& e = ready_[name];
       e = std::max(e, s.epoch_ns());
     } else if (name != ctx_.process->name && s.state() == msg::PROCESS_FAILED) {
-      throw RuntimeError("process '" + ctx_.process->name + "': process '" + name +
-                         "' of the deployment failed to start: " + s.reason().to_string());
+      // (It may have started and failed in its first cycle, before this process was ready: the
+      // same words as a failure found while running, so that every follower names it alike.)
+      throw RuntimeError("process '" + name + "' failed while process '" + ctx_.process->name +
+                         "' was starting: " + s.reason().to_string());
     }
   }
 }
@@ -209,11 +182,28 @@ void ProcessBarrier::takeStates(std::map<std::string, bool>& gone) {
 }
 
 void ProcessBarrier::supervise() {
-  // Created above the process's real-time priority, if it has one (AboveTheProcess): it still
-  // runs when the process's own threads are starved, and ends the process when it has not
-  // stopped within stop_timeout of a finding.
+  // Above the process's own real-time priority, if it has one: it still runs when the process's
+  // other threads are starved (a Fast DDS 2.9 listener that spins at the process's priority after
+  // a peer's death), and ends the process when it has not stopped within stop_timeout of a
+  // finding (best effort: without the privilege it keeps the inherited policy). Only this
+  // thread: the supervision participant's own Fast DDS threads, created at the highest priority
+  // too, spun there and starved the process at its start (two of them on two cores).
+  {
+    int policy = SCHED_OTHER;
+    sched_param sp{};
+    if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && (policy == SCHED_FIFO || policy == SCHED_RR)) {
+      sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
+  }
   // The lockstep settle (at most 2 s) and stop() itself.
   const std::int64_t stop_bound = static_cast<std::int64_t>((ctx_.d.stop_timeout + 2.0) * 1e9);
+  // The start: matching and the barrier take at most a match timeout each, and a failed start
+  // stops within stop_timeout. A process still not started after that has a starved or hung
+  // main thread (at FIFO 80, a Fast DDS thread of its priority that spins from the start was
+  // seen 1 start in 40): it says so and ends instead of hanging unseen.
+  const double start_s = 2.0 * ctx_.matchTimeout() + ctx_.d.stop_timeout + 2.0;
+  const std::int64_t created = monotonicNs();
   std::int64_t found_at = 0;
   const std::int64_t lease = static_cast<std::int64_t>(ctx_.d.livelinessLease() * 1e9 + 0.5);
   const std::int64_t tick = std::max<std::int64_t>(lease / 5, 1000000);
@@ -255,6 +245,12 @@ void ProcessBarrier::supervise() {
     if (found_at != 0 && now - found_at > stop_bound) {
       std::fprintf(stderr, "singularis: process '%s' did not stop within %.3g s of: %s; exiting without cleanup\n",
                    ctx_.process->name.c_str(), ctx_.d.stop_timeout + 2.0, outcome_reason_.c_str());
+      std::_Exit(1);
+    }
+    if (!armed && !outcome_ && now - created > static_cast<std::int64_t>(start_s * 1e9)) {
+      std::fprintf(stderr, "singularis: process '%s' did not start within %.3g s (twice the match timeout plus "
+                   "stop_timeout): its start is starved or hung; exiting without cleanup\n",
+                   ctx_.process->name.c_str(), start_s);
       std::_Exit(1);
     }
     if (!armed) continue;  // states are the start thread's until arrive() (pollStarting)
