@@ -24,15 +24,11 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
+from run_checks import absolutise  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 COUNTERS = ["steps", "commands_missing", "cycles_without_command", "hold_steps", "longest_hold_steps"]
-
-
-def absolutise(text, deploy_dir):
-    for attr in ('file="', 'value="'):
-        for sub in ("profiles/", "scenarios/", "robots/"):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
-    return text
 
 
 def plant_counters(stderr):

@@ -27,7 +27,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
-from run_checks import copy_of, running  # noqa: E402
+from run_checks import copy_of, counter, running  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("exe")
@@ -63,8 +63,7 @@ def silence(err):
 
 
 def held(err):
-    m = re.search(r"\btimeout_hold_steps (\d+)", err)
-    return int(m.group(1)) if m else None
+    return counter(err, "timeout_hold_steps")
 
 
 def separate(domain, victim, sig, wrap=None, fault=None):

@@ -19,17 +19,11 @@ import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
+from run_checks import absolutise  # noqa: E402
 
 exe, deploy_dir, domain = sys.argv[1], os.path.abspath(sys.argv[2]), int(sys.argv[3])
 cli = CliCheck(exe, "deploy", "deploy.budget")
 check = cli.check
-
-
-def absolutise(text):
-    for attr in ('file="', 'value="'):
-        for sub in ("profiles/", "scenarios/", "robots/"):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
-    return text
 
 
 with open(os.path.join(deploy_dir, "wrist-crossing-realtime.xml")) as f:
@@ -37,7 +31,7 @@ with open(os.path.join(deploy_dir, "wrist-crossing-realtime.xml")) as f:
 budgets = re.findall(r'<budget component="plant" counter="(\w+)"(?: per="(\w+)")? max="([^"]+)"/>', text)
 check(len(budgets) >= 2, "the shipped realtime deployment states %d budgets, expected at least 2" % len(budgets))
 starved = '<component type="osc_controller" name="controller" group="controllers" state="inactive">'
-text = absolutise(text.replace('<component type="osc_controller" name="controller">', starved))
+text = absolutise(text.replace('<component type="osc_controller" name="controller">', starved), deploy_dir)
 check(starved in text, "the controller element was not found")
 # The metrics component runs on the commands (it would never run, and its missing result would be
 # a failure of its own): left out.

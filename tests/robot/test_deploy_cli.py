@@ -21,16 +21,9 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
-from run_checks import close, copy_of  # noqa: E402
+from run_checks import absolutise, close, copy_of  # noqa: E402
 
 exe, deploy_dir, mode = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
-
-
-def absolutise(text):
-    for attr in ('file="', 'value="'):
-        for sub in ("profiles/", "scenarios/", "robots/"):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
-    return text
 
 
 if mode == "equivalence":
@@ -70,7 +63,7 @@ elif mode == "failures":
     cli = CliCheck(exe, "deploy", "deploy.failures")
     check, run = cli.check, cli.run
     good = os.path.join(deploy_dir, "wrist-crossing.xml")
-    text = absolutise(open(good).read())
+    text = absolutise(open(good).read(), deploy_dir)
     rt_split_path = os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml")
 
     # Bad command lines: exit 2, one line, nothing started.
@@ -145,7 +138,7 @@ elif mode == "failures":
         # The same over three processes: the plant's process reports its configure failure and exits
         # 1, none dies of a signal (the plant once crashed building its report without a plant).
         bad_split = os.path.join(tmp, "bad-configure-split.xml")
-        t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read())
+        t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read(), deploy_dir)
         t2 = t.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
                        '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
         check(t2 != t, "bad-configure split case does not apply")

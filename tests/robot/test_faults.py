@@ -29,7 +29,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
-from run_checks import close, counter, reason, running, unscheduled  # noqa: E402
+from run_checks import absolutise, close, counter, reason, running, unscheduled  # noqa: E402
 
 exe, deploy_dir, base_domain = sys.argv[1], os.path.abspath(sys.argv[2]), int(sys.argv[3])
 cli = CliCheck(exe, "deploy", "deploy.faults")
@@ -117,9 +117,7 @@ with tempfile.TemporaryDirectory() as tmp:
         text = f.read()
     anchor = "  <budget " if "  <budget " in text else "  <process "  # the schema's order
     text = text.replace(anchor, '  <liveliness lease="3"/>\n' + anchor, 1)
-    for sub in ("profiles/", "scenarios/", "robots/"):
-        for attr in ('file="', 'value="'):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    text = absolutise(text, deploy_dir)
     lockstep = os.path.join(tmp, "lease3.xml")
     with open(lockstep, "w") as f:
         f.write(text)

@@ -44,6 +44,15 @@ def counter(err, name):
     return int(m.group(1)) if m else None
 
 
+def absolutise(text, deploy_dir):
+    """A shipped deployment's text with its relative profile, scenario and robot paths made
+    absolute (so that a copy can live in a temporary directory)."""
+    for sub in ("profiles/", "scenarios/", "robots/"):
+        for attr in ('file="', 'value="'):
+            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    return text
+
+
 def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
     """A copy of a shipped deployment (paths made absolute), without its <scheduling> and/or its
     <budget> elements.
@@ -67,9 +76,7 @@ def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
     if not budgets:
         text = re.sub(r"\s*<!--[^>]*budget[^>]*-->", "", text)
         text = re.sub(r"\s*<budget [^>]*/>", "", text)
-    for sub in ("profiles/", "scenarios/", "robots/"):
-        for attr in ('file="', 'value="'):
-            text = text.replace(attr + sub, attr + os.path.join(deploy_dir, sub))
+    text = absolutise(text, deploy_dir)
     name = ("" if scheduling else "unscheduled-") + ("" if budgets else "nobudget-") + os.path.basename(path)
     out = os.path.join(tmp, name)
     with open(out, "w") as fh:

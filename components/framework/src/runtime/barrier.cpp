@@ -24,7 +24,6 @@ constexpr const char* kProcessTopic = "singularis/processes";
 constexpr const char* kHeartbeatTopic = "singularis/heartbeat";
 
 std::string milliseconds(std::int64_t ns) { return std::to_string((ns + 500000) / 1000000) + " ms"; }
-
 }  // namespace
 
 void ProcessBarrier::create() {
