@@ -10,10 +10,12 @@ itself (Python's XML parser), counts from the recorder's own table.
 Modes:
   robot    deploy --record of the wrist crossing (1 s): the file holds the URDF as attachment
            robot.urdf (application/xml) and as the one /robot_description message, both the URDF
-           file's bytes; /joint_states (sensor_msgs::msg::JointState) has the URDF's movable joint
-           names in order and, message by message, the positions, velocities and efforts (the
-           applied torques) of the raw
-           joint_state channel, stamped with its log time; /tf has one message per joint state.
+           file's bytes (schema std_msgs/msg/String); /joint_states (sensor_msgs/msg/JointState,
+           ros2msg) has the URDF's movable joint names in order and, message by message, the
+           positions, velocities and efforts (the applied torques) of the raw joint_state channel,
+           stamped with its log time; /tf (tf2_msgs/msg/TFMessage) has one message per joint
+           state, and every 50th equals the URDF's joint transforms at those positions computed
+           from the XML (tests/support/urdf_frames.py), to 1e-9.
   simtime  deploy --record --log-time sim: every joint_state (and /joint_states) log time steps by
            the plant period (the scenario's dt) exactly, and info says "sim"; the default is
            "receive"; --log-time misuse is a usage error (exit 2) that leaves no file.
@@ -33,6 +35,7 @@ import xml.etree.ElementTree as ET
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
 from mcap_node import node_decode as node_reader, recorder_table  # noqa: E402
+from urdf_frames import UrdfFrames, tf_errors  # noqa: E402
 
 exe, deploy_dir, check_mjs, mode, domain = sys.argv[1:6]
 deploy_dir = os.path.abspath(deploy_dir)
@@ -80,7 +83,7 @@ with tempfile.TemporaryDirectory() as tmp:
                   "attachments: %s" % atts)
             t = by_topic(messages)
             desc = t.get("/robot_description", [])
-            check(len(desc) == 1 and desc[0]["schema"] == "std_msgs::msg::String"
+            check(len(desc) == 1 and desc[0]["schema"] == "std_msgs/msg/String"
                   and desc[0]["message"]["data"] == urdf_text, "/robot_description: %d messages" % len(desc))
             movable = [j.get("name") for j in ET.parse(URDF).getroot().findall("joint") if j.get("type") != "fixed"]
             raw = {m["logTime"]: m["message"] for m in t.get("joint_state", [])}
@@ -89,7 +92,7 @@ with tempfile.TemporaryDirectory() as tmp:
             bad = 0
             for m in js:
                 msg, r = m["message"], raw.get(m["logTime"])
-                ok = (m["schema"] == "sensor_msgs::msg::JointState" and msg["name"] == movable and r is not None
+                ok = (m["schema"] == "sensor_msgs/msg/JointState" and msg["name"] == movable and r is not None
                       and msg["position"] == r["q"][:r["dof"]] and msg["velocity"] == r["qd"][:r["dof"]]
                       and msg["effort"] == r["tau_applied"][:r["dof"]]
                       and stamp_ns(msg["header"]) == int(m["logTime"]))
@@ -101,6 +104,20 @@ with tempfile.TemporaryDirectory() as tmp:
                 sorted(x["child_frame_id"] for x in m["message"]["transforms"]) == sorted(links) for m in tf),
                   "/tf: %d messages, children %s, URDF joints' children %s"
                   % (len(tf), [x["child_frame_id"] for x in tf[0]["message"]["transforms"]] if tf else None, links))
+            # Every 50th /tf against the URDF's joints at the /joint_states positions of the same
+            # log time, computed from the XML (tests/support/urdf_frames.py).
+            frames = UrdfFrames(URDF)
+            js_at = {m["logTime"]: dict(zip(m["message"]["name"], m["message"]["position"])) for m in js}
+            worst_p = worst_r = 0.0
+            parents = []
+            for m in tf[::50]:
+                check(m["schema"] == "tf2_msgs/msg/TFMessage", "/tf schema %s" % m["schema"])
+                e_p, e_r, wrong = tf_errors(frames, m["message"], js_at.get(m["logTime"], {}))
+                worst_p, worst_r = max(worst_p, e_p), max(worst_r, e_r)
+                parents += wrong
+            check(worst_p < 1e-9 and worst_r < 1e-9 and not parents,
+                  "/tf differs from the URDF at the joint positions: %.3g m, %.3g (rotation), parents %s"
+                  % (worst_p, worst_r, parents[:3]))
         check(not os.path.exists(os.path.join(tmp, "run.mcap.tmp")), "left a temporary file")
 
     elif mode == "simtime":

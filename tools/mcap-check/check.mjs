@@ -3,9 +3,10 @@
 //   - @mcap/core McapStreamReader reads every record in file order (CRCs validated), and, when
 //     the file has a summary with chunk indexes, McapIndexedReader reads every message again
 //     through the index (chunk CRCs validated); both must agree;
-//   - every channel's schema must be "omgidl" (parsed by @foxglove/omgidl-parser) with
-//     message_encoding "cdr", and every message is decoded by
-//     @foxglove/omgidl-serialization's MessageReader;
+//   - every channel's schema must be "omgidl" (parsed by @foxglove/omgidl-parser) or "ros2msg"
+//     (the robot's ROS 2 channels: parsed by @foxglove/rosmsg) with message_encoding "cdr", and
+//     every message is decoded by @foxglove/omgidl-serialization's or
+//     @foxglove/rosmsg2-serialization's MessageReader (the readers Foxglove uses);
 //   - the Statistics record, when present, must match what was read;
 //   - Attachment records are listed (name, media type, size) in the summary line.
 // Output: one JSON line per message {topic, channelId, schema, logTime, publishTime, sequence,
@@ -31,9 +32,11 @@ async function load() {
     const core = await import("@mcap/core");
     const { parseIDL } = await import("@foxglove/omgidl-parser");
     const { MessageReader } = await import("@foxglove/omgidl-serialization");
+    const { parse: parseRosMsg } = await import("@foxglove/rosmsg");
+    const { MessageReader: Ros2Reader } = await import("@foxglove/rosmsg2-serialization");
     const lz4 = require("lz4js");
     const fzstd = await import("fzstd");
-    return { core, parseIDL, MessageReader, lz4, fzstd };
+    return { core, parseIDL, MessageReader, parseRosMsg, Ros2Reader, lz4, fzstd };
   } catch (err) {
     die(
       `cannot load the npm packages (${err.message}); run tools/setup.sh ` +
@@ -49,7 +52,7 @@ const files = args.filter((a) => !a.startsWith("--"));
 if (files.length !== 1) die("usage: node check.mjs FILE.mcap [--quiet] [--bytes]");
 const path = files[0];
 
-const { core, parseIDL, MessageReader, lz4, fzstd } = await load();
+const { core, parseIDL, MessageReader, parseRosMsg, Ros2Reader, lz4, fzstd } = await load();
 
 const decompressHandlers = {
   lz4: (buffer, decompressedSize) => {
@@ -139,17 +142,19 @@ const readers = new Map();
 for (const [id, channel] of channels) {
   const schema = schemas.get(channel.schemaId);
   if (!schema) die(`${path}: channel ${id} (${channel.topic}) has schema id ${channel.schemaId}, which is not defined`);
-  if (schema.encoding !== "omgidl") die(`${path}: schema ${schema.id} encoding is "${schema.encoding}", expected "omgidl"`);
+  if (schema.encoding !== "omgidl" && schema.encoding !== "ros2msg")
+    die(`${path}: schema ${schema.id} encoding is "${schema.encoding}", expected "omgidl" or "ros2msg"`);
   if (channel.messageEncoding !== "cdr") die(`${path}: channel ${id} message encoding is "${channel.messageEncoding}", expected "cdr"`);
   try {
-    const definitions = parseIDL(new TextDecoder().decode(schema.data));
-    readers.set(id, new MessageReader(schema.name, definitions));
+    const text = new TextDecoder().decode(schema.data);
+    readers.set(id, schema.encoding === "omgidl" ? new MessageReader(schema.name, parseIDL(text))
+                                                 : new Ros2Reader(parseRosMsg(text, { ros2: true })));
   } catch (err) {
-    die(`${path}: schema ${schema.id} (${schema.name}) does not parse as omgidl: ${err.message}`);
+    die(`${path}: schema ${schema.id} (${schema.name}) does not parse as ${schema.encoding}: ${err.message}`);
   }
   if (withBytes && !quiet) {
     const schemaText = new TextDecoder().decode(schema.data);
-    console.log(JSON.stringify({ channel: { topic: channel.topic, schemaName: schema.name, schema: schemaText } }));
+    console.log(JSON.stringify({ channel: { topic: channel.topic, schemaName: schema.name, schemaEncoding: schema.encoding, schema: schemaText } }));
   }
 }
 

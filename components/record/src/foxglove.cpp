@@ -6,14 +6,14 @@
 namespace singularis::record::foxglove {
 namespace {
 
-// The OMG IDL of the ROS 2 types, as rosidl generates it (module pkg::msg, ROS's float64 = double,
-// unbounded arrays = sequence); each text defines everything its root type uses.
-const char* const kTimeIdl = "module builtin_interfaces { module msg {\n"
-                             "  struct Time { int32 sec; uint32 nanosec; };\n"
-                             "}; };\n";
-const char* const kHeaderIdl = "module std_msgs { module msg {\n"
-                               "  struct Header { builtin_interfaces::msg::Time stamp; string frame_id; };\n"
-                               "}; };\n";
+// The ROS 2 message definitions (ros2msg, as rosbag2 stores them: the root's text, then each
+// message it uses after a separator line and `MSG: pkg/Type`). Types are written with their
+// package (geometry_msgs/Vector3) so that no reader has to resolve a bare name.
+const char* const kSeparator = "================================================================================\n";
+const char* const kTimeMsg = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
+const char* const kHeaderMsg = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n";
+
+std::string dependency(const char* text) { return std::string("\n") + kSeparator + text; }
 
 const std::uint8_t kCdrLittleEndian[4] = {0x00, 0x01, 0x00, 0x00};
 
@@ -49,36 +49,29 @@ class Cdr {
 
 }  // namespace
 
-std::string stringSchema() { return "module std_msgs { module msg {\n  struct String { string data; };\n}; };\n"; }
+std::string stringSchema() { return "string data\n"; }
 
 std::string jointStateSchema() {
-  return std::string(kTimeIdl) + kHeaderIdl +
-         "module sensor_msgs { module msg {\n"
-         "  struct JointState {\n"
-         "    std_msgs::msg::Header header;\n"
-         "    sequence<string> name;\n"
-         "    sequence<double> position;\n"
-         "    sequence<double> velocity;\n"
-         "    sequence<double> effort;\n"
-         "  };\n"
-         "}; };\n";
+  return std::string("std_msgs/Header header\n"
+                     "string[] name\n"
+                     "float64[] position\n"
+                     "float64[] velocity\n"
+                     "float64[] effort\n") +
+         dependency(kHeaderMsg) + dependency(kTimeMsg);
 }
 
 std::string tfMessageSchema() {
-  return std::string(kTimeIdl) + kHeaderIdl +
-         "module geometry_msgs { module msg {\n"
-         "  struct Vector3 { double x; double y; double z; };\n"
-         "  struct Quaternion { double x; double y; double z; double w; };\n"
-         "  struct Transform { geometry_msgs::msg::Vector3 translation; geometry_msgs::msg::Quaternion rotation; };\n"
-         "  struct TransformStamped {\n"
-         "    std_msgs::msg::Header header;\n"
-         "    string child_frame_id;\n"
-         "    geometry_msgs::msg::Transform transform;\n"
-         "  };\n"
-         "}; };\n"
-         "module tf2_msgs { module msg {\n"
-         "  struct TFMessage { sequence<geometry_msgs::msg::TransformStamped> transforms; };\n"
-         "}; };\n";
+  return std::string("geometry_msgs/TransformStamped[] transforms\n") +
+         dependency("MSG: geometry_msgs/TransformStamped\n"
+                    "std_msgs/Header header\n"
+                    "string child_frame_id\n"
+                    "geometry_msgs/Transform transform\n") +
+         dependency(kHeaderMsg) + dependency(kTimeMsg) +
+         dependency("MSG: geometry_msgs/Transform\n"
+                    "geometry_msgs/Vector3 translation\n"
+                    "geometry_msgs/Quaternion rotation\n") +
+         dependency("MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n") +
+         dependency("MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n");
 }
 
 void encodeString(const std::string& text, std::vector<std::uint8_t>& out) {
@@ -118,59 +111,79 @@ void encodeTfMessage(std::uint64_t stamp_ns, const std::vector<FrameTransform>& 
   }
 }
 
-std::vector<FrameTransform> chainTransforms(const Model& model, Data& data, const VectorX& q) {
-  std::vector<FrameTransform> out;
-  out.reserve(model.frames.size());
+void chainTransforms(const Model& model, Data& data, const VectorX& q, std::vector<FrameTransform>& out) {
+  const std::size_t n = model.frames.empty() ? 0 : model.frames.size() - 1;
+  out.resize(n);
+  if (n == 0) return;
   Pose X_W_parent = framePose(model, data, q, 0);
-  for (std::size_t k = 1; k < model.frames.size(); ++k) {
+  for (std::size_t k = 1; k <= n; ++k) {
     const Pose X_W_child = framePose(model, data, q, static_cast<int>(k));
     const Pose X_parent_child = X_W_parent.inverse() * X_W_child;
-    FrameTransform t;
-    t.parent = model.frames[k - 1].name;
+    FrameTransform& t = out[k - 1];
+    t.parent = model.frames[k - 1].name;  // no allocation once assigned (same names every time)
     t.child = model.frames[k].name;
     t.translation = X_parent_child.p;
     t.rotation = Eigen::Quaterniond(X_parent_child.R).normalized();
-    out.push_back(std::move(t));
     X_W_parent = X_W_child;
   }
+}
+
+std::vector<FrameTransform> chainTransforms(const Model& model, Data& data, const VectorX& q) {
+  std::vector<FrameTransform> out;
+  chainTransforms(model, data, q, out);
   return out;
 }
 
-RobotChannels::RobotChannels(Model model, std::string urdf_text, std::string urdf_file_name)
-    : model_(std::move(model)), data_(model_), urdf_(std::move(urdf_text)), urdf_name_(std::move(urdf_file_name)),
-      q_(VectorX::Zero(model_.dof())) {
+RobotMessages::RobotMessages(Model model, std::string urdf_text)
+    : model_(std::move(model)), data_(model_), urdf_(std::move(urdf_text)), q_(VectorX::Zero(model_.dof())) {
   for (const Body& b : model_.bodies) joint_names_.push_back(b.joint_name);
 }
+
+std::vector<std::uint8_t> RobotMessages::description() const {
+  std::vector<std::uint8_t> out;
+  encodeString(urdf_, out);
+  return out;
+}
+
+void RobotMessages::encode(std::uint64_t stamp_ns, int dof, const double* q, const double* qd, const double* tau) {
+  const int n = model_.dof();
+  if (dof != n)
+    throw std::invalid_argument("a joint state of " + std::to_string(dof) + " joints for the " + std::to_string(n) +
+                                "-joint robot '" + model_.name + "'");
+  for (int i = 0; i < n; ++i) q_[i] = q[i];
+  encodeJointState(stamp_ns, joint_names_, q, qd, tau, static_cast<std::size_t>(n), joint_states_);
+  chainTransforms(model_, data_, q_, transforms_);
+  encodeTfMessage(stamp_ns, transforms_, tf_);
+}
+
+RobotChannels::RobotChannels(Model model, std::string urdf_text, std::string urdf_file_name)
+    : messages_(std::move(model), std::move(urdf_text)), urdf_name_(std::move(urdf_file_name)) {}
 
 void RobotChannels::open(mcap::Writer& file, std::uint64_t log_time) {
   mcap::Attachment a;
   a.log_time = a.create_time = log_time;
   a.name = urdf_name_;
   a.media_type = "application/xml";
-  a.data = urdf_;
+  a.data = messages_.urdf();
   file.add_attachment(a);
-  const auto s_string = file.add_schema(kStringType, "omgidl", stringSchema());
-  const auto s_joints = file.add_schema(kJointStateType, "omgidl", jointStateSchema());
-  const auto s_tf = file.add_schema(kTfMessageType, "omgidl", tfMessageSchema());
+  const auto s_string = file.add_schema(kStringType, kSchemaEncoding, stringSchema());
+  const auto s_joints = file.add_schema(kJointStateType, kSchemaEncoding, jointStateSchema());
+  const auto s_tf = file.add_schema(kTfMessageType, kSchemaEncoding, tfMessageSchema());
   const mcap::KeyValueMap derived{{"derived_from", "the deployment's joint states (singularis record)"}};
-  description_ = file.add_channel(s_string, kDescriptionTopic, "cdr", {{"robot", model_.name}, {"urdf", urdf_name_}});
+  description_ =
+      file.add_channel(s_string, kDescriptionTopic, "cdr", {{"robot", messages_.model().name}, {"urdf", urdf_name_}});
   joint_states_ = file.add_channel(s_joints, kJointStatesTopic, "cdr", derived);
   tf_ = file.add_channel(s_tf, kTfTopic, "cdr", derived);
-  encodeString(urdf_, buffer_);
-  file.write(description_, 0, log_time, log_time, buffer_.data(), buffer_.size());
+  const std::vector<std::uint8_t> d = messages_.description();
+  file.write(description_, 0, log_time, log_time, d.data(), d.size());
 }
 
 void RobotChannels::jointState(mcap::Writer& file, std::uint64_t log_time, std::uint64_t publish_time,
                                std::uint64_t stamp_ns, int dof, const double* q, const double* qd, const double* tau) {
-  const int n = model_.dof();
-  if (dof != n)
-    throw std::invalid_argument("a joint state of " + std::to_string(dof) + " joints for the " + std::to_string(n) +
-                                "-joint robot '" + model_.name + "'");
-  for (int i = 0; i < n; ++i) q_[i] = q[i];
-  encodeJointState(stamp_ns, joint_names_, q, qd, tau, static_cast<std::size_t>(n), buffer_);
-  file.write(joint_states_, joint_states_seq_++, log_time, publish_time, buffer_.data(), buffer_.size());
-  encodeTfMessage(stamp_ns, chainTransforms(model_, data_, q_), buffer_);
-  file.write(tf_, tf_seq_++, log_time, publish_time, buffer_.data(), buffer_.size());
+  messages_.encode(stamp_ns, dof, q, qd, tau);
+  file.write(joint_states_, joint_states_seq_++, log_time, publish_time, messages_.jointStates().data(),
+             messages_.jointStates().size());
+  file.write(tf_, tf_seq_++, log_time, publish_time, messages_.tf().data(), messages_.tf().size());
 }
 
 }  // namespace singularis::record::foxglove

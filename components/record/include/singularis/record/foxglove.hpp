@@ -8,9 +8,13 @@
 // header stamps; the URDF layer itself only adds every joint at its zero position. The joint
 // states (sensor_msgs/JointState: names and positions) are what ROS users plot and what the
 // panel's joint list reads; the transforms are what moves the links. All three channels are
-// `omgidl` schemas of the ROS 2 types (the IDL rosidl generates) with `cdr` messages (XCDR1 little
+// `ros2msg` schemas of the ROS 2 types (the .msg text rosbag2 stores, dependencies after `MSG:`
+// separators) named as ROS 2 names them (`tf2_msgs/msg/TFMessage`): the 3D panel picks its
+// transform, joint-state and URDF topics by these schema names (ros.ts: addRosDataType,
+// Urdfs.ts: URDF_TOPIC_SCHEMAS), which an `omgidl` schema cannot carry (its reader resolves the
+// root type by its IDL name `tf2_msgs::msg::TFMessage`). The messages are `cdr` (XCDR1 little
 // endian, encapsulation 00 01 00 00, the bytes a ROS 2 node would send), like every other channel
-// of a Singularis recording.
+// of a Singularis recording (docs/foxglove.md cites the panel's source).
 //
 // Transforms: one per URDF joint of the chain (a Model keeps every URDF link as a frame, in chain
 // order), parent link -> child link, computed with the model library's forward kinematics
@@ -27,12 +31,14 @@
 
 namespace singularis::record::foxglove {
 
-// Schema names: the types' fully qualified OMG IDL names (what an omgidl reader resolves).
-inline constexpr const char* kStringType = "std_msgs::msg::String";
-inline constexpr const char* kJointStateType = "sensor_msgs::msg::JointState";
-inline constexpr const char* kTfMessageType = "tf2_msgs::msg::TFMessage";
+// Schema names as ROS 2 writes them, and their schema encoding.
+inline constexpr const char* kStringType = "std_msgs/msg/String";
+inline constexpr const char* kJointStateType = "sensor_msgs/msg/JointState";
+inline constexpr const char* kTfMessageType = "tf2_msgs/msg/TFMessage";
+inline constexpr const char* kSchemaEncoding = "ros2msg";
 
-// The omgidl schema texts (every module the root type needs, in dependency order).
+// The ros2msg schema texts (the root message, then every message it uses after a line of 80 '='
+// and `MSG: pkg/Type`, as rosbag2 writes them).
 std::string stringSchema();
 std::string jointStateSchema();
 std::string tfMessageSchema();
@@ -53,8 +59,39 @@ void encodeJointState(std::uint64_t stamp_ns, const std::vector<std::string>& na
 void encodeTfMessage(std::uint64_t stamp_ns, const std::vector<FrameTransform>& transforms,
                      std::vector<std::uint8_t>& out);
 
-// Every URDF joint of the model's chain at q, in chain order: frames[k-1] -> frames[k].
+// Every URDF joint of the model's chain at q, in chain order: frames[k-1] -> frames[k]. The
+// second form reuses `out`'s elements.
 std::vector<FrameTransform> chainTransforms(const Model& model, Data& data, const VectorX& q);
+void chainTransforms(const Model& model, Data& data, const VectorX& q, std::vector<FrameTransform>& out);
+
+// The messages of the three channels for one robot, as bytes (pure; the recorder writes them to
+// MCAP, the bridge to its clients). Not thread-safe: one per thread that encodes.
+class RobotMessages {
+ public:
+  // `urdf_text`: the URDF file's bytes; `model`: the model built from it.
+  RobotMessages(Model model, std::string urdf_text);
+
+  const std::vector<std::string>& jointNames() const { return joint_names_; }
+  const Model& model() const { return model_; }
+  const std::string& urdf() const { return urdf_; }
+  // The /robot_description message (std_msgs/msg/String: the URDF text).
+  std::vector<std::uint8_t> description() const;
+  // /joint_states and /tf of one joint-state sample, both stamped `stamp_ns`; read them with
+  // jointStates() and tf() until the next call. Throws std::invalid_argument if `dof` is not the
+  // model's. Allocates nothing once the buffers have grown to the robot's size.
+  void encode(std::uint64_t stamp_ns, int dof, const double* q, const double* qd, const double* tau);
+  const std::vector<std::uint8_t>& jointStates() const { return joint_states_; }
+  const std::vector<std::uint8_t>& tf() const { return tf_; }
+
+ private:
+  Model model_;
+  Data data_;
+  std::string urdf_;
+  std::vector<std::string> joint_names_;
+  VectorX q_;
+  std::vector<FrameTransform> transforms_;
+  std::vector<std::uint8_t> joint_states_, tf_;
+};
 
 // The robot's channels in one MCAP file. open() stores the URDF as an attachment and writes the
 // `/robot_description` message; jointState() writes one `/joint_states` and one `/tf` message
@@ -64,8 +101,8 @@ class RobotChannels {
   // `urdf_text`: the URDF file's bytes; `model`: the model built from it.
   RobotChannels(Model model, std::string urdf_text, std::string urdf_file_name);
 
-  const std::vector<std::string>& jointNames() const { return joint_names_; }
-  const Model& model() const { return model_; }
+  const std::vector<std::string>& jointNames() const { return messages_.jointNames(); }
+  const Model& model() const { return messages_.model(); }
 
   // Registers the schemas and channels, writes the attachment (log and create time `log_time`) and
   // the robot description message (log and publish time `log_time`).
@@ -79,12 +116,8 @@ class RobotChannels {
   static constexpr const char* kTfTopic = "/tf";
 
  private:
-  Model model_;
-  Data data_;
-  std::string urdf_, urdf_name_;
-  std::vector<std::string> joint_names_;
-  VectorX q_;
-  std::vector<std::uint8_t> buffer_;
+  RobotMessages messages_;
+  std::string urdf_name_;
   std::uint16_t description_ = 0, joint_states_ = 0, tf_ = 0;
   std::uint32_t joint_states_seq_ = 0, tf_seq_ = 0;
 };
