@@ -15,6 +15,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,9 +31,17 @@ namespace {
 // A raw TCP client on the loopback interface.
 class RawClient {
  public:
-  explicit RawClient(int port, int receive_buffer = 0) {
+  // `source`: the loopback address to connect from (another "host" to the server).
+  explicit RawClient(int port, int receive_buffer = 0, const char* source = nullptr) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     if (receive_buffer > 0) setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer, sizeof receive_buffer);
+    if (source != nullptr) {
+      sockaddr_in from{};
+      from.sin_family = AF_INET;
+      inet_pton(AF_INET, source, &from.sin_addr);
+      ok_ = ::bind(fd_, reinterpret_cast<sockaddr*>(&from), sizeof from) == 0;
+      if (!ok_) return;
+    }
     sockaddr_in a{};
     a.sin_family = AF_INET;
     a.sin_port = htons(static_cast<std::uint16_t>(port));
@@ -300,6 +310,162 @@ TEST(Server, RefusesGarbageLongHeadsSlowHandshakesAndTooManyClients) {
   EXPECT_TRUE(third.closedByPeer());
   EXPECT_TRUE(h.closed.empty());
   EXPECT_EQ(server.openClients(), 2u);
+}
+
+TEST(Server, LimitsConnectionsPerAddress) {
+  ws::ServerOptions o;
+  o.port = 0;
+  o.max_clients = 10;
+  o.max_per_address = 2;
+  ws::Server server(o);
+  Echo h;
+  h.server = &server;
+  RawClient a(server.port()), b(server.port());
+  a.write(std::string(kUpgrade));
+  b.write(std::string(kUpgrade));
+  EXPECT_TRUE(pumpUntil(server, h, [&] { return h.opened.size() == 2; }));
+  RawClient third(server.port());  // a third from 127.0.0.1: refused at once
+  pump(server, h);
+  EXPECT_EQ(text(third.read()).rfind("HTTP/1.1 503", 0), 0u);
+  EXPECT_TRUE(third.closedByPeer());
+  RawClient other(server.port(), 0, "127.0.0.2");  // another address: let in
+  ASSERT_TRUE(other.ok());
+  other.write(std::string(kUpgrade));
+  EXPECT_TRUE(pumpUntil(server, h, [&] { return h.opened.size() == 3; }));
+  EXPECT_EQ(server.openClients(), 3u);
+}
+
+TEST(Server, ASilentClientIsPingedThenClosedAndOneThatAnswersStays) {
+  ws::ServerOptions o;
+  o.port = 0;
+  o.idle_timeout_ms = 400;
+  ws::Server server(o);
+  Echo h;
+  h.server = &server;
+  RawClient silent(server.port()), alive(server.port());
+  silent.write(std::string(kUpgrade));
+  alive.write(std::string(kUpgrade));
+  ASSERT_TRUE(pumpUntil(server, h, [&] { return h.opened.size() == 2; }));
+  silent.read();
+  alive.read();
+  // `alive` answers every ping with a pong, for 3 idle timeouts.
+  const Bytes mask = bytes({1, 2, 3, 4});
+  ws::FrameParser p(false);
+  int pings = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1200);
+  while (std::chrono::steady_clock::now() < until) {
+    server.poll(h, 5);
+    const Bytes got = alive.read();
+    p.feed(got.data(), got.size());
+    ws::Message m;
+    while (p.next(m))
+      if (m.opcode == ws::Opcode::kPing) {
+        ++pings;
+        Bytes f;
+        ws::encodeFrame(ws::Opcode::kPong, m.payload.data(), m.payload.size(), f, true, mask.data());
+        alive.write(f);
+      }
+  }
+  EXPECT_GE(pings, 2);
+  // The silent one got a ping, then a close frame (1001), and is dropped within the close timeout.
+  const Bytes got = silent.read();
+  ws::FrameParser q(false);
+  q.feed(got.data(), got.size());
+  ws::Message m;
+  ASSERT_TRUE(q.next(m));
+  EXPECT_EQ(m.opcode, ws::Opcode::kPing);
+  ASSERT_TRUE(q.next(m));
+  EXPECT_EQ(m.opcode, ws::Opcode::kClose);
+  ASSERT_GE(m.payload.size(), 2u);
+  EXPECT_EQ((m.payload[0] << 8) | m.payload[1], 1001);
+  EXPECT_TRUE(pumpUntil(server, h, [&] { return silent.closedByPeer(); }, 10));
+  pump(server, h);
+  EXPECT_EQ(h.closed.size(), 1u);  // only the silent one
+  EXPECT_EQ(server.openClients(), 1u);
+}
+
+TEST(Server, AHandshakeTrickledByteByByteIsDroppedAtItsDeadline) {
+  ws::ServerOptions o;
+  o.port = 0;
+  o.handshake_timeout_ms = 300;
+  ws::Server server(o);
+  Echo h;
+  h.server = &server;
+  RawClient slow(server.port());
+  const std::string head = kUpgrade;
+  const auto start = std::chrono::steady_clock::now();
+  bool closed = false;
+  for (std::size_t i = 0; i + 4 < head.size() && !closed; ++i) {  // never the final blank line
+    slow.tryWrite(Bytes{static_cast<std::uint8_t>(head[i])});
+    for (int k = 0; k < 10 && !closed; ++k) {
+      server.poll(h, 5);
+      closed = server.connections() == 0;
+    }
+  }
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(closed);
+  EXPECT_GE(waited, 0.3);
+  EXPECT_TRUE(slow.closedByPeer());
+  EXPECT_TRUE(h.opened.empty());
+}
+
+struct Pages : Echo {
+  std::string file;
+  std::optional<ws::HttpResponse> onHttp(const ws::HttpRequest& r) override {
+    ws::HttpResponse a;
+    if (r.target == "/") {
+      a.content_type = "text/html";
+      a.body = "<html>page</html>";
+      return a;
+    }
+    if (r.target == "/big") {
+      a.file = file;
+      return a;
+    }
+    return std::nullopt;
+  }
+};
+
+TEST(Server, AnswersPlainGetsWithPagesAndFilesAndRefusesTheRest) {
+  ws::ServerOptions o;
+  o.port = 0;
+  ws::Server server(o);
+  Pages h;
+  h.server = &server;
+  char path[] = "/tmp/singularis-ws-test-XXXXXX";
+  const int fd = mkstemp(path);
+  ASSERT_GE(fd, 0);
+  Bytes content(3 * 1024 * 1024 + 17);  // several of the server's 256 KiB pieces
+  for (std::size_t i = 0; i < content.size(); ++i) content[i] = static_cast<std::uint8_t>(i * 7 + i / 251);
+  ASSERT_EQ(::write(fd, content.data(), content.size()), static_cast<ssize_t>(content.size()));
+  ::close(fd);
+  h.file = path;
+  auto get = [&](const std::string& target) {
+    RawClient c(server.port());
+    c.write("GET " + target + " HTTP/1.1\r\nHost: x\r\n\r\n");
+    Bytes all;
+    pumpUntil(server, h, [&] {
+      const Bytes got = c.read();
+      all.insert(all.end(), got.begin(), got.end());
+      return server.connections() == 0;
+    });
+    const Bytes rest = c.read();
+    all.insert(all.end(), rest.begin(), rest.end());
+    return all;
+  };
+  const std::string page = text(get("/"));
+  EXPECT_EQ(page.rfind("HTTP/1.1 200", 0), 0u) << page;
+  EXPECT_NE(page.find("Content-Type: text/html"), std::string::npos);
+  EXPECT_EQ(page.substr(page.size() - 17), "<html>page</html>");
+  const Bytes big = get("/big");
+  const std::string head = text(Bytes(big.begin(), big.begin() + std::min<std::size_t>(big.size(), 400)));
+  EXPECT_NE(head.find("Content-Length: " + std::to_string(content.size())), std::string::npos) << head;
+  const std::size_t body = head.find("\r\n\r\n") + 4;
+  ASSERT_EQ(big.size() - body, content.size());
+  EXPECT_TRUE(std::equal(content.begin(), content.end(), big.begin() + static_cast<std::ptrdiff_t>(body)));
+  EXPECT_EQ(text(get("/other")).rfind("HTTP/1.1 426", 0), 0u);  // not served: a WebSocket server
+  ::unlink(path);
+  EXPECT_TRUE(h.opened.empty());
 }
 
 TEST(Server, BusyPortIsReportedAsInUse) {

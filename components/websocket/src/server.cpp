@@ -9,6 +9,7 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -27,8 +28,11 @@ void setNonBlocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL, 0) | O_NONBL
 }  // namespace
 
 struct Server::Connection {
-  enum class State { kHandshake, kOpen, kClosing } state = State::kHandshake;
+  // kHttp: answering a plain HTTP request (closed when the answer is sent).
+  enum class State { kHandshake, kOpen, kClosing, kHttp } state = State::kHandshake;
   int fd = -1;
+  std::uint32_t address = 0;  // the peer's IPv4 address (network order)
+  int file_fd = -1;           // an HTTP answer's file, still being sent
   std::string head;  // handshake request so far
   FrameParser parser;
   std::vector<std::uint8_t> out;
@@ -36,8 +40,12 @@ struct Server::Connection {
   bool close_after_flush = false;
   std::chrono::steady_clock::time_point closing_since{};
   std::chrono::steady_clock::time_point accepted_at = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_received = accepted_at;  // bytes from the client
+  std::chrono::steady_clock::time_point last_sent = accepted_at;      // bytes taken by its socket
+  bool pinged = false;  // since last_received
   explicit Connection(std::size_t max_message) : parser(true, max_message) {}
   std::size_t pending() const { return out.size() - out_sent; }
+  bool sending() const { return pending() > 0 || file_fd >= 0; }
 };
 
 Server::Server(const ServerOptions& options) : options_(options) {
@@ -75,7 +83,10 @@ Server::Server(const ServerOptions& options) : options_(options) {
 }
 
 Server::~Server() {
-  for (auto& [id, c] : connections_) ::close(c->fd);
+  for (auto& [id, c] : connections_) {
+    ::close(c->fd);
+    if (c->file_fd >= 0) ::close(c->file_fd);
+  }
   if (listen_fd_ >= 0) ::close(listen_fd_);
   if (wake_fd_ >= 0) ::close(wake_fd_);
 }
@@ -99,7 +110,7 @@ void Server::poll(Handler& handler, int timeout_ms) {
   fds.push_back({wake_fd_, POLLIN, 0});
   for (const auto& [id, c] : connections_) {
     short ev = POLLIN;
-    if (c->pending() > 0) ev |= POLLOUT;
+    if (c->sending()) ev |= POLLOUT;
     fds.push_back({c->fd, ev, 0});
     ids.push_back(id);
   }
@@ -120,36 +131,72 @@ void Server::poll(Handler& handler, int timeout_ms) {
     if (re & POLLOUT) flush(c);
   }
   if (fds[0].revents & POLLIN) accept(handler);
-  // Drop connections whose close has been sent, closing ones that never answered, and those
-  // that did not complete their handshake in time.
+  sweep(handler);
+}
+
+// Drops connections whose close has been sent, closing ones that never answered, those that did
+// not complete their request in time and HTTP answers that stopped moving; pings silent clients
+// and closes those silent for idle_timeout_ms.
+void Server::sweep(Handler& handler) {
+  using std::chrono::milliseconds;
   const auto now = std::chrono::steady_clock::now();
-  std::vector<ClientId> done;
+  const milliseconds idle(options_.idle_timeout_ms);
+  std::vector<ClientId> done, idle_ones, ping;
   for (const auto& [id, c] : connections_) {
-    if (c->close_after_flush && c->pending() == 0) done.push_back(id);
+    if (c->close_after_flush && !c->sending()) done.push_back(id);
     else if (c->state == Connection::State::kClosing && now - c->closing_since > std::chrono::seconds(2))
       done.push_back(id);
     else if (c->state == Connection::State::kHandshake &&
-             now - c->accepted_at > std::chrono::milliseconds(options_.handshake_timeout_ms))
+             now - c->accepted_at > milliseconds(options_.handshake_timeout_ms))
       done.push_back(id);
+    else if (c->state == Connection::State::kHttp &&
+             now - c->last_sent > (options_.idle_timeout_ms > 0 ? idle : std::chrono::seconds(30)))
+      done.push_back(id);
+    else if (c->state == Connection::State::kOpen && options_.idle_timeout_ms > 0) {
+      if (now - c->last_received > idle) idle_ones.push_back(id);
+      else if (!c->pinged && now - c->last_received > idle / 2) ping.push_back(id);
+    }
   }
   for (ClientId id : done) drop(id, handler);
+  for (ClientId id : ping) {
+    Connection& c = *connections_.at(id);
+    c.pinged = true;
+    if (room(c, 16)) {
+      encodeFrame(Opcode::kPing, nullptr, 0, c.out);
+      flush(c);
+    }
+  }
+  for (ClientId id : idle_ones)
+    close(id, kCloseGoingAway,
+          "idle: nothing received for " + std::to_string(options_.idle_timeout_ms / 1000.0).substr(0, 4) + " s");
 }
 
 void Server::accept(Handler&) {
   while (true) {
-    const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    sockaddr_in peer{};
+    socklen_t peer_len = sizeof peer;
+    const int fd = ::accept4(listen_fd_, reinterpret_cast<sockaddr*>(&peer), &peer_len, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) return;
-    if (connections_.size() >= options_.max_clients) {
+    const std::uint32_t address = peer.sin_addr.s_addr;
+    const bool full = connections_.size() >= options_.max_clients;
+    if (full || per_address_[address] >= options_.max_per_address) {
       static const char kBusy[] =
           "HTTP/1.1 503 Service Unavailable\r\nConnection: close\r\nContent-Length: 17\r\n\r\ntoo many clients\n";
-      [[maybe_unused]] const ssize_t n = ::send(fd, kBusy, sizeof kBusy - 1, MSG_NOSIGNAL);
+      static const char kBusyHere[] =
+          "HTTP/1.1 503 Service Unavailable\r\nConnection: close\r\nContent-Length: 36\r\n\r\n"
+          "too many connections from this host\n";
+      [[maybe_unused]] const ssize_t n = full ? ::send(fd, kBusy, sizeof kBusy - 1, MSG_NOSIGNAL)
+                                              : ::send(fd, kBusyHere, sizeof kBusyHere - 1, MSG_NOSIGNAL);
       ::close(fd);
+      if (per_address_[address] == 0) per_address_.erase(address);
       continue;
     }
+    ++per_address_[address];
     const int one = 1;
     setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     auto c = std::make_unique<Connection>(options_.max_message);
     c->fd = fd;
+    c->address = address;
     connections_.emplace(next_id_++, std::move(c));
   }
 }
@@ -157,8 +204,12 @@ void Server::accept(Handler&) {
 void Server::drop(ClientId id, Handler& handler) {
   auto it = connections_.find(id);
   if (it == connections_.end()) return;
-  const bool was_open = it->second->state != Connection::State::kHandshake;
-  ::close(it->second->fd);
+  const Connection& c = *it->second;
+  const bool was_open = c.state == Connection::State::kOpen || c.state == Connection::State::kClosing;
+  ::close(c.fd);
+  if (c.file_fd >= 0) ::close(c.file_fd);
+  const auto a = per_address_.find(c.address);
+  if (a != per_address_.end() && --a->second == 0) per_address_.erase(a);
   connections_.erase(it);
   if (was_open) handler.onClose(id);
 }
@@ -172,6 +223,9 @@ void Server::readFrom(ClientId id, Connection& c, Handler& handler) {
       return;
     }
     if (n < 0) return;
+    c.last_received = std::chrono::steady_clock::now();
+    c.pinged = false;
+    if (c.state == Connection::State::kHttp) continue;  // what an HTTP client sends after its request is ignored
     if (c.state == Connection::State::kHandshake) {
       c.head.append(reinterpret_cast<const char*>(buf), static_cast<std::size_t>(n));
       const auto end = c.head.find("\r\n\r\n");
@@ -183,7 +237,19 @@ void Server::readFrom(ClientId id, Connection& c, Handler& handler) {
         continue;
       }
       const std::string rest = c.head.substr(end + 4);
-      const HandshakeResponse a = answerHandshake(parseHandshake(c.head.substr(0, end + 4)), options_.subprotocol);
+      const std::optional<HandshakeRequest> request = parseHandshake(c.head.substr(0, end + 4));
+      if (request && request->method == "GET" && !request->upgrade_websocket) {
+        const std::optional<HttpResponse> page = handler.onHttp(HttpRequest{request->method, request->target});
+        if (page) {
+          c.state = Connection::State::kHttp;
+          c.head.clear();
+          answerHttp(c, *page);
+          c.close_after_flush = true;
+          flush(c);
+          return;
+        }
+      }
+      const HandshakeResponse a = answerHandshake(request, options_.subprotocol);
       c.out.insert(c.out.end(), a.text.begin(), a.text.end());
       if (!a.accepted) {
         c.close_after_flush = true;
@@ -241,16 +307,31 @@ void Server::readFrom(ClientId id, Connection& c, Handler& handler) {
 }
 
 void Server::flush(Connection& c) {
-  while (c.pending() > 0) {
+  constexpr std::size_t kFileChunk = 256 * 1024;
+  while (c.sending()) {
+    if (c.pending() == 0) {  // the next piece of an HTTP answer's file
+      c.out.resize(kFileChunk);
+      c.out_sent = 0;
+      const ssize_t r = ::read(c.file_fd, c.out.data(), kFileChunk);
+      c.out.resize(r > 0 ? static_cast<std::size_t>(r) : 0);
+      if (r <= 0) {  // the end (or a read error: the answer is cut, the client sees a short body)
+        ::close(c.file_fd);
+        c.file_fd = -1;
+        continue;
+      }
+    }
     const ssize_t n = ::send(c.fd, c.out.data() + c.out_sent, c.pending(), MSG_NOSIGNAL);
     if (n <= 0) {
       if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) break;
       c.out.clear();  // the peer is gone: the next poll() drops it
       c.out_sent = 0;
+      if (c.file_fd >= 0) ::close(c.file_fd);
+      c.file_fd = -1;
       c.close_after_flush = true;
       return;
     }
     c.out_sent += static_cast<std::size_t>(n);
+    c.last_sent = std::chrono::steady_clock::now();
   }
   if (c.out_sent == c.out.size()) {
     c.out.clear();
@@ -259,6 +340,38 @@ void Server::flush(Connection& c) {
     c.out.erase(c.out.begin(), c.out.begin() + static_cast<std::ptrdiff_t>(c.out_sent));
     c.out_sent = 0;
   }
+}
+
+void Server::answerHttp(Connection& c, const HttpResponse& r) {
+  static const std::map<int, const char*> kReasons{{200, "OK"}, {400, "Bad Request"}, {403, "Forbidden"},
+                                                   {404, "Not Found"}, {405, "Method Not Allowed"},
+                                                   {500, "Internal Server Error"}, {503, "Service Unavailable"}};
+  HttpResponse answer = r;
+  std::uint64_t length = answer.body.size();
+  if (!answer.file.empty()) {
+    const int fd = ::open(answer.file.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0 || fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      if (fd >= 0) ::close(fd);
+      answer = HttpResponse{};
+      answer.status = 404;
+      answer.body = "cannot open the file to serve\n";
+      length = answer.body.size();
+    } else {
+      c.file_fd = fd;
+      length = static_cast<std::uint64_t>(st.st_size);
+      answer.body.clear();
+    }
+  }
+  const auto reason = kReasons.find(answer.status);
+  std::string head = "HTTP/1.1 " + std::to_string(answer.status) + " " +
+                     (reason != kReasons.end() ? reason->second : "Status") + "\r\nContent-Type: " +
+                     answer.content_type + "\r\nContent-Length: " + std::to_string(length) +
+                     "\r\nCache-Control: no-store\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n";
+  for (const auto& [name, value] : answer.headers) head += name + ": " + value + "\r\n";
+  head += "\r\n";
+  c.out.insert(c.out.end(), head.begin(), head.end());
+  c.out.insert(c.out.end(), answer.body.begin(), answer.body.end());
 }
 
 bool Server::room(Connection& c, std::size_t bytes) {
@@ -323,7 +436,7 @@ void Server::shutdown(Handler& handler, int timeout_ms) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (!connections_.empty() && std::chrono::steady_clock::now() < end) {
     bool sending = false;
-    for (const auto& [id, c] : connections_) sending |= c->pending() > 0;
+    for (const auto& [id, c] : connections_) sending |= c->sending();
     if (!sending) break;
     poll(handler, 20);
   }

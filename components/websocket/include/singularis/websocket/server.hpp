@@ -8,12 +8,21 @@
 // client instead of growing its buffer. wake() may be called from any thread (it writes an
 // eventfd) to end a poll() early, e.g. when new data is queued for the clients.
 //
-// What a hostile client can cost is bounded: at most max_clients connections (more are refused
-// with 503), a handshake of at most 16 KiB that must complete within handshake_timeout_ms, a
-// message of at most max_message bytes (refused with close 1009 from its header, before any of
-// it is buffered), at most max_pending unsent bytes (a client that asks for answers, e.g. pings,
-// and does not read them is dropped), and at most 1 MiB read from one client per poll() round
-// (a flooding client cannot keep the thread from the others).
+// A plain HTTP GET (no Upgrade header) is offered to Handler::onHttp, which may answer it with a
+// page or a file (streamed as the socket takes it, never read whole into memory); otherwise, and
+// for any other request that is not a WebSocket upgrade, the answer is 426 or 400. An HTTP
+// connection is closed once its answer is sent.
+//
+// What a hostile client can cost is bounded, so that the server stays reachable: at most
+// max_clients connections in all and max_per_address from one IPv4 address (more are refused
+// with 503 at once), a handshake of at most 16 KiB that must complete within
+// handshake_timeout_ms of the connection's accept (a client that trickles bytes does not extend
+// it: the slot is freed at the deadline), an open client from which nothing has been received for
+// idle_timeout_ms is closed (after idle_timeout_ms / 2 of silence it is pinged: a live client's
+// pong keeps it), a message of at most max_message bytes (refused with close 1009 from its
+// header, before any of it is buffered), at most max_pending unsent bytes (a client that asks for
+// answers, e.g. pings, and does not read them is dropped), and at most 1 MiB read from one client
+// per poll() round (a flooding client cannot keep the thread from the others).
 #pragma once
 
 #include "singularis/websocket/frame.hpp"
@@ -22,8 +31,10 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace singularis::websocket {
@@ -37,9 +48,23 @@ class BindError : public std::runtime_error {
   bool address_in_use;
 };
 
+// A plain HTTP request (not a WebSocket upgrade) and the answer to it.
+struct HttpRequest {
+  std::string method, target;  // target: the path and query as sent ("/", "/app.js?x")
+};
+struct HttpResponse {
+  int status = 200;                   // 200, 404, ...
+  std::string content_type = "text/plain; charset=utf-8";
+  std::string body;                   // the body, when `file` is empty
+  std::string file;                   // else the file to send (opened when the answer starts)
+  std::vector<std::pair<std::string, std::string>> headers;  // extra headers
+};
+
 class Handler {
  public:
   virtual ~Handler() = default;
+  // A plain GET; nullopt: not served (the server answers 426 Upgrade Required).
+  virtual std::optional<HttpResponse> onHttp(const HttpRequest&) { return std::nullopt; }
   virtual void onOpen(ClientId) {}
   virtual void onText(ClientId, const std::string&) {}
   virtual void onBinary(ClientId, const std::vector<std::uint8_t>&) {}
@@ -52,8 +77,10 @@ struct ServerOptions {
   std::string subprotocol;            // required of clients; empty: none
   std::size_t max_message = 1u << 20; // largest client message accepted
   std::size_t max_pending = 8u << 20; // unsent bytes to one client before it is dropped
-  std::size_t max_clients = 32;       // connections at once (handshaking or open)
-  int handshake_timeout_ms = 10000;   // a connection that has not completed its handshake is dropped
+  std::size_t max_clients = 64;       // connections at once (handshaking, open or HTTP)
+  std::size_t max_per_address = 8;    // of them from one IPv4 address
+  int handshake_timeout_ms = 5000;    // from accept: a connection without a complete request is dropped
+  int idle_timeout_ms = 30000;        // an open client silent this long is closed (0: never)
 };
 
 class Server {
@@ -80,6 +107,7 @@ class Server {
   // Closes every client and waits up to timeout_ms for the close frames to leave.
   void shutdown(Handler& handler, int timeout_ms);
   std::size_t openClients() const;
+  std::size_t connections() const { return connections_.size(); }
   // Thread-safe and async-signal-safe.
   void wake();
 
@@ -90,6 +118,8 @@ class Server {
   void flush(Connection& c);
   bool room(Connection& c, std::size_t bytes);
   void drop(ClientId id, Handler& handler);
+  void answerHttp(Connection& c, const HttpResponse& r);
+  void sweep(Handler& handler);
 
   int listen_fd_ = -1;
   int wake_fd_ = -1;
@@ -97,6 +127,7 @@ class Server {
   ServerOptions options_;
   ClientId next_id_ = 1;
   std::map<ClientId, std::unique_ptr<Connection>> connections_;
+  std::map<std::uint32_t, std::size_t> per_address_;  // connections by peer address
 };
 
 }  // namespace singularis::websocket
