@@ -23,6 +23,7 @@
 // reply did not come in time; 2 for a bad command line.
 #include "args.hpp"
 #include "commands.hpp"
+#include "switch_request.hpp"
 
 #include "singularis/framework/runtime.hpp"
 #include "singularis/framework/service_client.hpp"
@@ -177,14 +178,57 @@ int runSwitchCommand(int argc, char** argv) {
     throw UsageError("--activate NAME is required (the controller to switch to; its switch group's active "
                      "member is deactivated at the same cycle)");
   if (args.has("strict") && args.has("best-effort")) throw UsageError("give --strict or --best-effort, not both");
+  SwitchCall call;
+  call.activate = splitNames(args.get("activate"), "activate");
+  if (args.has("deactivate")) call.deactivate = splitNames(args.get("deactivate"), "deactivate");
+  call.best_effort = args.has("best-effort");
+  call.timeout = parseTimeoutOption(args, 2.0);
+  call.domain = parseDomainOption(args);
+  if (args.has("deployment")) call.deployment = args.get("deployment");
+  call.client = "singularis-switch-" + std::to_string(getpid());
+  call.security = toolSecurity(args, "operator");
+  const SwitchResult r = requestSwitch(call);
+  std::cout << r.out;
+  std::cerr << r.err;
+  return r.done ? 0 : 1;
+}
+
+SwitchResult requestSwitch(const SwitchCall& call) {
   msg::SwitchRequest request;
-  for (const std::string& n : splitNames(args.get("activate"), "activate")) request.activate().push_back(n);
-  if (args.has("deactivate"))
-    for (const std::string& n : splitNames(args.get("deactivate"), "deactivate")) request.deactivate().push_back(n);
-  request.strictness(args.has("best-effort") ? msg::SWITCH_BEST_EFFORT : msg::SWITCH_STRICT);
-  const std::optional<msg::SwitchReply> reply =
-      ask<SwitchClient>(args, request, 2.0, framework::kSwitchRequestTopic, framework::kSwitchReplyTopic);
-  if (!reply) return 1;
+  for (const std::string& n : call.activate) request.activate().push_back(n);
+  for (const std::string& n : call.deactivate) request.deactivate().push_back(n);
+  if (call.activate.empty() || call.activate.size() > msg::MAX_SWITCH_NAMES ||
+      call.deactivate.size() > msg::MAX_SWITCH_NAMES)
+    throw UsageError("a switch names 1 to " + std::to_string(msg::MAX_SWITCH_NAMES) + " components to activate");
+  for (const auto* list : {&call.activate, &call.deactivate})
+    for (const std::string& n : *list)
+      if (n.empty() || n.size() > msg::NAME_LENGTH)
+        throw UsageError("a component name has 1 to " + std::to_string(msg::NAME_LENGTH) + " characters, got '" + n +
+                         "'");
+  if (!(call.timeout > 0.0) || call.timeout > 3600.0) throw UsageError("--timeout: expected seconds in (0, 3600]");
+  if (call.deployment.size() > msg::NAME_LENGTH) throw UsageError("--deployment: name too long");
+  request.strictness(call.best_effort ? msg::SWITCH_BEST_EFFORT : msg::SWITCH_STRICT);
+  request.timeout(call.timeout);
+  if (!call.deployment.empty()) request.deployment(call.deployment.c_str());
+  const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  request.client(call.client.c_str());
+  request.request_id(id);
+  SwitchResult result;
+  SwitchClient dds(call.domain, framework::kSwitchRequestTopic, framework::kSwitchReplyTopic, call.security);
+  if (!dds.waitForService(10.0)) {
+    result.err = "singularis switch: no deployment with a switch group answers on domain " +
+                 std::to_string(call.domain) + " (is it running? on this domain?)\n";
+    return result;
+  }
+  const std::optional<msg::SwitchReply> reply = askUntilAnswered(dds, request, id, call.client, call.timeout);
+  if (!reply) {
+    std::ostringstream o;
+    o << "singularis switch: no reply within " << call.timeout + 5.0 << " s\n";
+    result.err = o.str();
+    return result;
+  }
+  result.answered = true;
+  result.done = reply->done();
   std::vector<std::string> activated, deactivated;
   for (const auto& n : reply->activated()) activated.push_back(n.to_string());
   for (const auto& n : reply->deactivated()) deactivated.push_back(n.to_string());
@@ -198,14 +242,12 @@ int runSwitchCommand(int argc, char** argv) {
     o << "; first command of cycle " << reply->effective_cycle() << " (requested at cycle "
       << reply->requested_cycle() << ", " << reply->effective_cycle() - reply->requested_cycle() << " cycles, "
       << reply->latency() * 1e3 << " ms after the request arrived)\n";
-    std::cout << o.str();
+    result.out = o.str();
   }
-  if (!reply->done()) {
-    std::cerr << "singularis switch: refused" << (activated.empty() ? where : std::string()) << ": "
-              << reply->reason().to_string() << "\n";
-    return 1;
-  }
-  return 0;
+  if (!reply->done())
+    result.err = "singularis switch: refused" + (activated.empty() ? where : std::string()) + ": " +
+                 reply->reason().to_string() + "\n";
+  return result;
 }
 
 }  // namespace singularis::cli

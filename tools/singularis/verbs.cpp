@@ -210,9 +210,21 @@ std::vector<VerbSpec> makeVerbs() {
                 repeated("plugin", "LIB", "a plugin whose types join the catalog"), keystore(), identity("recorder"),
                 value("queue", "N", "messages queued per client before they are dropped"),
                 flag("reliable", "reliable readers (start the deployment with deploy --extra-readers 1)"),
+                value("log-time", "receive|sim", "frame times: reception, or simulated time (the time capability; "
+                                                 "default for a lockstep --deployment)"),
+                value("urdf", "FILE", "the robot for /robot_description, /joint_states, /tf (default: the deployment's)"),
+                value("recording", "FILE.mcap", "a recording the web view replays (served at /recording.mcap)"),
+                flag("read-only", "no clientPublish: clients cannot ask for a switch"),
+                value("idle-timeout", "S", "close a client silent this long (pinged at half; default 30)"),
+                value("handshake-timeout", "S", "drop a connection without a complete request after S (default 5)"),
+                value("max-clients", "N", "connections at once (default 64)"),
+                value("max-per-address", "N", "connections from one IP address (default 8)"),
                 flag("quiet", "print nothing but errors"),
                 internal(value("ready-file", "FILE", "written with the port once the bridge listens"))},
-               "", runBridgeCommand));
+               "Serves the web view at http://ADDRESS:PORT/. Limits: a client silent for --idle-timeout is closed, a "
+               "connection must complete its request within --handshake-timeout of its accept, at most "
+               "--max-per-address connections per address and --max-clients in all (more get 503).",
+               runBridgeCommand));
   v.push_back(verb("info", "what a recording holds (like ros2 bag info)", "FILE.mcap [options]",
                {flag("json", "print JSON")}, "Exit status: 0 a complete file, 1 a truncated one, 2 not a recording.",
                runInfoCommand));

@@ -1,10 +1,13 @@
 #include "singularis/bridge/bridge.hpp"
 
 #include "client_queue.hpp"
+#include "switch_worker.hpp"
+#include "web_files.hpp"
 
 #include "singularis/framework/participant.hpp"
 #include "singularis/record/raw_reader.hpp"
 #include "singularis/record/raw_type.hpp"
+#include "singularis/record/sample_stamp.hpp"
 #include "singularis/websocket/server.hpp"
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
@@ -38,9 +41,51 @@ namespace {
 
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
 constexpr std::uint8_t kMessageData = 0x01;
+constexpr std::uint8_t kTime = 0x02;
+constexpr std::uint8_t kClientMessageData = 0x01;
+constexpr const char* kSwitchTopic = "singularis/switch/request";
 
 std::uint64_t toNs(const eprosima::fastrtps::rtps::Time_t& t) {
   return static_cast<std::uint64_t>(t.seconds()) * 1000000000ULL + t.nanosec();
+}
+
+std::uint64_t wallNs() {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
+
+json parameterJson(const Parameter& p) {
+  switch (p.kind) {
+    case Parameter::Kind::kNumber:
+      return {{"name", p.name}, {"value", p.number}, {"type", "float64"}};
+    case Parameter::Kind::kBool:
+      return {{"name", p.name}, {"value", p.flag}};
+    default:
+      return {{"name", p.name}, {"value", p.text}};
+  }
+}
+
+// The names of a switch request's "activate" / "deactivate": a string or an array of strings.
+bool switchNames(const json& j, const char* key, std::vector<std::string>& out, std::string& error) {
+  if (!j.contains(key)) return true;
+  const json& v = j[key];
+  if (v.is_string()) {
+    out.push_back(v.get<std::string>());
+    return true;
+  }
+  if (v.is_array()) {
+    for (const json& n : v) {
+      if (!n.is_string()) {
+        error = std::string("\"") + key + "\" must be a name or an array of names";
+        return false;
+      }
+      out.push_back(n.get<std::string>());
+    }
+    return true;
+  }
+  error = std::string("\"") + key + "\" must be a name or an array of names";
+  return false;
 }
 
 }  // namespace
@@ -51,6 +96,10 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     std::uint32_t channel = 0;
     std::string topic, dds_type, idl;
     bool reliable = false;  // the reader's reliability
+    bool stamped = false;   // its samples start with a CycleStamp (LogTime::kSim reads it)
+    // A derived channel (/robot_description, /joint_states, /tf): no reader; schemaEncoding ros2msg.
+    bool derived = false;
+    std::string schema_encoding = "omgidl";
     fdds::Topic* dds_topic = nullptr;
     fdds::DataReader* reader = nullptr;
     TopicTraffic traffic;  // guarded by owner->mutex
@@ -76,12 +125,84 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
 
   std::mutex discovered_mutex;
   std::vector<record::KnownTopic> discovered;
+  std::map<std::string, record::KnownTopic> unresolved;  // server thread: topics whose type is not known
+  std::atomic<bool> retry{false};
+
+  // The robot's channels (guarded by `mutex`, used on the joint-state reader's listener thread).
+  Track* robot_description = nullptr;
+  Track* joint_states = nullptr;
+  Track* tf = nullptr;
+  std::vector<std::uint8_t> description_bytes;
+  std::unique_ptr<record::foxglove::RobotMessages> robot;  // the feed's copy: encodes here
+  std::uint64_t robot_skipped = 0;
+
+  // LogTime::kSim: the newest sample's log time, and what the clients were last told.
+  std::atomic<std::uint64_t> sim_now{0};
+  std::uint64_t time_sent = 0;
+  std::chrono::steady_clock::time_point time_sent_at{};
+
+  std::unique_ptr<detail::SwitchWorker> switches;
+  std::unique_ptr<detail::WebFiles> web;
 
   explicit Impl(BridgeOptions o) : opt(std::move(o)), log(opt.log ? *opt.log : std::cerr) {}
 
+  // Queues a message to one client (under `mutex`).
+  void queueTo(Client& c, std::uint32_t subscription, Track& t, std::uint64_t log_time, const std::uint8_t* data,
+               std::size_t size) {
+    bool dropped = false;
+    Slot& s = c.queue.push(dropped);
+    if (dropped) {
+      const auto old = by_channel.find(s.channel);
+      if (old != by_channel.end()) ++old->second->traffic.dropped;
+    }
+    s.subscription = subscription;
+    s.channel = t.channel;
+    s.log_time = log_time;
+    s.bytes.assign(data, data + size);
+  }
+
+  // Queues a message to every client subscribed to `t` (under `mutex`); true if any.
+  bool queueAll(Track& t, std::uint64_t log_time, const std::uint8_t* data, std::size_t size) {
+    bool any = false;
+    for (auto& [id, c] : clients) {
+      const auto sub = c->subscription_of.find(t.channel);
+      if (sub == c->subscription_of.end()) continue;
+      queueTo(*c, sub->second, t, log_time, data, size);
+      any = true;
+    }
+    return any;
+  }
+
+  bool subscribed(const Track* t) const {
+    if (t == nullptr) return false;
+    for (const auto& [id, c] : clients)
+      if (c->subscription_of.count(t->channel) > 0) return true;
+    return false;
+  }
+
+  // /joint_states and /tf from one joint-state sample (under `mutex`, on its listener thread).
+  bool derive(const std::uint8_t* data, std::size_t size, std::uint64_t log_time) {
+    if (!subscribed(joint_states) && !subscribed(tf)) return false;
+    int dof = 0;
+    const double *q = nullptr, *qd = nullptr, *tau = nullptr;
+    if (!opt.robot.decode(data, size, dof, q, qd, tau) || dof != robot->model().dof()) {
+      if (robot_skipped++ == 0)
+        log << "singularis bridge: warning: a sample of '" << opt.robot.joint_state_topic
+            << "' is not a joint state of the robot '" << robot->model().name
+            << "': /joint_states and /tf leave such samples out\n";
+      return false;
+    }
+    robot->encode(log_time, dof, q, qd, tau);
+    ++joint_states->traffic.received;
+    ++tf->traffic.received;
+    bool any = queueAll(*joint_states, log_time, robot->jointStates().data(), robot->jointStates().size());
+    any |= queueAll(*tf, log_time, robot->tf().data(), robot->tf().size());
+    return any;
+  }
+
   // DDS discovery thread: queue; the server thread creates the reader.
   void on_publisher_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
-    const std::optional<record::KnownTopic> t = record::discoveredTopic(info, opt.filter);
+    const std::optional<record::KnownTopic> t = record::discoveredTopic(info, opt.topics.filter);
     if (!t) return;
     {
       std::lock_guard<std::mutex> lock(discovered_mutex);
@@ -93,6 +214,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
   // DDS listener thread: copy each sample into the queue of every client subscribed to it.
   void take(Track& t, fdds::DataReader& reader) {
     bool queued = false;
+    const bool robot_source = robot != nullptr && t.topic == opt.robot.joint_state_topic;
     while (true) {
       fdds::LoanableSequence<record::RawSample> data;
       fdds::SampleInfoSeq infos;
@@ -103,21 +225,18 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
           if (!infos[i].valid_data) continue;
           const record::RawSample& sample = data[i];
           ++t.traffic.received;
-          for (auto& [id, c] : clients) {
-            const auto sub = c->subscription_of.find(t.channel);
-            if (sub == c->subscription_of.end()) continue;
-            bool dropped = false;
-            Slot& s = c->queue.push(dropped);
-            if (dropped) {
-              const auto old = by_channel.find(s.channel);
-              if (old != by_channel.end()) ++old->second->traffic.dropped;
+          std::uint64_t log_time = toNs(infos[i].reception_timestamp);
+          if (opt.log_time == record::LogTime::kSim) {
+            record::SampleStamp stamp;
+            if (t.stamped && record::readSampleStamp(sample.bytes.data(), sample.bytes.size(), stamp)) {
+              log_time = record::simLogTime(opt.log_time_epoch, stamp.time);
+              if (log_time > sim_now.load(std::memory_order_relaxed)) sim_now.store(log_time);
+            } else {
+              log_time = std::max(sim_now.load(std::memory_order_relaxed), opt.log_time_epoch);
             }
-            s.subscription = sub->second;
-            s.channel = t.channel;
-            s.log_time = toNs(infos[i].reception_timestamp);
-            s.bytes.assign(sample.bytes.begin(), sample.bytes.end());
-            queued = true;
           }
+          queued |= queueAll(t, log_time, sample.bytes.data(), sample.bytes.size());
+          if (robot_source) queued |= derive(sample.bytes.data(), sample.bytes.size(), log_time);
         }
       }
       reader.return_loan(data, infos);
@@ -131,23 +250,69 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
   }
 
   static json channelJson(const Track& t) {
-    return {{"id", t.channel},     {"topic", t.topic},           {"encoding", "cdr"},
-            {"schemaName", t.dds_type}, {"schema", t.idl}, {"schemaEncoding", "omgidl"}};
+    return {{"id", t.channel},          {"topic", t.topic}, {"encoding", "cdr"},
+            {"schemaName", t.dds_type}, {"schema", t.idl},  {"schemaEncoding", t.schema_encoding}};
+  }
+
+  void advertise(const Track& t) {
+    if (!server) return;
+    const std::string msg = json{{"op", "advertise"}, {"channels", json::array({channelJson(t)})}}.dump();
+    std::vector<ws::ClientId> ids;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const auto& [id, c] : clients) ids.push_back(id);
+    }
+    for (ws::ClientId id : ids) server->sendText(id, msg);
+  }
+
+  // A channel the bridge writes itself (no reader).
+  Track* addDerived(const std::string& topic, const std::string& schema_name, const std::string& schema) {
+    auto t = std::make_unique<Track>();
+    t->owner = this;
+    t->topic = topic;
+    t->dds_type = schema_name;
+    t->idl = schema;
+    t->derived = true;
+    t->schema_encoding = record::foxglove::kSchemaEncoding;
+    t->traffic.topic = topic;
+    t->traffic.dds_type = schema_name;
+    Track* raw = t.get();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      t->channel = next_channel++;
+      by_channel[t->channel] = raw;
+      tracks.emplace(topic, std::move(t));
+    }
+    advertise(*raw);
+    return raw;
+  }
+
+  // The robot's channels, once its joint-state topic is served.
+  void addRobotChannels() {
+    namespace fox = record::foxglove;
+    robot_description = addDerived(fox::RobotChannels::kDescriptionTopic, fox::kStringType, fox::stringSchema());
+    joint_states = addDerived(fox::RobotChannels::kJointStatesTopic, fox::kJointStateType, fox::jointStateSchema());
+    tf = addDerived(fox::RobotChannels::kTfTopic, fox::kTfMessageType, fox::tfMessageSchema());
   }
 
   // Server thread (or the constructor): a reader for a topic; advertised to the clients.
   void addTopic(const record::KnownTopic& k) {
     if (tracks.count(k.name) > 0) {
-      if (tracks[k.name]->reliable && !k.reliable)  // only with opt.reliable
+      if (tracks[k.name]->derived) {
+        problem(k.name + " (writer)", "a DDS writer on a topic the bridge derives itself: its samples are not served");
+      } else if (tracks[k.name]->reliable && !k.reliable) {  // only with opt.reliable
         problem(k.name + " (writer)", "a best-effort writer appeared on a topic read with a reliable reader: its "
                                       "samples are not served");
+      }
       return;
     }
-    const framework::TopicType* type = record::findTopicType(opt.types, k.dds_type);
-    if (type == nullptr) {
+    const std::optional<framework::TopicType> type = opt.topics.typeOf(k);
+    if (!type) {
+      unresolved[k.name] = k;
       problem(k.name, record::notInCatalog(k.dds_type, "bridge"));
       return;
     }
+    unresolved.erase(k.name);
     record::registerRawType(*participant, *type, registered_types);
     auto t = std::make_unique<Track>();
     t->owner = this;
@@ -155,6 +320,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     t->dds_type = k.dds_type;
     t->idl = type->idl;
     t->reliable = opt.reliable && k.reliable;
+    t->stamped = record::startsWithCycleStamp(type->idl, k.dds_type);
     t->traffic.topic = k.name;
     t->traffic.dds_type = k.dds_type;
     t->dds_topic = participant->create_topic(k.name, k.dds_type, fdds::TOPIC_QOS_DEFAULT);
@@ -171,15 +337,41 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
         raw->dds_topic, record::rawReaderQos(subscriber->get_default_datareader_qos(), raw->reliable), raw,
         fdds::StatusMask::data_available());
     if (raw->reader == nullptr) throw std::runtime_error("Fast DDS could not create a reader on '" + k.name + "'");
-    if (server) {
-      const std::string msg = json{{"op", "advertise"}, {"channels", json::array({channelJson(*raw)})}}.dump();
-      std::vector<ws::ClientId> ids;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        for (const auto& [id, c] : clients) ids.push_back(id);
-      }
-      for (ws::ClientId id : ids) server->sendText(id, msg);
+    advertise(*raw);
+    if (robot != nullptr && joint_states == nullptr && k.name == opt.robot.joint_state_topic) addRobotChannels();
+  }
+
+  // The log time of a message the bridge sends on its own (the robot description).
+  std::uint64_t nowLogTime() const {
+    return opt.log_time == record::LogTime::kSim ? std::max(sim_now.load(), opt.log_time_epoch) : wallNs();
+  }
+
+  json serverInfo() const {
+    json caps = json::array();
+    if (opt.log_time == record::LogTime::kSim) caps.push_back("time");
+    if (opt.switcher) caps.push_back("clientPublish");
+    if (!opt.parameters.empty()) caps.push_back("parameters");
+    json metadata = {{"domain", std::to_string(opt.domain)}};
+    for (const auto& [k, v] : opt.metadata) metadata[k] = v;
+    return {{"op", "serverInfo"},
+            {"name", "singularis bridge"},
+            {"capabilities", caps},
+            {"supportedEncodings", opt.switcher ? json::array({"json"}) : json::array()},
+            {"metadata", metadata}};
+  }
+
+  // getParameters / setParameters: the named ones (all when none is named).
+  json parameterValues(const json& names, const json& id) const {
+    json list = json::array();
+    for (const Parameter& p : opt.parameters) {
+      bool wanted = !names.is_array() || names.empty();
+      if (!wanted)
+        for (const json& n : names) wanted |= n.is_string() && n.get<std::string>() == p.name;
+      if (wanted) list.push_back(parameterJson(p));
     }
+    json out = {{"op", "parameterValues"}, {"parameters", list}};
+    if (id.is_string()) out["id"] = id;
+    return out;
   }
 
   void status(ws::ClientId id, int level, const std::string& message) {
@@ -201,6 +393,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
   struct Handler : ws::Handler {
     Impl& m;
     explicit Handler(Impl& impl) : m(impl) {}
+    std::optional<ws::HttpResponse> onHttp(const ws::HttpRequest& r) override { return m.web->answer(r); }
     void onOpen(ws::ClientId id) override {
       json channels = json::array();
       {
@@ -209,13 +402,9 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
         ++m.clients_seen;
         for (const auto& [name, t] : m.tracks) channels.push_back(channelJson(*t));
       }
-      m.server->sendText(id, json{{"op", "serverInfo"},
-                                  {"name", "singularis bridge"},
-                                  {"capabilities", json::array()},
-                                  {"supportedEncodings", json::array()},
-                                  {"metadata", {{"domain", std::to_string(m.opt.domain)}}}}
-                                 .dump());
+      m.server->sendText(id, m.serverInfo().dump());
       m.server->sendText(id, json{{"op", "advertise"}, {"channels", channels}}.dump());
+      if (m.opt.log_time == record::LogTime::kSim && m.sim_now.load() > 0) m.sendTime(id, m.sim_now.load());
     }
     void onClose(ws::ClientId id) override {
       std::lock_guard<std::mutex> lock(m.mutex);
@@ -224,8 +413,26 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
       m.dropQueued(*it->second);
       m.clients.erase(it);
     }
-    void onBinary(ws::ClientId id, const std::vector<std::uint8_t>&) override {
-      m.status(id, 1, "this bridge has no clientPublish capability: binary messages are ignored");
+    void onBinary(ws::ClientId id, const std::vector<std::uint8_t>& data) override {
+      if (!m.opt.switcher) {
+        m.status(id, 1, "this bridge has no clientPublish capability: binary messages are ignored");
+        return;
+      }
+      if (data.size() < 5 || data[0] != kClientMessageData) {
+        m.status(id, 2, "expected a client message: opcode 1, a channel id, the message");
+        return;
+      }
+      std::uint32_t channel = 0;
+      for (int b = 0; b < 4; ++b) channel |= std::uint32_t(data[1 + b]) << (8 * b);
+      {
+        std::lock_guard<std::mutex> lock(m.mutex);
+        const auto it = m.clients.find(id);
+        if (it == m.clients.end() || it->second->published.count(channel) == 0) {
+          m.status(id, 2, "client message on channel " + std::to_string(channel) + ", which this client has not advertised");
+          return;
+        }
+      }
+      m.clientSwitch(id, std::string(data.begin() + 5, data.end()));
     }
     void onText(ws::ClientId id, const std::string& text) override {
       const json j = json::parse(text, nullptr, false);
@@ -234,7 +441,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
         return;
       }
       const std::string op = j["op"];
-      std::vector<std::string> errors;
+      std::vector<std::string> errors, replies;
+      bool latched = false;
       {
         std::lock_guard<std::mutex> lock(m.mutex);
         Client& c = *m.clients.at(id);
@@ -265,13 +473,127 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
             m.by_channel[it->second]->traffic.dropped += c.queue.clearChannel(it->second);
             c.channel_of.erase(it);
           }
+        } else if (op == "advertise" && m.opt.switcher && j.contains("channels") && j["channels"].is_array()) {
+          for (const json& ch : j["channels"]) {
+            if (!ch.is_object() || !isU32(ch, "id") || !ch.contains("topic") || !ch["topic"].is_string()) {
+              errors.push_back("advertise: each channel needs an \"id\" (integer in [0, 2^32)) and a \"topic\"");
+              continue;
+            }
+            const std::string topic = ch["topic"];
+            const std::string encoding = ch.contains("encoding") && ch["encoding"].is_string() ? ch["encoding"] : "";
+            if (topic != kSwitchTopic || encoding != "json") {
+              errors.push_back("advertise: this bridge takes client messages only on '" + std::string(kSwitchTopic) +
+                               "' with encoding json (a switch request: {\"activate\": [NAMES]}), not '" + topic +
+                               "' (" + encoding + ")");
+              continue;
+            }
+            if (c.published.size() >= 16) {
+              errors.push_back("advertise: at most 16 client channels");
+              continue;
+            }
+            c.published[ch["id"].get<std::uint32_t>()] = topic;
+          }
+        } else if (op == "unadvertise" && j.contains("channelIds") && j["channelIds"].is_array()) {
+          for (const json& ch : j["channelIds"])
+            if (ch.is_number_unsigned() && ch.get<std::uint64_t>() <= 0xFFFFFFFFu) c.published.erase(ch.get<std::uint32_t>());
+        } else if (op == "getParameters" && !m.opt.parameters.empty()) {
+          replies.push_back(m.parameterValues(j.value("parameterNames", json::array()), j.value("id", json())).dump());
+        } else if (op == "setParameters" && !m.opt.parameters.empty()) {
+          errors.push_back("setParameters: the parameters are read only here (a deployment's parameters are set in "
+                           "its file)");
+          json names = json::array();
+          if (j.contains("parameters") && j["parameters"].is_array())
+            for (const json& p : j["parameters"])
+              if (p.is_object() && p.contains("name")) names.push_back(p["name"]);
+          if (j.contains("id") && j["id"].is_string()) replies.push_back(m.parameterValues(names, j["id"]).dump());
         } else {
           errors.push_back("unsupported operation '" + op + "'");
         }
+        if (op == "subscribe")
+          for (const json& s : j.value("subscriptions", json::array()))
+            if (s.is_object() && isU32(s, "channelId") && m.robot_description != nullptr &&
+                s["channelId"].get<std::uint32_t>() == m.robot_description->channel) {
+              // /robot_description is latched: a new subscriber gets the URDF at once.
+              const auto sub = c.subscription_of.find(m.robot_description->channel);
+              if (sub != c.subscription_of.end()) {
+                ++m.robot_description->traffic.received;
+                m.queueTo(c, sub->second, *m.robot_description, m.nowLogTime(), m.description_bytes.data(),
+                          m.description_bytes.size());
+                latched = true;
+              }
+            }
       }
       for (const std::string& e : errors) m.status(id, 2, e);
+      for (const std::string& r : replies) m.server->sendText(id, r);
+      if (latched) m.server->wake();
     }
   };
+
+  // A client's switch request (JSON), handed to the worker; the answer comes back as a status.
+  void clientSwitch(ws::ClientId id, const std::string& text) {
+    const json j = json::parse(text, nullptr, false);
+    SwitchAsk ask;
+    std::string error;
+    if (j.is_discarded() || !j.is_object()) {
+      error = "a switch request is a JSON object, e.g. {\"activate\": [\"dls\"]}";
+    } else if (switchNames(j, "activate", ask.activate, error) && switchNames(j, "deactivate", ask.deactivate, error)) {
+      if (ask.activate.empty()) error = "a switch request names the controller to activate: {\"activate\": [NAME]}";
+      const json strictness = j.value("strictness", json(0));
+      if (strictness.is_number_integer() && (strictness.get<std::int64_t>() == 0 || strictness.get<std::int64_t>() == 1))
+        ask.best_effort = strictness.get<std::int64_t>() == 1;
+      else if (strictness == "strict" || strictness == "best-effort")
+        ask.best_effort = strictness == "best-effort";
+      else
+        error = "\"strictness\" is 0 (strict) or 1 (best effort)";
+      const json timeout = j.value("timeout", json(2.0));
+      if (timeout.is_number() && timeout.get<double>() > 0.0 && timeout.get<double>() <= 60.0)
+        ask.timeout = timeout.get<double>();
+      else if (!(timeout.is_number() && timeout.get<double>() == 0.0))
+        error = "\"timeout\" is seconds in (0, 60]";
+    }
+    if (!error.empty()) {
+      status(id, 2, "switch request refused: " + error);
+      return;
+    }
+    ask.client = "ws client " + std::to_string(id);
+    std::string names;
+    for (const std::string& n : ask.activate) names += (names.empty() ? "" : ", ") + n;
+    if (!switches->submit(id, ask)) {
+      status(id, 2, "switch request refused: " + std::to_string(detail::SwitchWorker::kMaxQueued) +
+                        " requests are already waiting");
+      return;
+    }
+    log << "singularis bridge: " << ask.client << " asks to activate " << names << "\n";
+    status(id, 0, "switch request sent: activate " + names);
+  }
+
+  void sendTime(ws::ClientId id, std::uint64_t t) {
+    std::uint8_t frame[9];
+    frame[0] = kTime;
+    for (int b = 0; b < 8; ++b) frame[1 + b] = static_cast<std::uint8_t>(t >> (8 * b));
+    server->send(id, ws::Opcode::kBinary, frame, sizeof frame);
+  }
+
+  // Server thread: the switch answers, and the time (at most every 20 ms of wall-clock time).
+  void tick() {
+    if (switches)
+      for (auto& [id, a] : switches->takeAnswers()) {
+        log << "singularis bridge: ws client " << id << ": " << a.message << "\n";
+        status(id, a.done ? 0 : 2, a.message);
+      }
+    if (opt.log_time != record::LogTime::kSim) return;
+    const std::uint64_t t = sim_now.load();
+    const auto now = std::chrono::steady_clock::now();
+    if (t == time_sent || now - time_sent_at < std::chrono::milliseconds(20)) return;
+    time_sent = t;
+    time_sent_at = now;
+    std::vector<ws::ClientId> ids;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      for (const auto& [id, c] : clients) ids.push_back(id);
+    }
+    for (ws::ClientId id : ids) sendTime(id, t);
+  }
 
   // Messages queued and bytes not yet taken by the sockets, over all clients (server thread).
   std::size_t unsent() {
@@ -319,12 +641,19 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
 Bridge::Bridge(BridgeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   Impl& m = *impl_;
   if (m.opt.queue_depth == 0) m.opt.queue_depth = 1;
-  ws::ServerOptions so;
+  m.web = std::make_unique<detail::WebFiles>(m.opt.web_root, m.opt.recording);
+  ws::ServerOptions so = m.opt.limits;
   so.address = m.opt.address;
   so.port = m.opt.port;
   so.subprotocol = kSubprotocol;
-  so.max_message = 64 * 1024;  // a client sends only subscribe and unsubscribe requests
+  so.max_message = 64 * 1024;  // a client sends requests and switch requests only
   m.server = std::make_unique<ws::Server>(so);
+  if (m.opt.robot.robot) {
+    if (!m.opt.robot.decode) throw std::invalid_argument("BridgeOptions::robot: no decode function");
+    m.robot = std::make_unique<record::foxglove::RobotMessages>(*m.opt.robot.robot);
+    m.description_bytes = m.robot->description();
+  }
+  if (m.opt.switcher) m.switches = std::make_unique<detail::SwitchWorker>(m.opt.switcher, [&m] { m.server->wake(); });
   framework::ParticipantOptions po;
   po.name = "singularis/bridge";
   po.quick_discovery = true;
@@ -333,12 +662,18 @@ Bridge::Bridge(BridgeOptions options) : impl_(std::make_unique<Impl>(std::move(o
   m.dds = std::make_unique<framework::DdsParticipant>(m.opt.domain, po);
   m.participant = m.dds->get();
   m.subscriber = m.dds->subscriber();
-  for (const record::KnownTopic& t : m.opt.known)
-    if (m.opt.filter.accepts(t.name)) m.addTopic(t);
+  for (const record::KnownTopic& t : m.opt.topics.known)
+    if (m.opt.topics.filter.accepts(t.name)) m.addTopic(t);
+}
+
+void Bridge::retryUnresolved() {
+  impl_->retry = true;
+  impl_->server->wake();
 }
 
 Bridge::~Bridge() {
   Impl& m = *impl_;
+  m.switches.reset();  // joins the worker (a switch under way finishes first)
   // Readers first (their listeners use the queues), then the participant.
   if (m.subscriber != nullptr)
     for (auto& [name, t] : m.tracks)
@@ -360,6 +695,12 @@ void Bridge::run(const std::atomic<bool>& stop) {
       fresh.swap(m.discovered);
     }
     for (const record::KnownTopic& t : fresh) m.addTopic(t);
+    if (m.retry.exchange(false)) {
+      std::vector<record::KnownTopic> again;
+      for (const auto& [name, t] : m.unresolved) again.push_back(t);
+      for (const record::KnownTopic& t : again) m.addTopic(t);
+    }
+    m.tick();
     m.drain(scratch);
   }
   // What is queued still goes out (up to 5 s); what cannot is counted as dropped.

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -66,6 +67,7 @@ struct Client {
   explicit Client(std::size_t depth) : queue(depth) {}
   std::map<std::uint32_t, std::uint32_t> subscription_of;  // channel -> subscription id
   std::map<std::uint32_t, std::uint32_t> channel_of;       // subscription id -> channel
+  std::map<std::uint32_t, std::string> published;          // client channel id -> topic (clientPublish)
   Ring queue;
 };
 

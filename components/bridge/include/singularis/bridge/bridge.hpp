@@ -19,31 +19,90 @@
 // allocation once warm; the oldest message dropped and counted when full) and wakes the server
 // thread, which alone touches sockets and never blocks on one (a client whose socket is full
 // gets nothing more until it drains, so its queue overflows instead).
+//
+// Beside the DDS topics (capabilities announced in serverInfo):
+//  * the robot's channels /robot_description, /joint_states and /tf (BridgeOptions::robot), the
+//    messages a recording carries (record::foxglove), derived from the joint-state samples;
+//  * `time`: with LogTime::kSim the frames' timestamps are epoch + the samples' CycleStamp time
+//    (simulated time in lockstep) and the server's time messages follow the newest sample;
+//  * `clientPublish`: a client's JSON message on the channel it advertised for
+//    singularis/switch/request asks for a controller switch, handed to BridgeOptions::switcher
+//    (which sends it as `singularis switch` does) on a worker thread; the answer comes back as a
+//    status message;
+//  * `parameters`: getParameters answers BridgeOptions::parameters (read only);
+//  * over HTTP on the same port: the web view (web_root) and a recording (/recording.mcap).
 #pragma once
 
-#include "singularis/framework/topic_type.hpp"
+#include "singularis/bridge/topic_source.hpp"
+#include "singularis/record/foxglove.hpp"
 #include "singularis/record/recorder.hpp"
+#include "singularis/websocket/server.hpp"
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace singularis::bridge {
 
+// The robot's derived channels.
+struct RobotFeed {
+  std::shared_ptr<const record::foxglove::RobotMessages> robot;  // null: no robot channels
+  std::string joint_state_topic;                                  // the DDS topic they derive from
+  // Decodes one raw sample of that topic (encapsulation + CDR): its joint count and q, qd and the
+  // applied torque (valid until the next call); false if it does not decode. Called on the DDS
+  // listener thread, one call at a time.
+  std::function<bool(const std::uint8_t*, std::size_t, int& dof, const double*& q, const double*& qd,
+                     const double*& tau)>
+      decode;
+};
+
+// A switch asked for by a client (clientPublish on singularis/switch/request).
+struct SwitchAsk {
+  std::vector<std::string> activate, deactivate;
+  bool best_effort = false;
+  double timeout = 2.0;  // s
+  std::string client;    // who asked (for the messages): "ws client N (ADDRESS)"
+};
+struct SwitchAnswer {
+  bool done = false;
+  std::string message;  // what `singularis switch` would print (switched ..., or why refused)
+};
+
+// A parameter as the protocol carries it.
+struct Parameter {
+  std::string name;
+  enum class Kind { kString, kNumber, kBool } kind = Kind::kString;
+  std::string text;  // kString
+  double number = 0.0;
+  bool flag = false;
+};
+
 struct BridgeOptions {
   int domain = 0;
   std::vector<std::pair<std::string, std::string>> participant_properties;  // DDS Security; empty: none
-  record::TopicFilter filter;
-  std::vector<record::KnownTopic> known;      // subscribed from the start (a deployment's topics)
-  std::vector<framework::TopicType> types;    // the catalog (as the recorder's)
+  TopicSource topics;                         // which topics, of which types (topic_source.hpp)
   std::string address = "127.0.0.1";
   int port = 8765;                            // 0: any free port
   bool reliable = false;                      // readers follow the writers' reliability (see above)
   std::size_t queue_depth = 1024;             // messages per client before the oldest is dropped
   std::size_t socket_backlog = 1u << 20;      // bytes unsent to a client before its queue stops draining
+  // Connection limits (websocket::ServerOptions: max_clients, max_per_address,
+  // handshake_timeout_ms, idle_timeout_ms); address, port, subprotocol and max_message are set here.
+  websocket::ServerOptions limits;
+  record::LogTime log_time = record::LogTime::kReceive;  // kSim: the `time` capability (above)
+  std::uint64_t log_time_epoch = 0;                       // kSim: ns since the Unix epoch
+  RobotFeed robot;
+  // Does a switch (blocking, off the server thread); empty: no clientPublish capability.
+  std::function<SwitchAnswer(const SwitchAsk&)> switcher;
+  std::vector<Parameter> parameters;          // the `parameters` capability when not empty
+  std::map<std::string, std::string> metadata;  // serverInfo.metadata (besides "domain")
+  std::string web_root;                       // directory of the web view (index.html, app.js); empty: none
+  std::string recording;                      // an MCAP file served at /recording.mcap; empty: none
   std::ostream* log = nullptr;                // messages (default std::cerr)
 };
 
@@ -71,6 +130,9 @@ class Bridge {
   Bridge& operator=(const Bridge&) = delete;
 
   int port() const;
+  // Tries again, on the server thread, the topics whose type `topics.resolve` could not give
+  // (e.g. once a type has been learned). Thread-safe.
+  void retryUnresolved();
   // Serves until `stop` becomes true (polled every 20 ms at most), then closes the clients.
   void run(const std::atomic<bool>& stop);
   BridgeSummary summary() const;
