@@ -14,6 +14,7 @@ PACKAGES=(
   liborocos-kdl-dev
   libxml2-dev libzstd-dev liblz4-dev libssl-dev openssl
   python3 python3-numpy python3-matplotlib
+  chromium
 )
 
 SUDO=""
@@ -42,15 +43,19 @@ if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   $SUDO apt-get update
   $SUDO apt-get install -y --no-install-recommends nodejs npm
 fi
-# The same for the bridge's client (tools/bridge-check: @foxglove/ws-protocol, ws and the omgidl
-# packages; used by the ctest tests bridge.* and bench/bridge).
-for CHECK_DIR in mcap-check bridge-check; do
-  CHECK="$(cd "$(dirname "$0")" && pwd)/$CHECK_DIR"
+# The same for the bridge's client (tools/bridge-check: @foxglove/ws-protocol, ws, the omgidl and
+# ros2msg readers, playwright-core for the browser test; used by the ctest tests bridge.* and
+# bench/bridge) and for the web view the bridge serves (components/bridge/web: three, urdf-loader,
+# @mcap/core, esbuild; bundled at build time). Chromium (above) is Debian's: playwright-core
+# drives /usr/bin/chromium and downloads no browser.
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+for CHECK_DIR in tools/mcap-check tools/bridge-check components/bridge/web; do
+  CHECK="$ROOT/$CHECK_DIR"
   if [ ! -d "$CHECK/node_modules" ] || [ "$CHECK/package-lock.json" -nt "$CHECK/node_modules" ]; then
-    echo "setup: npm ci in tools/$CHECK_DIR"
+    echo "setup: npm ci in $CHECK_DIR"
     npm ci --prefix "$CHECK" --no-audit --no-fund
     touch "$CHECK/node_modules"
   else
-    echo "setup: tools/$CHECK_DIR/node_modules is up to date"
+    echo "setup: $CHECK_DIR/node_modules is up to date"
   fi
 done
