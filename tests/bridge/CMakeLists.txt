@@ -22,3 +22,26 @@ add_test(NAME bridge.secure
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bridge_secure.py $<TARGET_FILE:singularis>
                  ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_SOURCE_DIR}/tools 164)
 set_tests_properties(bridge.secure PROPERTIES TIMEOUT 300)
+
+# What Foxglove's app does besides subscribing (tools/bridge-check/foxglove.mjs on FoxgloveClient):
+# the robot's ros2msg channels checked against the URDF and `singularis model`, the time,
+# clientPublish (a switch, checked in the recording) and parameters capabilities. DDS domain 114.
+add_test(NAME bridge.foxglove
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bridge_foxglove.py $<TARGET_FILE:singularis>
+                 ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_SOURCE_DIR}/tools 114)
+set_tests_properties(bridge.foxglove PROPERTIES TIMEOUT 300)
+
+# The web view in Debian's headless Chromium (playwright-core): rendered joint angles against the
+# wire, a switch from the page, a replay of the recording; screenshots in build/web-view/.
+# DDS domains 115 (live), 116 (replay).
+add_test(NAME bridge.browser
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bridge_browser.py $<TARGET_FILE:singularis>
+                 ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_SOURCE_DIR}/tools 115 ${PROJECT_BINARY_DIR}/web-view)
+set_tests_properties(bridge.browser PROPERTIES TIMEOUT 400)
+
+# Reachable under connection exhaustion: 100 idle clients and a slowloris beside a real client
+# (issue 22 item 9). DDS domain 117.
+add_test(NAME bridge.reachable
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bridge_reachable.py $<TARGET_FILE:singularis>
+                 ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_SOURCE_DIR}/tools 117)
+set_tests_properties(bridge.reachable PROPERTIES TIMEOUT 300)

@@ -75,9 +75,11 @@ def check_against_recording(check, node, mcap_check, rec, received, summary, tab
     for t in loop:
         check(t in chan, "topic %s not advertised (advertised: %s)" % (t, sorted(chan)))
         check(t in rec_schema, "topic %s not in the recording" % t)
-    # Every channel: cdr, omgidl (the client parsed it), the recording's schema name and text.
+    # Every channel: cdr, omgidl (the robot's derived channels: ros2msg; the client parsed it), the
+    # recording's schema name and text.
     for t, c in chan.items():
-        check(c["encoding"] == "cdr" and c["schemaEncoding"] == "omgidl", "channel %s: %s" % (t, c))
+        expected = "ros2msg" if t in ("/robot_description", "/joint_states", "/tf") else "omgidl"
+        check(c["encoding"] == "cdr" and c["schemaEncoding"] == expected, "channel %s: %s" % (t, c))
         if t in rec_schema:
             check(c["schemaName"] == rec_schema[t]["schemaName"] and c["schema"] == rec_schema[t]["schema"],
                   "channel %s: schema %s differs from the recorded %s" % (t, c["schemaName"],

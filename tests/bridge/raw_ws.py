@@ -9,10 +9,12 @@ import time
 
 
 class RawWs:
-    def __init__(self, port, handshake=True, timeout=30, receive_buffer=0):
+    def __init__(self, port, handshake=True, timeout=30, receive_buffer=0, source=None):
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         if receive_buffer:
             self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, receive_buffer)
+        if source:  # another loopback address (127.0.0.0/8): another "host" to the server
+            self.sock.bind((source, 0))
         self.sock.settimeout(timeout)
         self.sock.connect(("127.0.0.1", port))
         self.buf = b""

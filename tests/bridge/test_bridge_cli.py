@@ -21,7 +21,7 @@ Modes:
             DDS exactly what the recorder has, per topic (a few of the first samples may have come
             before the client's subscription: sent + dropped <= taken).
   errors    bad options exit 2 with one line naming the option; a busy port exits 1 with one
-            message; a plain HTTP request is refused; SIGTERM ends with exit 0 and the summary.
+            message; plain HTTP: / is the web view, other paths 404, a POST 400; SIGTERM ends with exit 0 and the summary.
   hostile   raw-socket clients: garbage instead of a handshake (400), garbage frames (close 1002),
             an oversize frame (close 1009), invalid JSON, deeply nested JSON, a binary message, a
             subscription to an unknown channel (status errors). Then, while the lockstep split
@@ -169,11 +169,17 @@ def errors():
         p = subprocess.Popen([exe, "bridge", "--port", "0", "--domain", str(domain + 1), "--ready-file", ready],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         if support.wait_file(check, ready, p, 30, "the bridge") is not None:
-            # A plain HTTP request is answered with a refusal, and the bridge goes on.
-            with socket.create_connection(("127.0.0.1", int(open(ready).read())), timeout=10) as s:
-                s.sendall(b"GET / HTTP/1.1\r\nHost: x\r\n\r\n")
-                answer = s.recv(4096).decode(errors="replace")
-            check(answer.startswith("HTTP/1.1 426"), "plain HTTP request answered with: %r" % answer[:200])
+            # A plain HTTP GET of / is answered with the web view (bridge.browser tests it), of
+            # an unknown path with 404, a request that is neither GET nor an upgrade with a
+            # refusal; the bridge goes on.
+            for request, status in ((b"GET / HTTP/1.1\r\nHost: x\r\n\r\n", "HTTP/1.1 200"),
+                                    (b"GET /nothing HTTP/1.1\r\nHost: x\r\n\r\n", "HTTP/1.1 404"),
+                                    (b"POST / HTTP/1.1\r\nHost: x\r\n\r\n", "HTTP/1.1 400"),
+                                    (b"GET /recording.mcap HTTP/1.1\r\nHost: x\r\n\r\n", "HTTP/1.1 404")):
+                with socket.create_connection(("127.0.0.1", int(open(ready).read())), timeout=10) as s:
+                    s.sendall(request)
+                    answer = s.recv(4096).decode(errors="replace")
+                check(answer.startswith(status), "%r answered with: %r (expected %s)" % (request[:20], answer[:200], status))
             p.send_signal(signal.SIGTERM)
         out, err = p.communicate(timeout=30)
         check(p.returncode == 0, "SIGTERM: exit %s (%s)" % (p.returncode, err[-600:]))

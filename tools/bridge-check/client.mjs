@@ -1,11 +1,12 @@
 #!/usr/bin/env node
 // A client of singularis bridge written with Foxglove's own packages: @foxglove/ws-protocol's
 // FoxgloveClient over the `ws` WebSocket, @foxglove/omgidl-parser and
-// @foxglove/omgidl-serialization's MessageReader for the advertised schemas. For the tests and
-// the figures (tests/bridge, bench/bridge).
+// @foxglove/omgidl-serialization's MessageReader for the advertised omgidl schemas, and
+// @foxglove/rosmsg with @foxglove/rosmsg2-serialization for the ros2msg ones (the robot's
+// /robot_description, /joint_states, /tf). For the tests and the figures (tests/bridge, bench/bridge).
 //
-// It connects, checks each advertised channel (encoding "cdr", schemaEncoding "omgidl", a schema
-// that parses), subscribes to every channel, decodes every message, and writes one JSON line per
+// It connects, checks each advertised channel (encoding "cdr", schemaEncoding "omgidl" or
+// "ros2msg", a schema that parses), subscribes to every channel, decodes every message, and writes one JSON line per
 // message: {topic, logTime (the frame's timestamp, ns), recvNs (this process's wall clock at
 // reception, ns since the Unix epoch), cycle (stamp.cycle of the decoded sample, when it has
 // one), bytes (the payload, base64), message (the decoded sample: 64-bit integers as decimal
@@ -28,13 +29,15 @@ function die(message) {
   process.exit(1);
 }
 
-let FoxgloveClient, WebSocket, parseIDL, MessageReader;
+let FoxgloveClient, WebSocket, parseIDL, MessageReader, parseRosMsg, Ros2Reader;
 try {
   const wsProtocol = await import("@foxglove/ws-protocol");
   FoxgloveClient = wsProtocol.FoxgloveClient ?? wsProtocol.default.FoxgloveClient;
   ({ default: WebSocket } = await import("ws"));
   ({ parseIDL } = await import("@foxglove/omgidl-parser"));
   ({ MessageReader } = await import("@foxglove/omgidl-serialization"));
+  ({ parse: parseRosMsg } = await import("@foxglove/rosmsg"));
+  ({ MessageReader: Ros2Reader } = await import("@foxglove/rosmsg2-serialization"));
 } catch (err) {
   die(`cannot load the npm packages (${err.message}); run tools/setup.sh (npm ci --prefix tools/bridge-check)`);
 }
@@ -76,11 +79,12 @@ client.on("status", (s) => process.stderr.write(`bridge-check: server status ${s
 client.on("advertise", (list) => {
   for (const channel of list) {
     if (channel.encoding !== "cdr") die(`channel ${channel.topic}: encoding '${channel.encoding}', expected cdr`);
-    if (channel.schemaEncoding !== "omgidl")
-      die(`channel ${channel.topic}: schemaEncoding '${channel.schemaEncoding}', expected omgidl`);
+    if (channel.schemaEncoding !== "omgidl" && channel.schemaEncoding !== "ros2msg")
+      die(`channel ${channel.topic}: schemaEncoding '${channel.schemaEncoding}', expected omgidl or ros2msg`);
     let reader;
     try {
-      reader = new MessageReader(channel.schemaName, parseIDL(channel.schema));
+      reader = channel.schemaEncoding === "omgidl" ? new MessageReader(channel.schemaName, parseIDL(channel.schema))
+                                                   : new Ros2Reader(parseRosMsg(channel.schema, { ros2: true }));
     } catch (err) {
       die(`channel ${channel.topic}: schema '${channel.schemaName}' does not parse: ${err.message}`);
     }
