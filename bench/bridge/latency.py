@@ -12,7 +12,12 @@ three see the same background:
   idle    `singularis bridge --deployment FILE` running (its readers matched), no client;
   client  the same with a client (tools/bridge-check/client.mjs: Foxglove's FoxgloveClient over
           `ws`) subscribed to every channel, receiving every message (--no-decode: it does not
-          decode them, so that the figure is the transport's, not the decoder's).
+          decode them, so that the figure is the transport's, not the decoder's);
+  page    the same client, and the web view open beside it in Debian's headless Chromium
+          (tools/bridge-check/open-page.mjs; --no-page leaves this case out): the client's added
+          latency with the page subscribed, and the page's own display lag: from the bridge's
+          reception of a joint state (its /joint_states stamp) to the page drawing it, sampled
+          every 200 ms.
 From each deployment's report: the plant's row (cycles, exec p50/p99, jitter p50/p99/max, late,
 missed) and its commands_missing, and the missed cycles summed over all components. With a client:
 the added latency of every loop-topic message, from the bridge's DDS reception (the frame's
@@ -36,6 +41,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLIENT = os.path.join(ROOT, "tools", "bridge-check", "client.mjs")
+PAGE = os.path.join(ROOT, "tools", "bridge-check", "open-page.mjs")
 LOOP = {"joint_state", "joint_state_truth", "model_state", "region_state", "task_reference", "torque"}
 ROW = ["cycles", "exec_p50", "exec_p99", "exec_max", "jitter_p50", "jitter_p99", "jitter_max", "late", "missed"]
 
@@ -95,17 +101,23 @@ def run_with_recorder(exe, dep, domain, tmp):
         rec.communicate(timeout=60)
 
 
-def run_with_bridge(exe, dep, domain, tmp, with_client):
-    ready, client_ready, got = (os.path.join(tmp, n) for n in ("bridge.ready", "client.ready", "client.jsonl"))
-    for p in (ready, client_ready, got):
+def run_with_bridge(exe, dep, domain, tmp, with_client, with_page=False):
+    ready, client_ready, got, page_ready = (os.path.join(tmp, n) for n in ("bridge.ready", "client.ready",
+                                                                           "client.jsonl", "page.ready"))
+    for p in (ready, client_ready, got, page_ready):
         if os.path.exists(p):
             os.remove(p)
     bridge = subprocess.Popen([exe, "bridge", "--deployment", dep, "--domain", str(domain), "--port", "0",
                                "--ready-file", ready, "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                               text=True)
-    client = None
+    client = page = None
+    page_out = ""
     try:
         port = wait_file(ready, bridge, 60)
+        if with_page:
+            page = subprocess.Popen(["node", PAGE, "http://127.0.0.1:%s/" % port, "--ready", page_ready],
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            wait_file(page_ready, page, 90)
         if with_client:
             client = subprocess.Popen(["node", CLIENT, "ws://127.0.0.1:%s" % port, got, "--ready", client_ready,
                                        "--expect", ",".join(sorted(LOOP)), "--no-bytes", "--no-decode"],
@@ -113,10 +125,17 @@ def run_with_bridge(exe, dep, domain, tmp, with_client):
             wait_file(client_ready, client, 60)
         figures = deploy(exe, dep, domain)
     finally:
+        if page is not None:
+            page.send_signal(signal.SIGTERM)
+            page_out, _ = page.communicate(timeout=60)
         bridge.send_signal(signal.SIGINT)
         bridge.communicate(timeout=60)
         if client is not None:
             client.communicate(timeout=60)
+    if with_page and page_out.strip():
+        lags = json.loads(page_out.strip().splitlines()[-1])["lagsMs"]
+        figures["page_lag_p50_ms"] = percentile(lags, 0.50)
+        figures["page_lag_p99_ms"] = percentile(lags, 0.99)
     if with_client:
         lat = []
         with open(got) as fh:
@@ -137,10 +156,13 @@ def main():
     ap.add_argument("--domain", type=int, default=193)
     ap.add_argument("--deployment", default=os.path.join(ROOT, "deploy", "wrist-crossing-realtime-split.xml"))
     ap.add_argument("--json")
+    ap.add_argument("--no-page", action="store_true")
     a = ap.parse_args()
     exe = os.path.abspath(a.exe)
     dep = os.path.abspath(a.deployment)
     results = {"none": [], "record": [], "idle": [], "client": []}
+    if not a.no_page:
+        results["page"] = []
     tmp = tempfile.mkdtemp(prefix="bench-bridge-")
     try:
         for i in range(a.runs):
@@ -148,21 +170,26 @@ def main():
             results["record"].append(run_with_recorder(exe, dep, a.domain, tmp))
             results["idle"].append(run_with_bridge(exe, dep, a.domain, tmp, False))
             results["client"].append(run_with_bridge(exe, dep, a.domain, tmp, True))
+            if not a.no_page:
+                results["page"].append(run_with_bridge(exe, dep, a.domain, tmp, True, True))
             print("run %d: %s" % (i + 1, json.dumps(results)), file=sys.stderr)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    keys = ROW + ["commands_missing", "missed_all", "latency_p50_us", "latency_p99_us", "messages"]
+    keys = ROW + ["commands_missing", "missed_all", "latency_p50_us", "latency_p99_us", "messages",
+                  "page_lag_p50_ms", "page_lag_p99_ms"]
     med = {c: {k: statistics.median([r.get(k, float("nan")) for r in rs]) for k in keys} for c, rs in results.items()}
     def ratio(x, y):
         return "%.2f" % (x / y) if x == x and y == y and y != 0 else "-"
 
-    print("| figure (median of %d runs) | none | recorder | idle bridge | bridge + client | client / none | "
-          "client / recorder |" % a.runs)
-    print("|---|---|---|---|---|---|---|")
+    cases = ["none", "record", "idle", "client"] + ([] if a.no_page else ["page"])
+    print("| figure (median of %d runs) | none | recorder | idle bridge | bridge + client |%s client / none | "
+          "client / recorder |%s" % (a.runs, "" if a.no_page else " + page |", "" if a.no_page else " page / client |"))
+    print("|---" * (len(cases) + 3 + (0 if a.no_page else 1)) + "|")
     for k in keys:
-        n, r, i, c = (med[x][k] for x in ("none", "record", "idle", "client"))
-        print("| %s | %s | %s | %s |" % (k, " | ".join("%.1f" % v if v == v else "-" for v in (n, r, i, c)),
-                                        ratio(c, n), ratio(c, r)))
+        v = [med[x][k] for x in cases]
+        row = " | ".join("%.1f" % x if x == x else "-" for x in v)
+        extra = "" if a.no_page else " | %s" % ratio(v[4], v[3])
+        print("| %s | %s | %s | %s%s |" % (k, row, ratio(v[3], v[0]), ratio(v[3], v[1]), extra))
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"runs": results, "medians": med}, f, indent=1)

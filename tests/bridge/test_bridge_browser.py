@@ -4,14 +4,14 @@ driven by playwright-core (tools/bridge-check/browser.mjs).
 
   test_bridge_browser.py EXE DEPLOY_DIR TOOLS_DIR DOMAIN OUT_DIR
 
-Live: the lockstep controller swap (deploy/controller-swap-lockstep.xml, 20 simulated s, recorded
+Live: the lockstep controller swap (deploy/controller-swap-lockstep.xml, 45 simulated s, recorded
 with deploy --record) runs beside a bridge (--deployment) whose page is loaded in Chromium: plain
 HTTP GET / on the WebSocket port gives the page (nothing else is fetched: every request the page
 makes is to the bridge); the arm's joint angles read back from the three.js scene equal the joint
 states on the wire at the same stamp (a second client beside the page, @foxglove/ws-protocol), at
 20 distinct stamps while the arm moves; the dls button's click switches the controller: the page
-shows dls active, and in the recording of the run (read by tools/mcap-check, not through the
-bridge) the torque commands' source is dls from the reply's effective cycle on. A screenshot is
+shows dls active, and in the recording of the run (read by tools/mcap-check/topic.mjs, not through
+the bridge) the torque commands' source is dls from the reply's effective cycle on. A screenshot is
 saved to OUT_DIR/web-view.png.
 Replay: a second bridge with --recording (that file) and no deployment serves it at
 /recording.mcap; the page's replay button plays it: its rendered angles equal the file's
@@ -39,7 +39,7 @@ deploy_dir, tools_dir = os.path.abspath(deploy_dir), os.path.abspath(tools_dir)
 cli = CliCheck(exe, "bridge", "bridge.browser")
 check = cli.check
 BROWSER = os.path.join(tools_dir, "bridge-check", "browser.mjs")
-MCAP_CHECK = os.path.join(tools_dir, "mcap-check", "check.mjs")
+MCAP_TOPIC = os.path.join(tools_dir, "mcap-check", "topic.mjs")
 node = shutil.which("node")
 for what, ok in (("node", node is not None), ("tools/bridge-check/node_modules",
                                                os.path.isdir(os.path.join(tools_dir, "bridge-check", "node_modules"))),
@@ -114,22 +114,22 @@ try:
             page_ready = os.path.join(tmp, "page.ready")
             b = run_browser(port, out, shot, ["--ready", page_ready, "--switch", "dls", "--samples", "20"], 200)
             if support.wait_file(check, page_ready, b, 90, "the page in Chromium") is not None:
-                r = subprocess.run([exe, "deploy", dep, "--domain", domain, "--duration", "20", "--record", rec,
+                r = subprocess.run([exe, "deploy", dep, "--domain", domain, "--duration", "45", "--record", rec,
                                     "--quiet"], capture_output=True, text=True, timeout=300)
                 check(r.returncode == 0, "deploy failed (%d): %s" % (r.returncode, r.stderr[-1500:]))
             finish(b, 200, "the browser (live)")
             res = json.load(open(out)) if os.path.exists(out) else {}
     finally:
-        support.stop(check, bridge, signal.SIGINT, 60)
+        b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
     n_live, spread = check_page(res, "live", 20)
     sw = res.get("switch", {})
     check(sw.get("before") == ["paper"] and sw.get("after") == ["dls"] and sw.get("activeAfterMs") is not None,
-          "the page's switch: %s" % sw)
+          "the page's switch: %s (the bridge said: %s)" % (sw, b_err[-1500:]))
     answer = [m for m in sw.get("messages", []) if m.startswith("switched") and "activated dls" in m]
     check(len(answer) == 1, "no 'switched ... activated dls' in the page: %s" % sw.get("messages"))
     if answer and os.path.exists(rec):
         effective = int(re.search(r"first command of cycle (\d+)", answer[0]).group(1))
-        r = subprocess.run([node, MCAP_CHECK, rec], capture_output=True, text=True, timeout=300)
+        r = subprocess.run([node, MCAP_TOPIC, rec, "torque"], capture_output=True, text=True, timeout=300)
         source = {}
         for line in r.stdout.splitlines():
             j = json.loads(line)

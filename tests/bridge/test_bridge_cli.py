@@ -72,7 +72,7 @@ def live(reliable=False):
         dep = copy_of(os.path.join(deploy_dir, "wrist-crossing-split.xml"), deploy_dir, tmp, budgets=False)
         ready, client_ready = os.path.join(tmp, "bridge.ready"), os.path.join(tmp, "client.ready")
         rec, got = os.path.join(tmp, "run.mcap"), os.path.join(tmp, "client.jsonl")
-        cmd = [exe, "bridge", "--domain", str(domain), "--port", "0", "--ready-file", ready]
+        cmd = [exe, "bridge", "--domain", str(domain), "--port", "0", "--ready-file", ready, "--log-time", "receive"]
         cmd += ["--reliable", "--plugin", "singularis_components"] if reliable else ["--deployment", dep]
         bridge = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         client = None
@@ -82,6 +82,8 @@ def live(reliable=False):
             if port is None:
                 return
             expect = [] if reliable else ["--expect", ",".join(LOOP)]  # discovery: no topic yet
+            # The robot's derived channels are bridge.foxglove's subject: not subscribed here.
+            expect += ["--skip", "/robot_description,/joint_states,/tf"]
             client = subprocess.Popen([node, CLIENT, "ws://127.0.0.1:%s" % port, got, "--ready", client_ready]
                                       + expect, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             if support.wait_file(check, client_ready, client, 60, "the Node client") is None:
@@ -195,7 +197,9 @@ def hostile():
         dep = copy_of(os.path.join(deploy_dir, "wrist-crossing-split.xml"), deploy_dir, tmp, budgets=False)
         thread = None
         p = subprocess.Popen([exe, "bridge", "--port", "0", "--domain", str(domain), "--ready-file", ready,
-                              "--deployment", dep, "--queue", "4"],
+                              "--deployment", dep, "--queue", "4", "--log-time", "receive",
+                              # the client that never reads must stay (idle clients: bridge.reachable)
+                              "--idle-timeout", "3600"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             port = support.wait_file(check, ready, p, 60, "the bridge")

@@ -4,7 +4,7 @@ client (@foxglove/ws-protocol's FoxgloveClient; tools/bridge-check/foxglove.mjs)
 
   test_bridge_foxglove.py EXE DEPLOY_DIR TOOLS_DIR DOMAIN
 
-The lockstep controller swap (deploy/controller-swap-lockstep.xml, 8 simulated s) runs with
+The lockstep controller swap (deploy/controller-swap-lockstep.xml, 20 simulated s) runs with
 deploy --record beside a bridge started first with --deployment (so --log-time sim by default).
 Checked:
   * serverInfo announces time, clientPublish and parameters, supportedEncodings json;
@@ -23,7 +23,7 @@ Checked:
     URDF as /robot_description; setParameters is refused with a status;
   * clientPublish: a switch to dls published by the client on singularis/switch/request (json) is
     answered "switched ... activated dls" and takes effect: in the recording of the same run (read
-    by tools/mcap-check, not through the bridge) the torque commands' source is paper before the
+    by tools/mcap-check/topic.mjs, not through the bridge) the torque commands' source is paper before the
     reply's effective cycle and dls from it on; a switch to a controller that does not exist is
     answered with the deployment's refusal; a client channel on another topic is refused.
 """
@@ -34,6 +34,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
@@ -47,7 +48,7 @@ deploy_dir, tools_dir = os.path.abspath(deploy_dir), os.path.abspath(tools_dir)
 cli = CliCheck(exe, "bridge", "bridge.foxglove")
 check = cli.check
 CLIENT = os.path.join(tools_dir, "bridge-check", "foxglove.mjs")
-MCAP_CHECK = os.path.join(tools_dir, "mcap-check", "check.mjs")
+MCAP_TOPIC = os.path.join(tools_dir, "mcap-check", "topic.mjs")
 URDF = os.path.join(deploy_dir, "robots", "puma560.urdf")
 node = shutil.which("node")
 if node is None or not os.path.isdir(os.path.join(tools_dir, "bridge-check", "node_modules")):
@@ -56,6 +57,7 @@ if node is None or not os.path.isdir(os.path.join(tools_dir, "bridge-check", "no
 
 tmp = tempfile.mkdtemp(prefix="bridge-foxglove-")
 try:
+    deploy_wall = 0.0
     dep = copy_of(os.path.join(deploy_dir, "controller-swap-lockstep.xml"), deploy_dir, tmp, budgets=False)
     ready, client_ready = os.path.join(tmp, "bridge.ready"), os.path.join(tmp, "client.ready")
     rec, got = os.path.join(tmp, "run.mcap"), os.path.join(tmp, "client.jsonl")
@@ -70,8 +72,10 @@ try:
                                        "--switch", "dls", "--switch", "no_such_controller", "--switch-after", "1500"],
                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             if support.wait_file(check, client_ready, client, 60, "the Node client") is not None:
-                r = subprocess.run([exe, "deploy", dep, "--domain", domain, "--duration", "8", "--record", rec,
+                t0 = time.monotonic()
+                r = subprocess.run([exe, "deploy", dep, "--domain", domain, "--duration", "20", "--record", rec,
                                     "--quiet"], capture_output=True, text=True, timeout=300)
+                deploy_wall = time.monotonic() - t0
                 check(r.returncode == 0, "deploy failed (%d): %s" % (r.returncode, r.stderr[-1500:]))
     finally:
         b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
@@ -159,7 +163,7 @@ try:
         check(abs(times[-1] - int(js[-1]["logTime"])) < 50 * 1000000,
               "last time %d vs last joint state %s" % (times[-1], js[-1]["logTime"]))
         span = (int(js[-1]["logTime"]) - int(js[0]["logTime"])) / 1e9
-        check(6.0 < span <= 8.01, "simulated span of /joint_states: %.3f s (8 s run)" % span)
+        check(15.0 < span <= 20.01, "simulated span of /joint_states: %.3f s (20 s run)" % span)
 
     # Parameters.
     params = next((e["parameters"] for e in events if e.get("id") == "all"), [])
@@ -180,7 +184,7 @@ try:
     if switched:
         import re
         effective = int(re.search(r"first command of cycle (\d+)", switched[0]["message"]).group(1))
-        r = subprocess.run([node, MCAP_CHECK, rec], capture_output=True, text=True, timeout=300)
+        r = subprocess.run([node, MCAP_TOPIC, rec, "torque"], capture_output=True, text=True, timeout=300)
         check(r.returncode == 0, "mcap-check: %s" % r.stderr[-500:])
         source = {}
         for line in r.stdout.splitlines():
@@ -191,8 +195,9 @@ try:
         after = {v for c, v in source.items() if c >= effective}
         check(before == {"paper"} and after == {"dls"},
               "recorded torque sources: before cycle %d %s, from it %s" % (effective, before, after))
-        print("bridge.foxglove: switch effective at cycle %d; %d time messages; /tf vs URDF %.2g m; flange vs model %.2g m"
-              % (effective, len(times), worst_p, max(e for e, _ in flange_err) if flange_err else -1))
+        print("bridge.foxglove: deploy %.1f s wall for 20 s simulated; switch effective at cycle %d; %d time messages; "
+              "/tf vs URDF %.2g m; flange vs model %.2g m"
+              % (deploy_wall, effective, len(times), worst_p, max(e for e, _ in flange_err) if flange_err else -1))
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 sys.exit(cli.finish())

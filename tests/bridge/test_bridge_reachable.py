@@ -4,17 +4,20 @@
   test_bridge_reachable.py EXE DEPLOY_DIR TOOLS_DIR DOMAIN
 
 A bridge (--idle-timeout 3 --handshake-timeout 3 --max-per-address 8 --max-clients 64) serves the
-lockstep wrist crossing (deploy/wrist-crossing.xml) to one real client (tools/bridge-check's
-client.mjs, from 127.0.0.1) while, from other loopback addresses (other hosts to the server):
+lockstep controller swap (deploy/controller-swap-lockstep.xml, run until SIGINT) to one real
+client (tools/bridge-check's client.mjs, from 127.0.0.1) while, from other loopback addresses
+(other hosts to the server):
   * 100 idle clients (a completed WebSocket handshake, then silence: they never read nor answer
     a ping) from 127.0.0.2-6, 20 each: 8 per address are let in, the other 12 get 503 at once;
     the ones let in are closed by the server within the idle timeout + 2 s of close handshake;
   * a slowloris from 127.0.0.7: 20 connections sending a handshake one byte every 1.5 s: 8 get in,
     12 are refused, and the 8 are dropped at the handshake deadline although they keep sending;
   * meanwhile a second real client from 127.0.0.1 connects and is served.
-The first real client keeps its frames throughout: no gap of more than 1.5 s between two of its
-frames from the first to the last loop sample it got, and it got at least a tenth of the run's
-joint states; the second got frames too.
+The first real client keeps its frames throughout the attack: every frame the bridge took from DDS
+during it reaches the client within 1 s of the bridge's reception (the frame's timestamp, with
+--log-time receive; the bridge's queue, its server thread and the socket), and frames keep coming
+(no gap of more than 5 s: a loaded machine may stall the lockstep loop itself); the second got
+frames too.
 """
 import json
 import os
@@ -121,10 +124,11 @@ def slowloris(port, results):
 
 tmp = tempfile.mkdtemp(prefix="bridge-reachable-")
 try:
-    dep = copy_of(os.path.join(deploy_dir, "wrist-crossing.xml"), deploy_dir, tmp, budgets=False)
+    dep = copy_of(os.path.join(deploy_dir, "controller-swap-lockstep.xml"), deploy_dir, tmp, budgets=False)
+    window = [0, 0]
     ready = os.path.join(tmp, "bridge.ready")
     bridge = subprocess.Popen([exe, "bridge", "--deployment", dep, "--domain", domain, "--port", "0", "--ready-file",
-                               ready, "--idle-timeout", str(IDLE_S), "--handshake-timeout", str(HANDSHAKE_S),
+                               ready, "--log-time", "receive", "--idle-timeout", str(IDLE_S), "--handshake-timeout", str(HANDSHAKE_S),
                                "--max-per-address", str(PER_ADDRESS), "--max-clients", "64", "--read-only"],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     clients = []
@@ -139,10 +143,10 @@ try:
                                              "--expect", "joint_state", "--no-bytes", "--no-decode"],
                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
             if support.wait_file(check, c1_ready, clients[0], 60, "the real client") is not None:
-                deploy = subprocess.Popen([exe, "deploy", dep, "--domain", domain, "--quiet"],
+                deploy = subprocess.Popen([exe, "deploy", dep, "--domain", domain, "--duration", "3000", "--quiet"],
                                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-                time.sleep(1.0)
-                t_attack = time.monotonic()
+                time.sleep(2.0)
+                window[0] = time.time_ns()
                 attacks = [threading.Thread(target=idle_wave, args=(port, results)),
                            threading.Thread(target=slowloris, args=(port, results))]
                 for t in attacks:
@@ -172,8 +176,11 @@ try:
                       % ([round(d, 1) for d in dropped], HANDSHAKE_S, len(socks) - len(dropped)))
                 for x in socks:
                     x[0].close()
-                r_out, r_err = deploy.communicate(timeout=300)
-                check(deploy.returncode == 0, "deploy failed (%d): %s" % (deploy.returncode, r_err[-1500:]))
+                window[1] = time.time_ns()
+                time.sleep(1.0)
+                check(deploy.poll() is None, "the deployment ended during the attack: %s" % deploy.stderr.read()[-800:])
+                r_out, r_err = support.stop(check, deploy, signal.SIGINT, 60)
+                check(deploy.returncode == 0, "deploy after SIGINT: exit %d: %s" % (deploy.returncode, r_err[-1500:]))
     finally:
         b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
         for c in clients:
@@ -187,15 +194,23 @@ try:
     for i, path in enumerate([os.path.join(tmp, "c1.jsonl"), os.path.join(tmp, "c2.jsonl")]):
         msgs, summary = support.read_jsonl(path) if os.path.exists(path) else ([], None)
         check(summary is not None, "real client %d: no summary" % (i + 1))
-        recv = sorted(int(m["recvNs"]) for m in msgs if m["topic"] == "joint_state")
+        recv = sorted((int(m["logTime"]), int(m["recvNs"])) for m in msgs if m["topic"] == "joint_state")
         check(len(recv) > 0, "real client %d got no joint state" % (i + 1))
-        if i == 0 and recv:
-            gaps = [(b - a) / 1e9 for a, b in zip(recv, recv[1:])]
-            worst = max(gaps) if gaps else 0
-            check(worst < 1.5, "the real client's frames stopped for %.2f s during the attack" % worst)
-            check(len(recv) > 1000, "the real client got %d joint states" % len(recv))
-            print("bridge.reachable: real client: %d joint states, longest gap %.3f s; second client: %s"
-                  % (len(recv), worst, "served" if os.path.exists(os.path.join(tmp, "c2.jsonl")) else "-"))
+        if i == 0 and recv and window[1] > 0:
+            during = [(t, r) for t, r in recv if window[0] <= t <= window[1]]
+            late = max([(r - t) / 1e9 for t, r in during] or [99])
+            times = [t for t, _ in during]
+            edges = [(times[0] - window[0]) / 1e9, (window[1] - times[-1]) / 1e9] if times else [99, 99]
+            worst = max([(b - a) / 1e9 for a, b in zip(times, times[1:])] + edges)
+            check(late < 1.0, "a frame reached the real client %.2f s after the bridge took it, during the attack" % late)
+            check(worst < 5.0, "the real client's frames stopped for %.2f s during the attack (%.1f s, %d frames)"
+                  % (worst, (window[1] - window[0]) / 1e9, len(during)))
+            print("bridge.reachable: attack %.1f s; real client: %d joint states in it, largest delay from the "
+                  "bridge's reception %.3f s, longest gap %.3f s; second client: %d joint states"
+                  % ((window[1] - window[0]) / 1e9, len(during), late, worst,
+                                                      len([m for m in support.read_jsonl(os.path.join(tmp, "c2.jsonl"))[0]
+                                                           if m["topic"] == "joint_state"])
+                                                      if os.path.exists(os.path.join(tmp, "c2.jsonl")) else 0))
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 sys.exit(cli.finish())

@@ -348,13 +348,11 @@ TEST(Server, ASilentClientIsPingedThenClosedAndOneThatAnswersStays) {
   ASSERT_TRUE(pumpUntil(server, h, [&] { return h.opened.size() == 2; }));
   silent.read();
   alive.read();
-  // `alive` answers every ping with a pong, for 3 idle timeouts.
+  // `alive` answers every ping with a pong, for 3 idle timeouts (and while the silent one closes).
   const Bytes mask = bytes({1, 2, 3, 4});
   ws::FrameParser p(false);
   int pings = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1200);
-  while (std::chrono::steady_clock::now() < until) {
-    server.poll(h, 5);
+  auto answer = [&] {
     const Bytes got = alive.read();
     p.feed(got.data(), got.size());
     ws::Message m;
@@ -365,6 +363,11 @@ TEST(Server, ASilentClientIsPingedThenClosedAndOneThatAnswersStays) {
         ws::encodeFrame(ws::Opcode::kPong, m.payload.data(), m.payload.size(), f, true, mask.data());
         alive.write(f);
       }
+  };
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1200);
+  while (std::chrono::steady_clock::now() < until) {
+    server.poll(h, 5);
+    answer();
   }
   EXPECT_GE(pings, 2);
   // The silent one got a ping, then a close frame (1001), and is dropped within the close timeout.
@@ -378,7 +381,10 @@ TEST(Server, ASilentClientIsPingedThenClosedAndOneThatAnswersStays) {
   EXPECT_EQ(m.opcode, ws::Opcode::kClose);
   ASSERT_GE(m.payload.size(), 2u);
   EXPECT_EQ((m.payload[0] << 8) | m.payload[1], 1001);
-  EXPECT_TRUE(pumpUntil(server, h, [&] { return silent.closedByPeer(); }, 10));
+  EXPECT_TRUE(pumpUntil(server, h, [&] {
+    answer();
+    return silent.closedByPeer();
+  }, 10));
   pump(server, h);
   EXPECT_EQ(h.closed.size(), 1u);  // only the silent one
   EXPECT_EQ(server.openClients(), 1u);

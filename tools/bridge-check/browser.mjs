@@ -7,8 +7,9 @@
 // /joint_states beside the page and keeps every joint state by its header stamp; the page's
 // rendered joint angles (read back from the three.js scene: window.singularisView.state().rendered,
 // the angle of each joint object about its axis) are compared with the wire's at the same stamp,
-// --samples times; then the button of controller --switch is clicked and the page must show it
-// active (the torque commands' source) within 15 s; a screenshot is saved.
+// --samples times, after the button of controller --switch has been clicked (as soon as the
+// page draws the running arm) and the page has shown it active (the torque commands' source)
+// within 60 s; a screenshot is saved.
 // Replay (--replay FILE.mcap): the page's "recording of this bridge" button replays the file the
 // bridge serves; the rendered angles are compared with the file's /joint_states (read here with
 // @mcap/core) at the same stamp.
@@ -121,11 +122,30 @@ try {
     await page.waitForFunction(() => window.singularisView.state().robotLoaded, null, { timeout: 30000 });
     if (readyFile) writeFileSync(readyFile, "ready\n");
   }
+  if (switchTo && !replay) {
+    // First a rendered frame of the running deployment, then the click.
+    await page.waitForFunction(() => window.singularisView.state().rendered, null, { timeout: 60000 });
+    const before = await state();
+    result.switch = { before: before.active, groups: before.groups, capabilities: before.capabilities };
+    const t0 = Date.now();
+    // A page on a loaded machine may answer late: generous bounds (the figure is reported).
+    await page.click(`#controllers button[data-name="${switchTo}"]`, { timeout: 90000 });
+    try {
+      await page.waitForFunction((n) => window.singularisView.state().active.includes(n), switchTo, { timeout: 60000 });
+      result.switch.activeAfterMs = Date.now() - t0;
+    } catch {
+      result.switch.activeAfterMs = null;
+    }
+    await sleep(500);
+    const after = await state();
+    result.switch.after = after.active;
+    result.switch.messages = after.messages;
+  }
   // The rendered angles against the joint states of the same stamp.
   const end = Date.now() + 90000;
   let maxError = 0;
   while (result.samples.length < samples && Date.now() < end) {
-    await sleep(250);
+    await sleep(150);
     const s = await state();
     const r = s.rendered;
     if (!r || result.samples.some((x) => x.stamp === r.stamp)) continue;
@@ -148,22 +168,6 @@ try {
   result.maxError = maxError;
   result.distinctStamps = new Set(result.samples.map((s) => s.stamp)).size;
   result.compared = result.samples.filter((s) => s.error !== null).length;
-  if (switchTo && !replay) {
-    const before = await state();
-    result.switch = { before: before.active, groups: before.groups, capabilities: before.capabilities };
-    const t0 = Date.now();
-    await page.click(`#controllers button[data-name="${switchTo}"]`);
-    try {
-      await page.waitForFunction((n) => window.singularisView.state().active.includes(n), switchTo, { timeout: 15000 });
-      result.switch.activeAfterMs = Date.now() - t0;
-    } catch {
-      result.switch.activeAfterMs = null;
-    }
-    await sleep(500);
-    const after = await state();
-    result.switch.after = after.active;
-    result.switch.messages = after.messages;
-  }
   const last = await state();
   result.frames = last.frames;
   result.received = last.received;

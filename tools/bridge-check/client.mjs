@@ -13,7 +13,8 @@
 // strings, typed arrays as arrays, as tools/mcap-check prints them)}; then, when the server closes the connection, one line
 // {"summary": {serverInfo, channels, received: {topic: n}, decodeErrors}}.
 //
-// Usage: node client.mjs URL OUT.jsonl [--ready FILE] [--expect A,B,...] [--no-bytes] [--no-decode]
+// Usage: node client.mjs URL OUT.jsonl [--ready FILE] [--expect A,B,...] [--skip A,B,...] [--no-bytes] [--no-decode]
+//   --skip A,B     do not subscribe to these channels (still listed in the summary's channels)
 //   --ready FILE   written once every --expect topic is advertised and the server has handled the
 //                  subscriptions (it answered a ping sent after them)
 //   --no-bytes     leave the payloads and decoded samples out of the lines (the figures need only the times)
@@ -46,11 +47,13 @@ const args = process.argv.slice(2);
 const positional = [];
 let readyFile = null;
 let expect = [];
+let skip = [];
 let withBytes = true;
 let decode = true;
 for (let i = 0; i < args.length; ++i) {
   if (args[i] === "--ready") readyFile = args[++i];
   else if (args[i] === "--expect") expect = args[++i].split(",").filter((s) => s.length > 0);
+  else if (args[i] === "--skip") skip = args[++i].split(",").filter((s) => s.length > 0);
   else if (args[i] === "--no-bytes") withBytes = false;
   else if (args[i] === "--no-decode") decode = false;
   else positional.push(args[i]);
@@ -90,7 +93,7 @@ client.on("advertise", (list) => {
     }
     channels.set(channel.id, { channel, reader });
     received[channel.topic] = 0;
-    bySubscription.set(client.subscribe(channel.id), channel.id);
+    if (!skip.includes(channel.topic)) bySubscription.set(client.subscribe(channel.id), channel.id);
   }
   const topics = new Set([...channels.values()].map((c) => c.channel.topic));
   if (!ready && readyFile && expect.every((t) => topics.has(t))) {

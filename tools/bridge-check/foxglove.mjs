@@ -90,7 +90,7 @@ client.on("status", (s) => {
   emit({ status: { level: s.level, message: s.message } });
   if (waitingAnswer && /^(switched|singularis switch)/.test(s.message)) {
     waitingAnswer = false;
-    setTimeout(publishNext, 300);
+    publishNext();
   }
 });
 client.on("time", ({ timestamp }) => {

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -64,6 +65,17 @@ json parameterJson(const Parameter& p) {
     default:
       return {{"name", p.name}, {"value", p.text}};
   }
+}
+
+// ws://HOST:PORT/?rate=N (1 to 100000 messages a second per channel): the interval, ns; 0 for
+// none (or anything else).
+std::uint64_t rateInterval(const std::string& target) {
+  const std::size_t q = target.find("rate=");
+  if (q == std::string::npos || (q > 0 && target[q - 1] != '?' && target[q - 1] != '&')) return 0;
+  char* end = nullptr;
+  const double rate = std::strtod(target.c_str() + q + 5, &end);
+  if (!(rate >= 1.0 && rate <= 100000.0)) return 0;
+  return static_cast<std::uint64_t>(1e9 / rate);
 }
 
 // The names of a switch request's "activate" / "deactivate": a string or an array of strings.
@@ -161,12 +173,18 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     s.bytes.assign(data, data + size);
   }
 
-  // Queues a message to every client subscribed to `t` (under `mutex`); true if any.
-  bool queueAll(Track& t, std::uint64_t log_time, const std::uint8_t* data, std::size_t size) {
+  // Queues a message to every client subscribed to `t` (under `mutex`); true if any. `received`:
+  // when the bridge took it (ns), for the clients that asked for a rate.
+  bool queueAll(Track& t, std::uint64_t log_time, std::uint64_t received, const std::uint8_t* data, std::size_t size) {
     bool any = false;
     for (auto& [id, c] : clients) {
       const auto sub = c->subscription_of.find(t.channel);
       if (sub == c->subscription_of.end()) continue;
+      if (c->min_interval_ns > 0) {
+        std::uint64_t& last = c->last_queued[t.channel];
+        if (received >= last && received - last < c->min_interval_ns) continue;
+        last = received;
+      }
       queueTo(*c, sub->second, t, log_time, data, size);
       any = true;
     }
@@ -181,7 +199,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
   }
 
   // /joint_states and /tf from one joint-state sample (under `mutex`, on its listener thread).
-  bool derive(const std::uint8_t* data, std::size_t size, std::uint64_t log_time) {
+  bool derive(const std::uint8_t* data, std::size_t size, std::uint64_t log_time, std::uint64_t received) {
     if (!subscribed(joint_states) && !subscribed(tf)) return false;
     int dof = 0;
     const double *q = nullptr, *qd = nullptr, *tau = nullptr;
@@ -195,8 +213,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     robot->encode(log_time, dof, q, qd, tau);
     ++joint_states->traffic.received;
     ++tf->traffic.received;
-    bool any = queueAll(*joint_states, log_time, robot->jointStates().data(), robot->jointStates().size());
-    any |= queueAll(*tf, log_time, robot->tf().data(), robot->tf().size());
+    bool any = queueAll(*joint_states, log_time, received, robot->jointStates().data(), robot->jointStates().size());
+    any |= queueAll(*tf, log_time, received, robot->tf().data(), robot->tf().size());
     return any;
   }
 
@@ -225,7 +243,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
           if (!infos[i].valid_data) continue;
           const record::RawSample& sample = data[i];
           ++t.traffic.received;
-          std::uint64_t log_time = toNs(infos[i].reception_timestamp);
+          const std::uint64_t received = toNs(infos[i].reception_timestamp);
+          std::uint64_t log_time = received;
           if (opt.log_time == record::LogTime::kSim) {
             record::SampleStamp stamp;
             if (t.stamped && record::readSampleStamp(sample.bytes.data(), sample.bytes.size(), stamp)) {
@@ -235,8 +254,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
               log_time = std::max(sim_now.load(std::memory_order_relaxed), opt.log_time_epoch);
             }
           }
-          queued |= queueAll(t, log_time, sample.bytes.data(), sample.bytes.size());
-          if (robot_source) queued |= derive(sample.bytes.data(), sample.bytes.size(), log_time);
+          queued |= queueAll(t, log_time, received, sample.bytes.data(), sample.bytes.size());
+          if (robot_source) queued |= derive(sample.bytes.data(), sample.bytes.size(), log_time, received);
         }
       }
       reader.return_loan(data, infos);
@@ -352,6 +371,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     if (opt.switcher) caps.push_back("clientPublish");
     if (!opt.parameters.empty()) caps.push_back("parameters");
     json metadata = {{"domain", std::to_string(opt.domain)}};
+    if (opt.log_time == record::LogTime::kSim) metadata["log_time_epoch_ns"] = std::to_string(opt.log_time_epoch);
     for (const auto& [k, v] : opt.metadata) metadata[k] = v;
     return {{"op", "serverInfo"},
             {"name", "singularis bridge"},
@@ -396,9 +416,12 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     std::optional<ws::HttpResponse> onHttp(const ws::HttpRequest& r) override { return m.web->answer(r); }
     void onOpen(ws::ClientId id) override {
       json channels = json::array();
+      const std::uint64_t interval = rateInterval(m.server->target(id));
       {
         std::lock_guard<std::mutex> lock(m.mutex);
-        m.clients.emplace(id, std::make_unique<Client>(m.opt.queue_depth));
+        auto c = std::make_unique<Client>(m.opt.queue_depth);
+        c->min_interval_ns = interval;
+        m.clients.emplace(id, std::move(c));
         ++m.clients_seen;
         for (const auto& [name, t] : m.tracks) channels.push_back(channelJson(*t));
       }

@@ -68,6 +68,10 @@ struct Client {
   std::map<std::uint32_t, std::uint32_t> subscription_of;  // channel -> subscription id
   std::map<std::uint32_t, std::uint32_t> channel_of;       // subscription id -> channel
   std::map<std::uint32_t, std::string> published;          // client channel id -> topic (clientPublish)
+  // ws://HOST:PORT/?rate=N: at most N messages a second per channel (by reception time), the
+  // others not queued; 0: every message.
+  std::uint64_t min_interval_ns = 0;
+  std::map<std::uint32_t, std::uint64_t> last_queued;       // channel -> reception time, ns
   Ring queue;
 };
 

@@ -33,7 +33,8 @@ struct Server::Connection {
   int fd = -1;
   std::uint32_t address = 0;  // the peer's IPv4 address (network order)
   int file_fd = -1;           // an HTTP answer's file, still being sent
-  std::string head;  // handshake request so far
+  std::string head;    // handshake request so far
+  std::string target;  // the request's target ("/", "/?rate=100")
   FrameParser parser;
   std::vector<std::uint8_t> out;
   std::size_t out_sent = 0;
@@ -238,12 +239,12 @@ void Server::readFrom(ClientId id, Connection& c, Handler& handler) {
       }
       const std::string rest = c.head.substr(end + 4);
       const std::optional<HandshakeRequest> request = parseHandshake(c.head.substr(0, end + 4));
-      if (request && request->method == "GET" && !request->upgrade_websocket) {
+      if (request && (request->method == "GET" || request->method == "HEAD") && !request->upgrade_websocket) {
         const std::optional<HttpResponse> page = handler.onHttp(HttpRequest{request->method, request->target});
         if (page) {
           c.state = Connection::State::kHttp;
           c.head.clear();
-          answerHttp(c, *page);
+          answerHttp(c, *page, request->method == "HEAD");
           c.close_after_flush = true;
           flush(c);
           return;
@@ -257,6 +258,7 @@ void Server::readFrom(ClientId id, Connection& c, Handler& handler) {
         return;
       }
       c.state = Connection::State::kOpen;
+      c.target = request ? request->target : std::string();
       flush(c);
       handler.onOpen(id);
       if (connections_.count(id) == 0) return;
@@ -342,7 +344,7 @@ void Server::flush(Connection& c) {
   }
 }
 
-void Server::answerHttp(Connection& c, const HttpResponse& r) {
+void Server::answerHttp(Connection& c, const HttpResponse& r, bool head_only) {
   static const std::map<int, const char*> kReasons{{200, "OK"}, {400, "Bad Request"}, {403, "Forbidden"},
                                                    {404, "Not Found"}, {405, "Method Not Allowed"},
                                                    {500, "Internal Server Error"}, {503, "Service Unavailable"}};
@@ -358,9 +360,10 @@ void Server::answerHttp(Connection& c, const HttpResponse& r) {
       answer.body = "cannot open the file to serve\n";
       length = answer.body.size();
     } else {
-      c.file_fd = fd;
       length = static_cast<std::uint64_t>(st.st_size);
       answer.body.clear();
+      if (head_only) ::close(fd);
+      else c.file_fd = fd;
     }
   }
   const auto reason = kReasons.find(answer.status);
@@ -371,7 +374,7 @@ void Server::answerHttp(Connection& c, const HttpResponse& r) {
   for (const auto& [name, value] : answer.headers) head += name + ": " + value + "\r\n";
   head += "\r\n";
   c.out.insert(c.out.end(), head.begin(), head.end());
-  c.out.insert(c.out.end(), answer.body.begin(), answer.body.end());
+  if (!head_only) c.out.insert(c.out.end(), answer.body.begin(), answer.body.end());
 }
 
 bool Server::room(Connection& c, std::size_t bytes) {
@@ -410,6 +413,11 @@ bool Server::sendBinary(ClientId client, const std::uint8_t* head, std::size_t h
   if (body_size > 0) c.out.insert(c.out.end(), body, body + body_size);
   flush(c);
   return true;
+}
+
+std::string Server::target(ClientId client) const {
+  auto it = connections_.find(client);
+  return it == connections_.end() ? std::string() : it->second->target;
 }
 
 std::size_t Server::pendingBytes(ClientId client) const {

@@ -13,14 +13,14 @@ const flangeMaterial = new THREE.MeshStandardMaterial({ color: 0xd04a4a });
 export class ArmView {
   constructor(container) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.renderer = new THREE.WebGLRenderer({ antialias: false });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 1.5));
     container.appendChild(this.renderer.domElement);
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x15181d);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 100);
-    this.camera.position.set(1.6, 1.1, 1.6);
-    this.camera.lookAt(0, 0.4, 0);
+    this.camera.position.set(1.1, 0.8, 1.1);
+    this.camera.lookAt(0.1, 0.1, 0);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x303040, 1.4));
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
     sun.position.set(2, 4, 3);
@@ -39,8 +39,14 @@ export class ArmView {
     this.frames = 0;
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
-    const loop = () => {
-      this.frame();
+    // At most 20 frames a second: enough to follow the arm, and a software renderer (a machine
+    // without a GPU) costs CPU.
+    let last = 0;
+    const loop = (now) => {
+      if (now - last >= 50) {
+        last = now;
+        this.frame();
+      }
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
@@ -51,6 +57,7 @@ export class ArmView {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.dirty = true;
   }
 
   setUrdf(text) {
@@ -87,6 +94,7 @@ export class ArmView {
     }
     this.robot = robot;
     this.world.add(robot);
+    this.dirty = true;
   }
 
   setJointState(stamp, names, positions) {
@@ -113,16 +121,20 @@ export class ArmView {
   }
 
   frame() {
+    // Drawn when something changed (a joint state, a resize): a software renderer costs CPU.
+    if (!this.robot && !this.dirty) return;
     if (this.robot && this.pending) {
       const { stamp, names, positions } = this.pending;
       this.pending = null;
       for (let i = 0; i < names.length; ++i) this.robot.setJointValue(names[i], positions[i]);
       this.robot.updateMatrixWorld(true);
       this.renderer.render(this.scene, this.camera);
-      this.rendered = { stamp, angles: this.sceneAngles() };
+      this.rendered = { stamp, angles: this.sceneAngles(), drawnAtMs: performance.timeOrigin + performance.now() };
       ++this.frames;
+      this.dirty = false;
       return;
     }
-    this.renderer.render(this.scene, this.camera);
+    if (this.dirty) this.renderer.render(this.scene, this.camera);
+    this.dirty = false;
   }
 }

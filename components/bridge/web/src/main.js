@@ -21,7 +21,10 @@ const plots = {
   torque: new Plot($("plot-torque"), { series: ["τ1", "τ2", "τ3", "τ4", "τ5", "τ6"] }),
   regions: new Plot($("plot-regions"), {
     series: REGION_NAMES,
-    bands: [{ lo: -1, hi: 1, color: "rgba(220, 80, 80, 0.16)" }],
+    bands: [{ lo: -1, hi: 1, color: "rgba(220, 80, 80, 0.22)" }],
+    clamp: [-4, 4],
+    min: -4,
+    max: 4,
   }),
 };
 plots.torque.legend($("legend-torque"));
@@ -49,8 +52,8 @@ function show(text) {
 
 // One decoded message, live or replayed.
 const latestSource = new Map(); // torque topic -> controller name of its newest command
-function dispatch(topic, schemaName, m) {
-  view.received[topic] = (view.received[topic] ?? 0) + 1;
+function dispatch(topic, schemaName, m, count = true) {
+  if (count) view.received[topic] = (view.received[topic] ?? 0) + 1;
   if (topic === "/robot_description") {
     arm.setUrdf(m.data);
   } else if (schemaName === "sensor_msgs/msg/JointState") {
@@ -83,6 +86,15 @@ function setActive(names) {
 
 // ---- live: the bridge's WebSocket -----------------------------------------------------------
 let client = null;
+let latestJointState = null; // {c, bytes}: the newest /joint_states, decoded at the next frame
+
+function decodeAndDispatch(c, bytes) {
+  try {
+    dispatch(c.channel.topic, c.channel.schemaName, c.decode(bytes), false);
+  } catch (err) {
+    show(`${c.channel.topic}: cannot decode: ${err.message}`);
+  }
+}
 let switchChannel = null;
 const liveChannels = new Map(); // channel id -> {channel, decode}
 const bySubscription = new Map();
@@ -133,7 +145,9 @@ function requestSwitch(name) {
 }
 
 function connect() {
-  const url = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/`;
+  // At most 60 messages a second per channel (the bridge thins the rest: ?rate=60): a page on a
+  // busy machine keeps up with a 1 kHz loop; the arm and the plots need no more.
+  const url = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/?rate=60`;
   const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
   client = new FoxgloveClient({ ws });
   switchChannel = null;
@@ -152,7 +166,8 @@ function connect() {
   client.on("status", (s) => show(s.message));
   client.on("time", ({ timestamp }) => {
     view.simTime = timestamp.toString();
-    if (view.mode === "live") $("clock").textContent = `t = ${(Number(timestamp % 1000000000000n) / 1e9).toFixed(3)} s`;
+    const epoch = BigInt(view.serverInfo?.metadata?.log_time_epoch_ns ?? "0");
+    if (view.mode === "live" && epoch > 0n) $("clock").textContent = `t = ${(Number(timestamp - epoch) / 1e9).toFixed(3)} s (simulated)`;
   });
   client.on("advertise", (list) => {
     for (const channel of list) {
@@ -169,15 +184,24 @@ function connect() {
       bySubscription.set(client.subscribe(channel.id), channel.id);
     }
   });
-  client.on("message", ({ subscriptionId, data }) => {
+  client.on("message", ({ subscriptionId, timestamp, data }) => {
     if (view.mode !== "live") return;
     const c = liveChannels.get(bySubscription.get(subscriptionId));
     if (!c) return;
-    try {
-      dispatch(c.channel.topic, c.channel.schemaName, c.decode(new Uint8Array(data.buffer, data.byteOffset, data.byteLength)));
-    } catch (err) {
-      show(`${c.channel.topic}: cannot decode: ${err.message}`);
+    // Keep up with a 1 kHz loop: the arm needs only the newest joint state of each frame (decoded
+    // when the frame is drawn), the plots one sample per 5 ms of the frames' time (their pixel
+    // resolution over a 10 s window); the rest is not decoded.
+    const bytes = new Uint8Array(data.buffer, data.byteOffset, data.byteLength);
+    view.received[c.channel.topic] = (view.received[c.channel.topic] ?? 0) + 1;
+    if (c.channel.schemaName === "sensor_msgs/msg/JointState") {
+      latestJointState = { c, bytes };
+      return;
     }
+    if (c.channel.topic !== "/robot_description") {
+      if (c.last !== undefined && timestamp >= c.last && timestamp - c.last < 5000000n) return;
+      c.last = timestamp;
+    }
+    decodeAndDispatch(c, bytes);
   });
   client.on("close", () => {
     view.connected = false;
@@ -218,14 +242,31 @@ function stepReplay() {
   lastWall = now;
   if (r.t > r.end) (r.t = r.end), (r.playing = false), ($("replay-play").textContent = "play");
   const msgs = recording.messages;
+  let joints = null;
+  const lastByTopic = r.lastByTopic ?? (r.lastByTopic = new Map());
   while (r.index < msgs.length && msgs[r.index].logTime <= r.t) {
     const m = msgs[r.index++];
+    view.received[m.topic] = (view.received[m.topic] ?? 0) + 1;
+    // As live: the newest joint state of the frame, the plots every 5 ms of log time.
+    if (m.schemaName === "sensor_msgs/msg/JointState") {
+      joints = m;
+      continue;
+    }
+    const last = lastByTopic.get(m.topic);
+    if (last !== undefined && m.logTime >= last && m.logTime - last < 5000000n) continue;
+    lastByTopic.set(m.topic, m.logTime);
     try {
-      dispatch(m.topic, m.schemaName, m.decode());
+      dispatch(m.topic, m.schemaName, m.decode(), false);
     } catch (err) {
       show(`${m.topic}: cannot decode: ${err.message}`);
     }
   }
+  if (joints)
+    try {
+      dispatch(joints.topic, joints.schemaName, joints.decode(), false);
+    } catch (err) {
+      show(`${joints.topic}: cannot decode: ${err.message}`);
+    }
   $("slider").value = String(Number(((r.t - r.start) * 1000n) / (r.end - r.start || 1n)));
   $("clock").textContent = `t = ${(Number(r.t - r.start) / 1e9).toFixed(3)} s of ${(Number(r.end - r.start) / 1e9).toFixed(3)} s`;
 }
@@ -245,6 +286,7 @@ function seek(fraction) {
     else hi = mid;
   }
   r.index = lo;
+  r.lastByTopic = new Map();
 }
 
 $("replay-file").addEventListener("change", (e) => {
@@ -276,9 +318,18 @@ $("replay-live").addEventListener("click", () => {
 });
 fetch("/recording.mcap", { method: "HEAD" }).then((r) => ($("replay-served").disabled = !r.ok)).catch(() => {});
 
-function animate() {
+let lastPlot = 0;
+function animate(now) {
+  if (latestJointState && view.mode === "live") {
+    const { c, bytes } = latestJointState;
+    latestJointState = null;
+    decodeAndDispatch(c, bytes);
+  }
   stepReplay();
-  for (const p of Object.values(plots)) p.draw();
+  if (now - lastPlot > 200) {  // plots at 5 Hz: what the eye follows, a fraction of the CPU
+    lastPlot = now;
+    for (const p of Object.values(plots)) p.draw();
+  }
   requestAnimationFrame(animate);
 }
 requestAnimationFrame(animate);

@@ -3,7 +3,10 @@
 const COLORS = ["#5fa8ff", "#ff8a5f", "#6fdc8c", "#f2d15c", "#c88bff", "#5fe0e0", "#ff6fa8", "#b0b0b0"];
 
 export class Plot {
-  constructor(canvas, { span = 10, series = [], bands = [], min = null, max = null } = {}) {
+  // clamp: [lo, hi]: values outside are drawn at the edge (a measure that is only of interest near
+  // its band).
+  constructor(canvas, { span = 10, series = [], bands = [], min = null, max = null, clamp = null } = {}) {
+    this.clamp = clamp;
     this.canvas = canvas;
     this.span = span;
     this.series = series.map((name, i) => ({ name, color: COLORS[i % COLORS.length], t: [], v: [] }));
@@ -34,6 +37,7 @@ export class Plot {
     values.forEach((v, i) => {
       const s = this.series[i];
       if (!s || v == null || !Number.isFinite(v)) return;
+      if (this.clamp) v = Math.min(this.clamp[1], Math.max(this.clamp[0], v));
       // Keep about 2000 points per window (decimate a 1 kHz stream).
       if (s.t.length > 0 && t - s.t[s.t.length - 1] < this.span / 2000) return;
       s.t.push(t);

@@ -8,7 +8,7 @@
 // client instead of growing its buffer. wake() may be called from any thread (it writes an
 // eventfd) to end a poll() early, e.g. when new data is queued for the clients.
 //
-// A plain HTTP GET (no Upgrade header) is offered to Handler::onHttp, which may answer it with a
+// A plain HTTP GET or HEAD (no Upgrade header) is offered to Handler::onHttp, which may answer it with a
 // page or a file (streamed as the socket takes it, never read whole into memory); otherwise, and
 // for any other request that is not a WebSocket upgrade, the answer is 426 or 400. An HTTP
 // connection is closed once its answer is sent.
@@ -63,7 +63,8 @@ struct HttpResponse {
 class Handler {
  public:
   virtual ~Handler() = default;
-  // A plain GET; nullopt: not served (the server answers 426 Upgrade Required).
+  // A plain GET or HEAD (HEAD: the answer's head only); nullopt: not served (the server answers
+  // 426 Upgrade Required).
   virtual std::optional<HttpResponse> onHttp(const HttpRequest&) { return std::nullopt; }
   virtual void onOpen(ClientId) {}
   virtual void onText(ClientId, const std::string&) {}
@@ -102,6 +103,8 @@ class Server {
   bool sendBinary(ClientId client, const std::uint8_t* head, std::size_t head_size, const std::uint8_t* body,
                   std::size_t body_size);
   std::size_t pendingBytes(ClientId client) const;
+  // The target of an open client's upgrade request ("/", "/?rate=100"); empty if unknown.
+  std::string target(ClientId client) const;
   // Starts the closing handshake with a client (it is dropped after its close or a timeout).
   void close(ClientId client, std::uint16_t code, const std::string& reason);
   // Closes every client and waits up to timeout_ms for the close frames to leave.
@@ -118,7 +121,7 @@ class Server {
   void flush(Connection& c);
   bool room(Connection& c, std::size_t bytes);
   void drop(ClientId id, Handler& handler);
-  void answerHttp(Connection& c, const HttpResponse& r);
+  void answerHttp(Connection& c, const HttpResponse& r, bool head_only);
   void sweep(Handler& handler);
 
   int listen_fd_ = -1;
