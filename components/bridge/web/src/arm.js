@@ -19,8 +19,8 @@ export class ArmView {
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x15181d);
     this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 100);
-    this.camera.position.set(1.1, 0.8, 1.1);
-    this.camera.lookAt(0.1, 0.1, 0);
+    this.camera.position.set(1.25, 1.0, 1.45);
+    this.camera.lookAt(0.25, 0.1, 0);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x303040, 1.4));
     const sun = new THREE.DirectionalLight(0xffffff, 1.2);
     sun.position.set(2, 4, 3);
