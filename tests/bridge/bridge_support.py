@@ -123,3 +123,37 @@ def check_against_recording(check, node, mcap_check, rec, received, summary, tab
         check(per_topic.get(t, 0) * 10 >= n_rec, "%s: the client got %d of %d messages (less than a tenth)"
               % (t, per_topic.get(t, 0), n_rec))
     return (sum(per_topic.get(t, 0) for t in loop), sum(len(v) for t in loop for v in recorded.get(t, {}).values()))
+
+
+def check_switch_in_recording(check, node, topic_mjs, rec, answer, old, new):
+    """A switch answer (`switched ... first command of cycle N ...`) took effect: in the recording
+    `rec` (read with tools/mcap-check/topic.mjs, not through the bridge) every torque command
+    before cycle N comes from `old` and every one from N on from `new`. Returns N (or None)."""
+    m = re.search(r"first command of cycle (\d+)", answer)
+    check(m is not None, "no effective cycle in the answer %r" % answer)
+    if m is None:
+        return None
+    effective = int(m.group(1))
+    r = subprocess.run([node, topic_mjs, rec, "torque"], capture_output=True, text=True, timeout=300)
+    check(r.returncode == 0, "mcap-check topic.mjs: %s" % r.stderr[-500:])
+    source = {}
+    for line in r.stdout.splitlines():
+        j = json.loads(line)
+        source[int(j["message"]["stamp"]["cycle"])] = j["message"]["source"]
+    before = {v for c, v in source.items() if c < effective}
+    after = {v for c, v in source.items() if c >= effective}
+    check(before == {old} and after == {new}, "recorded torque sources: before cycle %d %s, from it %s"
+          % (effective, before, after))
+    return effective
+
+
+def end_client(check, client, timeout=60):
+    """Waits for a Node client that ends when the bridge closes its connection; its stderr."""
+    if client is None:
+        return ""
+    try:
+        return client.communicate(timeout=timeout)[1]
+    except subprocess.TimeoutExpired:
+        client.kill()
+        check(False, "the Node client did not end when the bridge closed the connection")
+        return client.communicate()[1]

@@ -20,7 +20,6 @@ OUT_DIR/web-view-replay.png.
 """
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -128,16 +127,7 @@ try:
     answer = [m for m in sw.get("messages", []) if m.startswith("switched") and "activated dls" in m]
     check(len(answer) == 1, "no 'switched ... activated dls' in the page: %s" % sw.get("messages"))
     if answer and os.path.exists(rec):
-        effective = int(re.search(r"first command of cycle (\d+)", answer[0]).group(1))
-        r = subprocess.run([node, MCAP_TOPIC, rec, "torque"], capture_output=True, text=True, timeout=300)
-        source = {}
-        for line in r.stdout.splitlines():
-            j = json.loads(line)
-            if j.get("topic") == "torque":
-                source[int(j["message"]["stamp"]["cycle"])] = j["message"]["source"]
-        before = {v for c, v in source.items() if c < effective}
-        after = {v for c, v in source.items() if c >= effective}
-        check(before == {"paper"} and after == {"dls"}, "recorded sources: before %d %s, after %s" % (effective, before, after))
+        support.check_switch_in_recording(check, node, MCAP_TOPIC, rec, answer[0], "paper", "dls")
     check(os.path.getsize(os.path.join(out_dir, "web-view.png")) > 10000 if os.path.exists(os.path.join(out_dir, "web-view.png")) else False,
           "no screenshot")
 

@@ -94,13 +94,7 @@ def live(reliable=False):
         finally:
             # On SIGINT the bridge first sends what it has queued (up to 5 s), then closes.
             b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
-            if client is not None:
-                try:
-                    _, c_err = client.communicate(timeout=60)
-                except subprocess.TimeoutExpired:
-                    client.kill()
-                    _, c_err = client.communicate()
-                    check(False, "the Node client did not end when the bridge closed the connection")
+            c_err = support.end_client(check, client)
         check(bridge.returncode == 0, "bridge exit %s: %s" % (bridge.returncode, b_err[-1500:]))
         check(client.returncode == 0, "Node client exit %s: %s" % (client.returncode, c_err[-1500:]))
         table, last = support.summary_counts(b_out)

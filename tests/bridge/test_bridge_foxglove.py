@@ -79,13 +79,7 @@ try:
                 check(r.returncode == 0, "deploy failed (%d): %s" % (r.returncode, r.stderr[-1500:]))
     finally:
         b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
-        if client is not None:
-            try:
-                _, c_err = client.communicate(timeout=60)
-            except subprocess.TimeoutExpired:
-                client.kill()
-                _, c_err = client.communicate()
-                check(False, "the Node client did not end when the bridge closed the connection")
+        c_err = support.end_client(check, client)
     check(bridge.returncode == 0, "bridge exit %s: %s" % (bridge.returncode, b_err[-1500:]))
     check(client is not None and client.returncode == 0, "Node client: %s" % c_err[-1500:])
 
@@ -182,22 +176,10 @@ try:
     refused = [s for s in statuses if "refused" in s["message"] and s["level"] == 2 and "no_such_controller" in s["message"]]
     check(len(refused) == 1, "the switch to no_such_controller was not refused by the deployment: %s" % statuses)
     if switched:
-        import re
-        effective = int(re.search(r"first command of cycle (\d+)", switched[0]["message"]).group(1))
-        r = subprocess.run([node, MCAP_TOPIC, rec, "torque"], capture_output=True, text=True, timeout=300)
-        check(r.returncode == 0, "mcap-check: %s" % r.stderr[-500:])
-        source = {}
-        for line in r.stdout.splitlines():
-            j = json.loads(line)
-            if j.get("topic") == "torque":
-                source[int(j["message"]["stamp"]["cycle"])] = j["message"]["source"]
-        before = {v for c, v in source.items() if c < effective}
-        after = {v for c, v in source.items() if c >= effective}
-        check(before == {"paper"} and after == {"dls"},
-              "recorded torque sources: before cycle %d %s, from it %s" % (effective, before, after))
+        effective = support.check_switch_in_recording(check, node, MCAP_TOPIC, rec, switched[0]["message"], "paper", "dls")
         print("bridge.foxglove: deploy %.1f s wall for 20 s simulated; switch effective at cycle %d; %d time messages; "
               "/tf vs URDF %.2g m; flange vs model %.2g m"
-              % (deploy_wall, effective, len(times), worst_p, max(e for e, _ in flange_err) if flange_err else -1))
+              % (deploy_wall, effective if effective is not None else -1, len(times), worst_p, max(e for e, _ in flange_err) if flange_err else -1))
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 sys.exit(cli.finish())
