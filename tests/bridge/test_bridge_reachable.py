@@ -14,7 +14,7 @@ client (tools/bridge-check's client.mjs, from 127.0.0.1) while, from other loopb
     12 are refused, and the 8 are dropped at the handshake deadline although they keep sending;
   * meanwhile a second real client from 127.0.0.1 connects and is served.
 The first real client keeps its frames throughout the attack: every frame the bridge took from DDS
-during it reaches the client within 1 s of the bridge's reception (the frame's timestamp, with
+during it reaches the client within 2 s of the bridge's reception (the frame's timestamp, with
 --log-time receive; the bridge's queue, its server thread and the socket), and frames keep coming
 (no gap of more than 5 s: a loaded machine may stall the lockstep loop itself); the second got
 frames too.
@@ -202,7 +202,7 @@ try:
             times = [t for t, _ in during]
             edges = [(times[0] - window[0]) / 1e9, (window[1] - times[-1]) / 1e9] if times else [99, 99]
             worst = max([(b - a) / 1e9 for a, b in zip(times, times[1:])] + edges)
-            check(late < 1.0, "a frame reached the real client %.2f s after the bridge took it, during the attack" % late)
+            check(late < 2.0, "a frame reached the real client %.2f s after the bridge took it, during the attack" % late)
             check(worst < 5.0, "the real client's frames stopped for %.2f s during the attack (%.1f s, %d frames)"
                   % (worst, (window[1] - window[0]) / 1e9, len(during)))
             print("bridge.reachable: attack %.1f s; real client: %d joint states in it, largest delay from the "

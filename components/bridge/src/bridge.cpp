@@ -273,7 +273,13 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
             {"schemaName", t.dds_type}, {"schema", t.idl},  {"schemaEncoding", t.schema_encoding}};
   }
 
+  // What a new client is sent (server thread): serverInfo and the advertisement of every channel,
+  // made once and again only when a channel is added, so that a connection (an idle client's or
+  // an attacker's) costs a copy, not a JSON encoding of every schema.
+  std::string hello_info, hello_channels;
+
   void advertise(const Track& t) {
+    hello_channels.clear();
     if (!server) return;
     const std::string msg = json{{"op", "advertise"}, {"channels", json::array({channelJson(t)})}}.dump();
     std::vector<ws::ClientId> ids;
@@ -415,7 +421,6 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     explicit Handler(Impl& impl) : m(impl) {}
     std::optional<ws::HttpResponse> onHttp(const ws::HttpRequest& r) override { return m.web->answer(r); }
     void onOpen(ws::ClientId id) override {
-      json channels = json::array();
       const std::uint64_t interval = rateInterval(m.server->target(id));
       {
         std::lock_guard<std::mutex> lock(m.mutex);
@@ -423,10 +428,15 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
         c->min_interval_ns = interval;
         m.clients.emplace(id, std::move(c));
         ++m.clients_seen;
-        for (const auto& [name, t] : m.tracks) channels.push_back(channelJson(*t));
+        if (m.hello_channels.empty()) {
+          json channels = json::array();
+          for (const auto& [name, t] : m.tracks) channels.push_back(channelJson(*t));
+          m.hello_channels = json{{"op", "advertise"}, {"channels", channels}}.dump();
+        }
       }
-      m.server->sendText(id, m.serverInfo().dump());
-      m.server->sendText(id, json{{"op", "advertise"}, {"channels", channels}}.dump());
+      if (m.hello_info.empty()) m.hello_info = m.serverInfo().dump();
+      m.server->sendText(id, m.hello_info);
+      m.server->sendText(id, m.hello_channels);
       if (m.opt.log_time == record::LogTime::kSim && m.sim_now.load() > 0) m.sendTime(id, m.sim_now.load());
     }
     void onClose(ws::ClientId id) override {
