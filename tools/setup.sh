@@ -12,7 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev
   liborocos-kdl-dev
-  libxml2-dev libzstd-dev liblz4-dev libssl-dev openssl
+  libxml2-dev libzstd-dev liblz4-dev zlib1g-dev libssl-dev openssl
   python3 python3-numpy python3-matplotlib
 )
 

@@ -1,5 +1,5 @@
 // CRC-32 (IEEE 802.3, reflected polynomial 0xEDB88320, init and final xor 0xFFFFFFFF), the
-// checksum MCAP uses for chunks, the data section and the summary. Same values as zlib's crc32.
+// checksum MCAP uses for chunks, the data section and the summary: zlib's crc32 (src/crc32.cpp).
 #pragma once
 
 #include <cstddef>
