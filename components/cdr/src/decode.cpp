@@ -129,16 +129,14 @@ class Walker {
 }  // namespace
 
 nlohmann::ordered_json Schema::decode(const std::string& type, const std::uint8_t* data, std::size_t size) const {
-  auto it = impl_->types.find(withoutRoot(type));
-  if (it == impl_->types.end() || it->second->kind != TypeNode::Kind::kStruct)
-    throw SchemaError("no struct '" + type + "' in the schema");
+  const TypeNode& t = structNode(*impl_, type);
   if (size < 4) throw DecodeError("sample of " + std::to_string(size) + " bytes: no encapsulation header");
   if (data[0] != 0 || data[1] > 1)
     throw DecodeError("encapsulation " + std::to_string(data[0]) + "." + std::to_string(data[1]) +
                       ": only plain CDR (XCDR1, big or little endian) is decoded");
   Walker w(data + 4, size - 4, data[1] == 1);
   std::string path = type.substr(type.rfind(':') == std::string::npos ? 0 : type.rfind(':') + 1);
-  return w.value(*it->second, path);
+  return w.value(t, path);
 }
 
 }  // namespace singularis::cdr

@@ -1,7 +1,9 @@
 // Parsing omgidl text into Schema::Impl (see omgidl.hpp for what is accepted).
 #include "nodes.hpp"
 
+#include <algorithm>
 #include <cctype>
+#include <cstdint>
 
 namespace singularis::cdr {
 
@@ -22,8 +24,9 @@ const std::map<std::string, Prim>& primitiveNames() {
 // A recursive-descent parser that fills a SchemaData.
 class Parser {
  public:
-  Parser(SchemaData& out, const std::string& idl)
-      : nodes(out.nodes), types(out.types), consts(out.consts), prims(out.prims), tok(tokenize(idl)) {}
+  Parser(SchemaData& out, const std::string& idl, const Limits& limits)
+      : nodes(out.nodes), types(out.types), consts(out.consts), prims(out.prims), limits_(limits),
+        tok(tokenize(idl, limits.max_tokens)) {}
   void run() {
     while (pos < tok.size()) definition();
   }
@@ -33,8 +36,10 @@ class Parser {
   std::map<std::string, const TypeNode*>& types;
   std::map<std::string, std::int64_t>& consts;
   std::map<Prim, const TypeNode*>& prims;
+  const Limits limits_;
 
   std::vector<Token> tok;
+  int depth_ = 0;  // modules and sequences open around the current position
   std::size_t pos = 0;
   std::vector<std::string> scope;
 
@@ -139,15 +144,40 @@ class Parser {
       }
   }
 
-  // Integer expressions: literals, consts, + - * / % << >> ( ) and unary -.
+  // Nesting (modules, sequences, parenthesised expressions) deeper than the limit is refused
+  // before the recursion that parses it goes on.
+  struct Nest {
+    Parser& p;
+    explicit Nest(Parser& parser) : p(parser) {
+      if (++p.depth_ > p.limits_.max_depth)
+        p.fail("nested deeper than " + std::to_string(p.limits_.max_depth) + " levels");
+    }
+    ~Nest() { --p.depth_; }
+  };
+  std::int64_t checked(bool overflow, std::int64_t v) {
+    if (overflow) fail("the value of the expression does not fit in 64 bits");
+    return v;
+  }
+
+  // Integer expressions: literals, consts, + - * / % << >> ( ) and unary -, checked for overflow.
   std::int64_t primary() {
     if (accept("(")) {
+      const Nest nest(*this);
       const std::int64_t v = expression();
       expect(")");
       return v;
     }
-    if (accept("-")) return -primary();
-    if (accept("+")) return primary();
+    if (accept("-")) {
+      const Nest nest(*this);
+      const std::int64_t v = primary();
+      std::int64_t r = 0;
+      const bool overflow = __builtin_sub_overflow(std::int64_t{0}, v, &r);
+      return checked(overflow, r);
+    }
+    if (accept("+")) {
+      const Nest nest(*this);
+      return primary();
+    }
     if (pos < tok.size() && tok[pos].number) {
       const std::string t = tok[pos++].text;
       try {
@@ -175,11 +205,16 @@ class Parser {
   std::int64_t term() {
     std::int64_t v = primary();
     for (;;) {
-      if (accept("*")) v *= primary();
-      else if (accept("/") || accept("%")) {
+      if (accept("*")) {
+        const std::int64_t f = primary();
+        std::int64_t r = 0;
+        const bool overflow = __builtin_mul_overflow(v, f, &r);
+        v = checked(overflow, r);
+      } else if (accept("/") || accept("%")) {
         const bool mod = tok[pos - 1].text == "%";
         const std::int64_t d = primary();
         if (d == 0) fail("division by zero");
+        if (d == -1 && v == INT64_MIN) fail("the value of the expression does not fit in 64 bits");
         v = mod ? v % d : v / d;
       } else return v;
     }
@@ -187,24 +222,51 @@ class Parser {
   std::int64_t expression() {
     std::int64_t v = term();
     for (;;) {
-      if (accept("+")) v += term();
-      else if (accept("-")) v -= term();
-      else if (at("<") && pos + 1 < tok.size() && tok[pos + 1].text == "<") { pos += 2; v <<= term(); }
-      else if (at(">") && pos + 1 < tok.size() && tok[pos + 1].text == ">") { pos += 2; v >>= term(); }
-      else return v;
+      if (accept("+")) {
+        const std::int64_t t = term();
+        std::int64_t r = 0;
+        const bool overflow = __builtin_add_overflow(v, t, &r);
+        v = checked(overflow, r);
+      } else if (accept("-")) {
+        const std::int64_t t = term();
+        std::int64_t r = 0;
+        const bool overflow = __builtin_sub_overflow(v, t, &r);
+        v = checked(overflow, r);
+      } else if (at("<") && pos + 1 < tok.size() && tok[pos + 1].text == "<") {
+        pos += 2;
+        const std::int64_t n = term();
+        if (n < 0 || n > 62 || v < 0 || (v >> (62 - n)) != 0) fail("the value of the expression does not fit in 64 bits");
+        v <<= n;
+      } else if (at(">") && pos + 1 < tok.size() && tok[pos + 1].text == ">") {
+        pos += 2;
+        const std::int64_t n = term();
+        if (n < 0 || n > 63) fail("shift by " + std::to_string(n) + " bits");
+        v >>= n;
+      } else return v;
     }
+  }
+
+  // A bound (of a string or sequence): a positive integer expression.
+  std::int64_t bound() {
+    const std::int64_t b = expression();
+    if (b <= 0) fail("a bound must be positive");
+    return b;
   }
 
   // A type specification (no array dimensions).
   const TypeNode* typeSpec() {
     if (accept("sequence")) {
+      const Nest nest(*this);
       expect("<");
       const TypeNode* element = typeSpec();
-      if (accept(",")) expression();
+      std::int64_t b = 0;
+      if (accept(",")) b = bound();
       expect(">");
       auto n = std::make_unique<TypeNode>();
       n->kind = TypeNode::Kind::kSequence;
       n->element = element;
+      n->bound = b;
+      n->depth = element->depth;
       return node(std::move(n));
     }
     std::string name = identifier();
@@ -215,8 +277,11 @@ class Parser {
     auto p = primitiveNames().find(name);
     if (p != primitiveNames().end()) {
       if (p->second == Prim::kString && accept("<")) {
-        expression();
+        auto n = std::make_unique<TypeNode>();
+        n->prim = Prim::kString;
+        n->bound = bound();
         expect(">");
+        return node(std::move(n));
       }
       return primitive(p->second);
     }
@@ -231,9 +296,12 @@ class Parser {
 
   const TypeNode* withDims(const TypeNode* t) {
     std::vector<std::int64_t> dims;
+    std::int64_t elements = 1;
     while (accept("[")) {
       const std::int64_t d = expression();
       if (d <= 0) fail("array dimension must be positive");
+      if (__builtin_mul_overflow(elements, d, &elements) || elements > limits_.max_array_elements)
+        fail("an array of more than " + std::to_string(limits_.max_array_elements) + " elements");
       dims.push_back(d);
       expect("]");
     }
@@ -242,12 +310,14 @@ class Parser {
     n->kind = TypeNode::Kind::kArray;
     n->element = t;
     n->dims = dims;
+    n->depth = t->depth;
     return node(std::move(n));
   }
 
   void definition() {
     const std::vector<std::string> notes = annotations();
     if (accept("module")) {
+      const Nest nest(*this);
       scope.push_back(identifier());
       expect("{");
       while (!accept("}")) {
@@ -279,6 +349,7 @@ class Parser {
       n->kind = TypeNode::Kind::kStruct;
       n->name = scoped(name);
       TypeNode* s = n.get();
+      s->depth = 1;
       if (accept(":")) fail("struct inheritance is not supported");
       expect("{");
       while (!accept("}")) {
@@ -291,9 +362,16 @@ class Parser {
           m.name = identifier();
           m.type = withDims(t);
           s->members.push_back(m);
+          s->depth = std::max(s->depth, m.type->depth + 1);
         } while (accept(","));
         expect(";");
       }
+      if (s->members.empty()) {
+        --pos;
+        fail("struct '" + name + "' has no members");
+      }
+      if (s->depth > limits_.max_depth)
+        fail("struct '" + name + "' nests structs deeper than " + std::to_string(limits_.max_depth) + " levels");
       expect(";");
       types[s->name] = node(std::move(n));
       return;
@@ -333,7 +411,12 @@ class Parser {
 
 }  // namespace
 
-Schema::Schema(const std::string& idl) : impl_(std::make_unique<Impl>()) { Parser(*impl_, idl).run(); }
+Schema::Schema(const std::string& idl, const Limits& limits) : impl_(std::make_unique<Impl>()) {
+  if (idl.size() > limits.max_text)
+    throw SchemaError("the IDL text is " + std::to_string(idl.size()) + " bytes, more than the " +
+                      std::to_string(limits.max_text) + " accepted");
+  Parser(*impl_, idl, limits).run();
+}
 Schema::~Schema() = default;
 Schema::Schema(Schema&&) noexcept = default;
 Schema& Schema::operator=(Schema&&) noexcept = default;
@@ -341,6 +424,19 @@ Schema& Schema::operator=(Schema&&) noexcept = default;
 bool Schema::hasStruct(const std::string& name) const {
   auto it = impl_->types.find(withoutRoot(name));
   return it != impl_->types.end() && it->second->kind == TypeNode::Kind::kStruct;
+}
+
+const TypeNode& structNode(const SchemaData& s, const std::string& type) {
+  auto it = s.types.find(withoutRoot(type));
+  if (it == s.types.end() || it->second->kind != TypeNode::Kind::kStruct)
+    throw SchemaError("no struct '" + type + "' in the schema");
+  return *it->second;
+}
+
+std::vector<std::string> Schema::memberNames(const std::string& type) const {
+  std::vector<std::string> out;
+  for (const Member& m : structNode(*impl_, type).members) out.push_back(m.name);
+  return out;
 }
 
 std::int64_t Schema::constant(const std::string& name) const {

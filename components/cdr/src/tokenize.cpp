@@ -6,7 +6,7 @@
 
 namespace singularis::cdr {
 
-std::vector<Token> tokenize(const std::string& s) {
+std::vector<Token> tokenize(const std::string& s, std::size_t max_tokens) {
   std::vector<Token> out;
   int line = 1;
   std::size_t i = 0;
@@ -65,6 +65,8 @@ std::vector<Token> tokenize(const std::string& s) {
       t.text = std::string(1, c);
       ++i;
     }
+    if (out.size() >= max_tokens)
+      throw SchemaError("line " + std::to_string(line) + ": more than " + std::to_string(max_tokens) + " tokens");
     out.push_back(t);
   }
   return out;
