@@ -1,7 +1,7 @@
 # The framework's own topic types.
 #
 # Common (CycleStamp and the shared constants), ComponentStatus, ControllerSwitch (switch and load
-# requests and replies) and ProcessState, compiled by fastddsgen at build time (never committed)
+# requests and replies), ProcessState and TypeDescription (the types a deployment advertises), compiled by fastddsgen at build time (never committed)
 # by singularis_add_idl_types (SingularisIdl.cmake, the function a plugin uses for its own types)
 # into the shared library singularis_idl (singularis::idl), included as
 # <singularis/msg/ComponentStatus.h> and so on. The IDL text of every file is embedded too
@@ -9,7 +9,7 @@
 # a plugin's IDL can #include "Common.idl" (SINGULARIS_IDL_DIR, set by the top-level CMakeLists).
 # The robot application's types are the robot plugin's (components/robot/idl).
 singularis_add_idl_types(singularis_idl
-  FILES Common.idl ComponentStatus.idl ControllerSwitch.idl ProcessState.idl
+  FILES Common.idl ComponentStatus.idl ControllerSwitch.idl ProcessState.idl TypeDescription.idl
   HEADER_PREFIX singularis/msg
   EMBED_FUNCTION singularis::msg::detail::frameworkIdlFiles)
 target_sources(singularis_idl PRIVATE src/idl_text.cpp)

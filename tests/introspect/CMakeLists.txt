@@ -1,7 +1,7 @@
 # Introspection (singularis describe, topic list|echo|hz): the omgidl CDR decoder against the
 # fastddsgen-generated types and @foxglove/omgidl-serialization; the verbs end to end against
 # running deployments (DDS domains 133..137 only); README's generated component tables.
-add_executable(test_omgidl test_omgidl.cpp)
+add_executable(test_omgidl test_omgidl.cpp test_cdr_encode.cpp)
 target_link_libraries(test_omgidl PRIVATE singularis::cdr singularis::framework singularis::robot_msgs GTest::gtest_main)
 gtest_discover_tests(test_omgidl DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
 
@@ -29,3 +29,22 @@ endforeach()
 add_test(NAME introspect.cdr_includes_no_dds
          COMMAND bash -c "n=$(grep -rlE '#include [<\"](fastdds|fastrtps|fastcdr)/' '${PROJECT_SOURCE_DIR}/components/cdr' | wc -l); echo \"$n files of components/cdr include a Fast DDS header\"; test \"$n\" -eq 0 && test -n \"$(ls '${PROJECT_SOURCE_DIR}/components/cdr/src')\"")
 set_tests_properties(introspect.cdr_includes_no_dds PROPERTIES TIMEOUT 30)
+
+# Tools that see every topic on their own (types on the wire, docs/introspection.md): record --all,
+# topic echo and topic info without a plugin, a type that cannot be learned recorded raw, the lost
+# count of a recorder that started late, topic pub read by a plain Fast DDS reader. DDS domains
+# 152, 153, 155, 156.
+add_executable(plain_torque_reader plain_torque_reader.cpp)
+target_link_libraries(plain_torque_reader PRIVATE singularis::robot_msgs singularis::idl fastrtps)
+set(_domain 152)
+foreach(_mode learn raw late pub)
+  add_test(NAME introspect.wire_${_mode}
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_wire_types.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE_DIR:singularis_test_probe> $<TARGET_FILE:foreign_commander>
+                   $<TARGET_FILE:plain_torque_reader> ${_mode} ${_domain})
+  set_tests_properties(introspect.wire_${_mode} PROPERTIES TIMEOUT 180)
+  math(EXPR _domain "${_domain} + 1")
+  if(_domain EQUAL 154)
+    set(_domain 155)
+  endif()
+endforeach()

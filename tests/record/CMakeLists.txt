@@ -22,3 +22,9 @@ foreach(_mode robot simtime info badinput)
   set_tests_properties(foxglove.${_mode} PROPERTIES TIMEOUT 300)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+
+# Types on the wire (singularis/types): a TypeAdvertiser's descriptions learned by a TypeCatalog,
+# and the descriptions it refuses. DDS domain 151.
+add_executable(test_type_catalog test_type_catalog.cpp)
+target_link_libraries(test_type_catalog PRIVATE singularis::record singularis::robot_msgs GTest::gtest_main)
+gtest_discover_tests(test_type_catalog DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)

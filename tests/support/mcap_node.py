@@ -8,13 +8,15 @@ import shutil
 import subprocess
 
 
-def recorder_table(stdout):
-    """The recorder's per-topic table (record, deploy --record): {topic: (messages, lost)}."""
+def recorder_table(stdout, late=False):
+    """The recorder's per-topic table (record, deploy --record: topic, type, messages, MB, lost,
+    late, writers): {topic: (messages, lost)}, or with late=True {topic: (messages, lost, late)}."""
     out = {}
     for line in stdout.splitlines():
-        m = re.match(r"^(\S+)\s+(singularis::msg::\S+)\s+(\d+)\s+([\d.]+)\s+(\d+)\s+(\d+)$", line.strip())
+        m = re.match(r"^(\S+)\s+(\S+::\S+)\s+(\d+)\s+([\d.]+)\s+(\d+)\s+(\d+)\s+(\d+)$", line.strip())
         if m:
-            out[m.group(1)] = (int(m.group(3)), int(m.group(5)))
+            row = (int(m.group(3)), int(m.group(5)))
+            out[m.group(1)] = row + (int(m.group(6)),) if late else row
     return out
 
 

@@ -5,10 +5,15 @@
 // With --deployment, a recorder of a realtime deployment whose processes ask for a real-time
 // priority runs one priority below the lowest of them (framework::observerScheduling).
 //
-// It records the topics whose types it can describe: the framework's own types, those of the
-// deployment's <plugin> libraries (--deployment) and those of every --plugin LIB (repeatable: a
-// name found on SINGULARIS_PLUGIN_PATH and beside the framework library, or a path to the .so).
+// It records every topic (or those of --topics), each with its type as an omgidl schema: the
+// framework's own types, those of the deployment's <plugin> libraries (--deployment), those of
+// every --plugin LIB (repeatable: a name found on SINGULARIS_PLUGIN_PATH and beside the framework
+// library, or a path to the .so), and, with no flag, the types the deployments advertise on
+// singularis/types (record::TypeCatalog). A topic whose type cannot be learned is recorded raw
+// (a schemaless channel) with a warning, and the exit status is 1. An existing output file is
+// refused unless --overwrite.
 #include "args.hpp"
+#include "output_path.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
@@ -81,8 +86,11 @@ int runRecordCommand(int argc, char** argv) {
   }
 
   record::RecorderOptions o;
+  if (!args.has("output")) throw UsageError("expected -o FILE (the MCAP file to write)");
   o.output = args.get("output");
-  if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
+  checkOutputPath("-o", o.output, args.has("overwrite"));
+  const std::optional<int> domain = domainOption(args);
+  if (domain) o.domain = *domain;
   if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("compression")) {
@@ -110,14 +118,14 @@ int runRecordCommand(int argc, char** argv) {
   if (args.has("deployment")) {
     // Subscribe to the deployment's topics before it starts, and describe it in the file.
     const DeploymentTopics dt = deploymentTopics(
-        args.get("deployment"), args.has("domain") ? std::optional<int>(o.domain) : std::nullopt, registry);
+        args.get("deployment"), domain, registry);
     o.known = dt.topics;
     o.metadata.push_back(dt.metadata);
     if (o.log_time == record::LogTime::kSim && dt.metadata.metadata.at("time_mode") != "lockstep")
       throw UsageError("--log-time sim: deployment '" + dt.deployment.name + "' runs in realtime mode, where a "
                        "sample's stamp is wall-clock time; record it with --log-time receive");
     addRobotChannels(o, dt.urdf, dt.joint_state_topic);
-    if (!args.has("domain")) o.domain = dt.domain;
+    o.domain = dt.domain;
     o.participant_properties = toolSecurity(args, "recorder", &dt.deployment);
     // A realtime deployment's samples are taken from its writers' data-sharing pools: a recorder
     // preempted by normal-priority work loses them. Before the recorder's DDS entities exist (its
@@ -160,6 +168,17 @@ int runRecordCommand(int argc, char** argv) {
   }
   std::cout << record::formatCounts(counts) << o.output << ": " << messages << " messages, " << lost << " lost\n";
   for (const std::string& p : recorder.problems()) std::cout << "  " << p << "\n";
+  if (const std::string late = record::formatLate(counts); !late.empty())
+    std::cerr << "singularis record: warning: " << late << "\n";
+  const std::vector<std::string> raw = recorder.rawTopics();
+  if (!raw.empty()) {
+    std::string list;
+    for (const std::string& t : raw) list += (list.empty() ? "" : ", ") + t;
+    std::cerr << "singularis record: " << raw.size() << " topic" << (raw.size() == 1 ? "" : "s")
+              << " recorded without a schema (type not learned): " << list
+              << "; give the plugin that defines the type (--plugin LIB) to record it decodable\n";
+    return 1;
+  }
   return 0;
 }
 

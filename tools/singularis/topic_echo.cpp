@@ -8,13 +8,15 @@
 // subscribe with a raw reader (record::RawType; record::rawReaderQos best effort: volatile,
 // data-sharing off, never making the deployment's writers wait, even a lockstep loop's).
 // echo decodes each sample from its type's omgidl text (singularis::cdr, no generated code: the
-// types of the framework, of the --plugin libraries and of the deployment's plugins) and prints
-// it as one JSON line, K samples (default: until Ctrl-C). hz takes the reception timestamps of
+// types of the framework, of the --plugin libraries and of the deployment's plugins, and, with no
+// flag, the type the writer's deployment describes on singularis/types: record::TypeCatalog) and
+// prints it as one JSON line, K samples (default: until Ctrl-C). hz takes the reception timestamps of
 // the samples for --duration S (default: until Ctrl-C) and prints the rate and the inter-arrival
 // period's mean, min, max and standard deviation over the last --window N periods (default
 // 10000), as ros2 topic hz does, and the same from the writers' source timestamps; --times FILE
 // writes every sample's reception and source timestamps (ns, CLOCK_REALTIME).
 #include "args.hpp"
+#include "output_path.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
 #include "plugins.hpp"
@@ -26,6 +28,7 @@
 #include "singularis/framework/registry.hpp"
 #include "singularis/record/raw_reader.hpp"
 #include "singularis/record/raw_type.hpp"
+#include "singularis/record/type_catalog.hpp"
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -66,8 +69,7 @@ class RawTopicReader {
       throw UsageError(std::string("expected one topic: singularis topic ") + verb + " TOPIC [options]");
     topic_ = args.positional().front();
     if (args.has("deployment") && args.has("plugin")) throw UsageError("give --deployment or --plugin, not both");
-    std::optional<int> domain;
-    if (args.has("domain")) domain = parseDomain(args.get("domain"));
+    const std::optional<int> domain = domainOption(args);
     loadPlugins(registry_, args.getAll("plugin"));
     std::vector<std::pair<std::string, std::string>> security;
     if (args.has("deployment")) {
@@ -84,6 +86,13 @@ class RawTopicReader {
       if (!(wait_ >= 0.0) || wait_ > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
     }
     discovery_ = std::make_unique<TopicDiscovery>(domain_, security);
+    std::vector<framework::TopicType> known;
+    for (const framework::TopicType* t : registry_.topicTypes()) known.push_back(*t);
+    record::TypeCatalogOptions co;
+    co.who = std::string("singularis topic ") + verb;
+    catalog_ = std::make_unique<record::TypeCatalog>(known, co);
+    catalog_->learnFrom(discovery_->participant());
+    started_ = std::chrono::steady_clock::now();
   }
 
   // Waits for a writer of the topic; false (and says so) if none appeared within --wait.
@@ -100,12 +109,15 @@ class RawTopicReader {
     return false;
   }
 
-  // The type in the catalog (nullptr if it is not there).
-  const framework::TopicType* type() const {
-    for (const framework::TopicType* t : registry_.topicTypes())
-      if (t->dds_name == dds_type_) return t;
-    return nullptr;
+  // The type: the catalog's, or learned on the wire (nullptr if it is not known).
+  const framework::TopicType* type() const { return catalog_->find(dds_type_); }
+  // The type, waiting for its description until --wait has passed since the start (nullptr if it
+  // did not come).
+  const framework::TopicType* waitForType() const {
+    const double left = wait_ - std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return catalog_->waitFor(dds_type_, std::max(left, 0.5));
   }
+  std::string unknownReason() const { return catalog_->unknownReason(dds_type_); }
   const std::string& ddsType() const { return dds_type_; }
   const std::string& topic() const { return topic_; }
 
@@ -113,11 +125,11 @@ class RawTopicReader {
   void subscribe(std::uint32_t fallback_bound) {
     framework::DdsParticipant& p = discovery_->participant();
     const framework::TopicType* t = type();
-    fdds::TypeSupport support(new record::RawType(dds_type_, t != nullptr ? t->max_serialized_size : fallback_bound));
-    if (support.register_type(p.get()) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("Fast DDS could not register type '" + dds_type_ + "'");
-    fdds::Topic* topic = p.get()->create_topic(topic_, dds_type_, fdds::TOPIC_QOS_DEFAULT);
-    if (topic == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + topic_ + "'");
+    framework::TopicType raw;
+    raw.dds_name = dds_type_;
+    raw.max_serialized_size = t != nullptr ? t->max_serialized_size : fallback_bound;
+    // (rawTopic: the type topic itself is the catalog's already.)
+    fdds::TopicDescription* topic = record::rawTopic(*p.get(), topic_, raw);
     fdds::Subscriber* sub = p.subscriber();
     // Best effort whatever the writers are: a live tool never makes the deployment's writers wait
     // (a reliable reader would pace a lockstep loop); a sample it misses is simply not printed.
@@ -149,6 +161,7 @@ class RawTopicReader {
 
   ~RawTopicReader() {
     if (reader_ != nullptr) waitset_.detach_condition(reader_->get_statuscondition());
+    catalog_->stop();  // before the participant goes
   }
 
  private:
@@ -158,6 +171,8 @@ class RawTopicReader {
   double wait_ = 5.0;
   framework::ComponentRegistry registry_;
   std::unique_ptr<TopicDiscovery> discovery_;
+  std::unique_ptr<record::TypeCatalog> catalog_;
+  std::chrono::steady_clock::time_point started_;
   fdds::DataReader* reader_ = nullptr;
   fdds::WaitSet waitset_;
 };
@@ -175,11 +190,10 @@ int runTopicEcho(int argc, char** argv) {
   installStopSignals();
   RawTopicReader r(args, "echo");
   if (!r.waitForWriter()) return 1;
-  const framework::TopicType* type = r.type();
+  const framework::TopicType* type = r.waitForType();
   if (type == nullptr || type->idl.empty()) {
-    std::cerr << "singularis topic echo: topic '" << r.topic() << "' has type '" << r.ddsType()
-              << "', which is not in the type catalog (the framework's types and those of --plugin LIB or "
-                 "--deployment FILE.xml): it cannot be decoded\n";
+    std::cerr << "singularis topic echo: topic '" << r.topic() << "' cannot be decoded: " << r.unknownReason()
+              << " (give --plugin LIB or --deployment FILE.xml)\n";
     return 1;
   }
   const cdr::Schema schema(type->idl);
@@ -219,6 +233,7 @@ int runTopicHz(int argc, char** argv) {
     duration = parseNumber(args.get("duration"), "duration");
     if (!(duration > 0.0) || duration > 86400.0) throw UsageError("--duration: expected seconds in (0, 86400]");
   }
+  if (args.has("times")) checkOutputPath("--times", args.get("times"), args.has("overwrite"));
   installStopSignals();
   RawTopicReader r(args, "hz");
   if (!r.waitForWriter()) return 1;

@@ -1,4 +1,5 @@
 #include "singularis/bridge/bridge.hpp"
+#include "singularis/record/type_catalog.hpp"
 
 #include "client_queue.hpp"
 
@@ -51,7 +52,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     std::uint32_t channel = 0;
     std::string topic, dds_type, idl;
     bool reliable = false;  // the reader's reliability
-    fdds::Topic* dds_topic = nullptr;
+    fdds::TopicDescription* dds_topic = nullptr;
     fdds::DataReader* reader = nullptr;
     TopicTraffic traffic;  // guarded by owner->mutex
     void on_data_available(fdds::DataReader* r) override { owner->take(*this, *r); }
@@ -76,6 +77,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
 
   std::mutex discovered_mutex;
   std::vector<record::KnownTopic> discovered;
+  // The types: opt.types and those the deployments describe on singularis/types (learned).
+  std::unique_ptr<record::TypeCatalog> catalog;
 
   explicit Impl(BridgeOptions o) : opt(std::move(o)), log(opt.log ? *opt.log : std::cerr) {}
 
@@ -143,10 +146,17 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
                                       "samples are not served");
       return;
     }
-    const framework::TopicType* type = record::findTopicType(opt.types, k.dds_type);
-    if (type == nullptr) {
-      problem(k.name, record::notInCatalog(k.dds_type, "bridge"));
-      return;
+    const framework::TopicType* type = nullptr;
+    switch (catalog->lookup(k.dds_type, type)) {
+      case record::TypeCatalog::Lookup::kKnown: break;
+      case record::TypeCatalog::Lookup::kWaiting: {  // its description may still come: later
+        std::lock_guard<std::mutex> lock(discovered_mutex);
+        discovered.push_back(k);
+        return;
+      }
+      case record::TypeCatalog::Lookup::kUnknown:
+        problem(k.name, catalog->unknownReason(k.dds_type) + ": it is not served");
+        return;
     }
     record::registerRawType(*participant, *type, registered_types);
     auto t = std::make_unique<Track>();
@@ -157,8 +167,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     t->reliable = opt.reliable && k.reliable;
     t->traffic.topic = k.name;
     t->traffic.dds_type = k.dds_type;
-    t->dds_topic = participant->create_topic(k.name, k.dds_type, fdds::TOPIC_QOS_DEFAULT);
-    if (t->dds_topic == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + k.name + "'");
+    t->dds_topic = record::rawTopic(*participant, k.name, *type);  // (the type topic is the catalog's already)
     Track* raw = t.get();
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -333,6 +342,11 @@ Bridge::Bridge(BridgeOptions options) : impl_(std::make_unique<Impl>(std::move(o
   m.dds = std::make_unique<framework::DdsParticipant>(m.opt.domain, po);
   m.participant = m.dds->get();
   m.subscriber = m.dds->subscriber();
+  record::TypeCatalogOptions co;
+  co.log = &m.log;
+  co.who = "singularis bridge";
+  m.catalog = std::make_unique<record::TypeCatalog>(m.opt.types, co);
+  m.catalog->learnFrom(*m.dds);
   for (const record::KnownTopic& t : m.opt.known)
     if (m.opt.filter.accepts(t.name)) m.addTopic(t);
 }
@@ -343,6 +357,7 @@ Bridge::~Bridge() {
   if (m.subscriber != nullptr)
     for (auto& [name, t] : m.tracks)
       if (t->reader != nullptr) m.subscriber->delete_datareader(t->reader);
+  if (m.catalog) m.catalog->stop();
   m.dds.reset();
 }
 

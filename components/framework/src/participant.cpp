@@ -67,6 +67,7 @@ DdsParticipant::~DdsParticipant() { reset(); }
 
 void DdsParticipant::reset() {
   topics_.clear();
+  types_.clear();
   publisher_ = nullptr;
   subscriber_ = nullptr;
   if (participant_ == nullptr) return;
@@ -102,6 +103,7 @@ fdds::Topic* DdsParticipant::topic(const std::string& name, const TopicType& typ
     fdds::TypeSupport support(type.make_support());
     if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw DdsSetupError(where("Fast DDS refused to register type " + type.dds_name));
+    types_.push_back(&type);
   }
   fdds::Topic* t = participant_->create_topic(name, type.dds_name, fdds::TOPIC_QOS_DEFAULT);
   if (t == nullptr)

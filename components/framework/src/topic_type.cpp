@@ -4,6 +4,7 @@
 #include "singularis/msg/ComponentStatusPubSubTypes.h"
 #include "singularis/msg/ControllerSwitchPubSubTypes.h"
 #include "singularis/msg/ProcessStatePubSubTypes.h"
+#include "singularis/msg/TypeDescriptionPubSubTypes.h"
 
 namespace singularis::framework {
 
@@ -19,6 +20,7 @@ SINGULARIS_DEFINE_TOPIC_TYPE(SwitchReply)
 SINGULARIS_DEFINE_TOPIC_TYPE(LoadRequest)
 SINGULARIS_DEFINE_TOPIC_TYPE(LoadReply)
 SINGULARIS_DEFINE_TOPIC_TYPE(ProcessState)
+SINGULARIS_DEFINE_TOPIC_TYPE(TypeDescription)
 
 #undef SINGULARIS_DEFINE_TOPIC_TYPE
 
@@ -27,6 +29,7 @@ const std::vector<const TopicType*>& builtinTopicTypes() {
       &TopicTraits<msg::ComponentStatus>::type(), &TopicTraits<msg::SwitchRequest>::type(),
       &TopicTraits<msg::SwitchReply>::type(),     &TopicTraits<msg::LoadRequest>::type(),
       &TopicTraits<msg::LoadReply>::type(),       &TopicTraits<msg::ProcessState>::type(),
+      &TopicTraits<msg::TypeDescription>::type(),
   };
   return types;
 }

@@ -2,6 +2,8 @@
 
 #include "singularis/record/raw_type.hpp"
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <stdexcept>
@@ -36,9 +38,29 @@ std::string notInCatalog(const std::string& dds_type, const std::string& who) {
 void registerRawType(fdds::DomainParticipant& participant, const framework::TopicType& type,
                      std::set<std::string>& registered) {
   if (!registered.insert(type.dds_name).second) return;
+  if (const fdds::TypeSupport there = participant.find_type(type.dds_name); !there.empty()) {
+    if (dynamic_cast<const RawType*>(there.get()) != nullptr) return;
+    throw std::runtime_error("type '" + type.dds_name + "' is registered with the participant as its generated type: " +
+                             "it cannot be read as raw samples too");
+  }
   fdds::TypeSupport support(new RawType(type.dds_name, type.max_serialized_size));
   if (support.register_type(&participant) != ReturnCode_t::RETCODE_OK)
     throw std::runtime_error("Fast DDS could not register type '" + type.dds_name + "'");
+}
+
+fdds::TopicDescription* rawTopic(fdds::DomainParticipant& participant, const std::string& name,
+                                 const framework::TopicType& type) {
+  if (fdds::TopicDescription* t = participant.lookup_topicdescription(name)) {
+    if (t->get_type_name() != type.dds_name)
+      throw std::runtime_error("topic '" + name + "' is read as type " + t->get_type_name() + " already, not " +
+                               type.dds_name);
+    return t;
+  }
+  std::set<std::string> once;
+  registerRawType(participant, type, once);
+  fdds::Topic* t = participant.create_topic(name, type.dds_name, fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + name + "'");
+  return t;
 }
 
 fdds::DataReaderQos rawReaderQos(fdds::DataReaderQos q, bool reliable) {

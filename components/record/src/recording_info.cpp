@@ -38,6 +38,8 @@ RecordingInfo summarizeRecording(mcap::Reader& reader) {
     if (s != reader.schemas().end()) {
       ci.schema_name = s->second.name;
       ci.schema_encoding = s->second.encoding;
+    } else if (const auto t = c.metadata.find("dds_type"); t != c.metadata.end()) {
+      ci.schema_name = t->second;  // a schemaless channel (a type the recorder could not learn): its DDS type
     }
   }
   reader.for_each_message(

@@ -1,6 +1,7 @@
 #include "singularis/record/replayer.hpp"
 
 #include "singularis/framework/participant.hpp"
+#include "singularis/framework/type_advertisement.hpp"
 #include "singularis/mcap/reader.hpp"
 #include "singularis/record/raw_type.hpp"
 
@@ -113,6 +114,10 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
         mcap::ReadOrder::File);
   std::map<std::uint16_t, Out> outs;
   std::set<std::string> types;
+  // The recorded schemas are described on the type topic, as a deployment's processes describe
+  // theirs: a tool without the plugin decodes the replayed topics too. (Best effort: a keystore
+  // whose replayer may not write the type topic, or a schemaless channel, only costs that.)
+  std::vector<framework::TopicType> described;
   for (const auto& [id, ch] : chosen) {
     const std::string& dds_type = type_of.at(id);
     if (types.insert(dds_type).second) {
@@ -137,6 +142,14 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
     // Acknowledgements come back after heartbeats: ask for them often, so that the flow control
     // below waits milliseconds, not the default 3 s.
     q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 5000000u);
+    const auto sc = reader.schemas().find(ch->schema_id);
+    if (o.advertise_types && sc != reader.schemas().end() && sc->second.encoding == "omgidl") {
+      framework::TopicType d;
+      d.dds_name = dds_type;
+      d.max_serialized_size = bounds.at(dds_type);
+      d.idl = sc->second.data;
+      described.push_back(std::move(d));
+    }
     Out out;
     out.reliable = reliable;
     out.sample.bytes.reserve(bounds.at(dds_type));
@@ -146,7 +159,20 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
     out.counts.dds_type = dds_type;
     outs[id] = std::move(out);  // (moved: the reserved bytes stay)
   }
-  // Wait for the readers, so that the first samples are not sent into the void.
+  std::unique_ptr<framework::TypeAdvertiser> advertiser;  // (its writer is dds's: it lives with it)
+  if (!described.empty()) {
+    try {
+      advertiser = std::make_unique<framework::TypeAdvertiser>(dds, "replay", o.input.substr(0, 63));
+      std::vector<const framework::TopicType*> list;
+      for (const framework::TopicType& d : described) list.push_back(&d);
+      for (const std::string& w : advertiser->advertise(list)) log << "singularis replay: warning: " << w << "\n";
+    } catch (const framework::DdsSetupError& e) {
+      log << "singularis replay: warning: the recorded types are not described on " << framework::kTypeTopic << ": "
+          << e.what() << "\n";
+    }
+  }
+  // Wait for the readers, so that the first samples are not sent into the void (only when asked:
+  // by default a replay plays whether anyone listens or not, as rosbag2's does).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(o.wait_timeout);
   for (auto& [id, out] : outs) {
     while (o.wait_readers > 0) {
@@ -163,18 +189,24 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
   }
 
   ReplayResult result;
-  std::int64_t wall0 = 0;
+  std::int64_t wall0 = 0, loop_wall0 = 0;
   std::uint64_t log0 = 0, log_last = 0;
   bool first = true;
+  for (bool again = true; again; again = o.loop && !(stop && stop->load())) {
+  // Each pass of a --loop starts its timing again (the file's first message at once).
+  bool pass_first = true;
   reader.for_each_message(
       [&](const mcap::MessageView& v) {
         if (stop && stop->load()) return;
         auto it = outs.find(v.message.channel_id);
         if (it == outs.end()) return;
-        if (first) {
+        if (pass_first) {
+          pass_first = false;
+          loop_wall0 = monotonicNs();
+          if (first) wall0 = loop_wall0;
           first = false;
-          wall0 = monotonicNs();
           log0 = log_last = v.message.log_time;
+          ++result.passes;
         }
         // File order is each topic's delivery order (a reliable reader delivers in sequence order,
         // while a repaired sample's reception time, the log time, can be later than its
@@ -182,7 +214,7 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
         log_last = std::max(log_last, v.message.log_time);
         if (o.rate > 0.0) {
           const auto offset = static_cast<std::int64_t>(static_cast<double>(log_last - log0) / o.rate);
-          const std::int64_t target = wall0 + offset;
+          const std::int64_t target = loop_wall0 + offset;
           timespec ts{static_cast<time_t>(target / 1000000000LL), static_cast<long>(target % 1000000000LL)};
           while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
           }
@@ -211,6 +243,8 @@ ReplayResult replay(const ReplayOptions& o, const std::atomic<bool>* stop) {
         it->second.counts.bytes += v.message.data_size;
       },
       mcap::ReadOrder::File);
+  if (pass_first) break;  // nothing chosen was in the file: no pass to repeat
+  }
   // Reliable writers: wait until every reader has every sample before the participant goes.
   for (auto& [id, out] : outs) {
     out.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));

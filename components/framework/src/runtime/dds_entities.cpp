@@ -66,6 +66,16 @@ void DdsEntities::open() {
   }
 }
 
+void DdsEntities::advertiseTypes() {
+  try {
+    if (!types_) types_ = std::make_unique<TypeAdvertiser>(*participant_, ctx_.d.name, ctx_.process->name);
+  } catch (const DdsSetupError& e) {
+    throw RuntimeError(ctx_.process->where.str() + ": " + ctx_.name() + ": " + e.what());
+  }
+  for (const std::string& w : types_->advertise(participant_->types()))
+    ctx_.log << "singularis: warning: " << ctx_.name() << ": " << w << "\n";
+}
+
 fdds::Publisher* DdsEntities::publisher() { return participant_->publisher(); }
 fdds::Subscriber* DdsEntities::subscriber() { return participant_->subscriber(); }
 
@@ -221,6 +231,7 @@ bool DdsEntities::connectLoaded(Instance& in, const Deployment& nd, bool on_exec
     finishWriter(*w);
   }
   attachConditions(in);
+  advertiseTypes();  // a loaded component's plugin may bring types of its own
   return true;
 }
 
@@ -414,6 +425,7 @@ void DdsEntities::close(InstanceList& instances) {
     in->writers.clear();
     in->readers.clear();
   }
+  types_.reset();
   if (participant_) participant_->reset();
   participant_.reset();
 }

@@ -14,6 +14,7 @@
 #include "discovery.hpp"
 #include "instance.hpp"
 #include "singularis/framework/participant.hpp"
+#include "singularis/framework/type_advertisement.hpp"
 
 #include <functional>
 #include <memory>
@@ -33,6 +34,12 @@ class DdsEntities {
   fdds::Subscriber* subscriber();
   // The topic, registering its type on first use. Throws RuntimeError.
   fdds::Topic* topic(const std::string& name, const TopicType& type);
+
+  // Describes every type the participant registered on the type topic (type_advertisement.hpp),
+  // creating its writer on the first call: after connect() and the other units' topics, before
+  // the first cycle, and again after a component was loaded. A type that cannot be described is a
+  // warning (programs without its plugin cannot decode it); a writer Fast DDS refuses is an error.
+  void advertiseTypes();
 
   // Every declared component's writers and readers, and the shared executor's local deliveries.
   // Throws RuntimeError naming the binding.
@@ -120,6 +127,7 @@ class DdsEntities {
   std::uint64_t incompatible_seen_ = 0;
   std::int64_t incompatible_logged_ns_ = 0;
   std::unique_ptr<DdsParticipant> participant_;
+  std::unique_ptr<TypeAdvertiser> types_;  // its writer belongs to participant_
   TrustedWriters trusted_;
 };
 

@@ -3,6 +3,7 @@
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/runtime.hpp"
 #include "singularis/framework/security.hpp"
+#include "singularis/framework/type_advertisement.hpp"
 #include "xml_document.hpp"
 
 #include <algorithm>
@@ -41,7 +42,9 @@ std::vector<SecurityGrant> securityGrants(const Deployment& d) {
   std::vector<SecurityGrant> grants;
   for (const ProcessSpec& p : d.processes) {
     SecurityGrant g{processIdentity(p.name), {}, {}};
-    for (const char* t : {kProcessTopic, kHeartbeatTopic, kSwitchReplyTopic, kLoadReplyTopic}) add(g.publish, t);
+    // (kTypeTopic: every process describes its topic types to the tools: type_advertisement.hpp.)
+    for (const char* t : {kProcessTopic, kHeartbeatTopic, kSwitchReplyTopic, kLoadReplyTopic, kTypeTopic})
+      add(g.publish, t);
     if (d.status.enabled) add(g.publish, d.status.topic);
     // (A process hears the other processes' load replies too: runtime/service.cpp.)
     for (const char* t : {kProcessTopic, kHeartbeatTopic, kSwitchRequestTopic, kLoadRequestTopic, kLoadReplyTopic})
@@ -55,7 +58,8 @@ std::vector<SecurityGrant> securityGrants(const Deployment& d) {
   grants.push_back({toolIdentity("recorder"), {}, {"*"}});
   // The replayer feeds a deployment what it reads from outside: topics it reads and no process
   // writes, or declared external.
-  SecurityGrant rp{toolIdentity("replayer"), {}, {}};
+  // (And the type topic: it describes the recorded types to the tools, as a process does.)
+  SecurityGrant rp{toolIdentity("replayer"), {kTypeTopic}, {}};
   for (const TopicSpec& t : d.topics)
     if (!d.endpoints(t.name, PortDirection::kInput).empty() &&
         (t.external || d.endpoints(t.name, PortDirection::kOutput).empty()))

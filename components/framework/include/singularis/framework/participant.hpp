@@ -81,6 +81,9 @@ class DdsParticipant {
   eprosima::fastdds::dds::Subscriber* subscriber();
   // The topic `name` of `type`, registering the type and creating the topic on first use.
   eprosima::fastdds::dds::Topic* topic(const std::string& name, const TopicType& type);
+  // Every type registered through topic(), in registration order (what the participant advertises
+  // on the type topic: type_advertisement.hpp).
+  const std::vector<const TopicType*>& types() const noexcept { return types_; }
 
   // Deletes every contained entity, then the participant (the destructor calls it). Idempotent.
   void reset();
@@ -93,6 +96,7 @@ class DdsParticipant {
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::vector<const TopicType*> types_;
 };
 
 // The request/reply services' QoS (see the header comment), from the defaults of `participant`'s

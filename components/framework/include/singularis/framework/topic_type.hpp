@@ -11,6 +11,7 @@
 #include "singularis/msg/ComponentStatus.h"
 #include "singularis/msg/ControllerSwitch.h"
 #include "singularis/msg/ProcessState.h"
+#include "singularis/msg/TypeDescription.h"
 
 #include <cstdint>
 #include <string>
@@ -60,6 +61,7 @@ SINGULARIS_DECLARE_TOPIC_TYPE(msg::SwitchReply)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::LoadRequest)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::LoadReply)
 SINGULARIS_DECLARE_TOPIC_TYPE(msg::ProcessState)
+SINGULARIS_DECLARE_TOPIC_TYPE(msg::TypeDescription)
 
 // The framework's own types (those of idl/), in the order of the IDL files: every
 // ComponentRegistry starts with them.

@@ -26,10 +26,17 @@ const framework::TopicType* findTopicType(const std::vector<framework::TopicType
 // Why a topic of a type outside the catalog is not taken (`who`: "recorder", "bridge").
 std::string notInCatalog(const std::string& dds_type, const std::string& who);
 
-// Registers a RawType for `type` with `participant` once (`registered` remembers which).
+// Registers a RawType for `type` with `participant` once (`registered` remembers which; a type of
+// that name the participant has already, a raw one registered by another user of it, is kept).
 // Throws std::runtime_error.
 void registerRawType(eprosima::fastdds::dds::DomainParticipant& participant, const framework::TopicType& type,
                      std::set<std::string>& registered);
+// The participant's topic `name` of `type` read with raw readers: the one it has already (created
+// by another user of the participant: the type catalog's reader of the type topic and a recorder's
+// of the same topic share it), else a new one, with the raw type registered. Throws
+// std::runtime_error.
+eprosima::fastdds::dds::TopicDescription* rawTopic(eprosima::fastdds::dds::DomainParticipant& participant,
+                                                   const std::string& name, const framework::TopicType& type);
 
 // Reader QoS of a raw reader: RELIABLE KEEP_ALL for reliable writers (a lockstep loop then waits
 // for it instead of losing samples), BEST_EFFORT with a deep history for best-effort writers (a

@@ -1,5 +1,17 @@
 // Recording DDS traffic to MCAP (singularis record, singularis deploy --record).
 //
+// Types: a topic's type is the catalog's (RecorderOptions::types) or, with learn_types (the
+// default), the one the writer's deployment advertises on singularis/types (record::TypeCatalog,
+// type_catalog.hpp). The reader of a discovered topic is created at once; its samples wait in
+// memory (64 MiB at most in all) until the type is known, then go to a channel with the type's
+// schema; a type not learned within learn_wait_s is recorded raw, in a schemaless channel
+// (rawTopics(), a warning: singularis record then exits 1).
+//
+// Lost: per writer, the gaps in its sequence numbers, and on topics of cycle-stamped samples the
+// samples it wrote before the first one recorded (first sample of a cycle after 0 with a sequence
+// number after 1: the recorder joined late; TopicCounts::late, formatLate()); on a topic recorded
+// raw, whatever its writer wrote before the first sample recorded.
+//
 // The recorder has its own participant. For every topic it records it creates one DataReader of
 // the RawType (the sample exactly as DDS delivered it), and writes each sample as an MCAP Message:
 // log time = the reception timestamp, publish time = the writer's source timestamp, the payload
@@ -23,6 +35,7 @@
 #include "singularis/framework/topic_type.hpp"
 #include "singularis/mcap/types.hpp"
 #include "singularis/mcap/writer.hpp"
+#include "singularis/record/type_catalog.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -66,6 +79,9 @@ struct RecorderOptions {
   // The types it can record: their DDS names, IDL texts and size bounds (copies of a registry's
   // topicTypes(): framework::builtinTopicTypes() plus the plugins').
   std::vector<framework::TopicType> types;
+  // Learn the types of other topics from the type topic (see above), waiting this long for each.
+  bool learn_types = true;
+  double learn_wait_s = 5.0;
   mcap::Compression compression = mcap::Compression::Zstd;
   std::size_t chunk_size = 1024 * 1024;
   // Metadata records written at the start (e.g. the deployment that is recorded).
@@ -86,6 +102,10 @@ struct RecorderOptions {
 struct TopicCounts {
   std::string topic, dds_type;
   std::uint64_t messages = 0, bytes = 0, lost = 0;
+  // Of `lost`: samples written before the first one recorded of their writer (the recorder
+  // started late), and the first cycle recorded then.
+  std::uint64_t late = 0, first_cycle = 0;
+  bool schemaless = false;  // recorded raw: its type could not be learned
   std::uint64_t writers = 0;  // distinct writers seen
 };
 
@@ -111,8 +131,12 @@ class Recorder {
     std::uint64_t messages = 0, lost = 0, bytes = 0;
   };
   Progress progress() const;
-  // Topics seen but not recorded, with why (a type with no IDL description, ...).
+  // Topics seen but not recorded, or recorded raw, with why; refused type descriptions.
   std::vector<std::string> problems() const;
+  // Topics recorded in a schemaless channel (their type could not be learned).
+  std::vector<std::string> rawTopics() const;
+  // The types learned on the wire (not of the catalog).
+  std::vector<LearnedType> learnedTypes() const;
 
  private:
   struct Impl;
@@ -121,5 +145,7 @@ class Recorder {
 
 // The counts as an aligned text table.
 std::string formatCounts(const std::vector<TopicCounts>& counts);
+// "started late: ..." naming the topics with late samples and their first cycles; "" if none.
+std::string formatLate(const std::vector<TopicCounts>& counts);
 
 }  // namespace singularis::record
