@@ -19,7 +19,9 @@
 # self-contained omgidl schema (framework::makeTopicType takes the table).
 #
 # fastddsgen's headers include each other by bare file name (JointState.h: #include "Common.h"),
-# so the library's public include directories are the generated root and <root>/<HEADER_PREFIX>.
+# so the library's public include directories are the generated root and <root>/<HEADER_PREFIX>;
+# what fastddsgen writes for an included file of another library (Common.h) is removed, so that
+# the bare name finds that library's header (see the custom command).
 # Nothing here names a path into a source tree: the caller passes every directory.
 include_guard(GLOBAL)
 
@@ -75,10 +77,35 @@ function(singularis_add_idl_types target)
     list(APPEND include_flags -I ${dir})
   endforeach()
 
+  # fastddsgen also writes code for every file the FILES include (Common.idl: Common.h,
+  # CommonPubSubTypes.h, ... in this library's directory). Those copies would shadow the headers
+  # of the library that owns the included file (the framework's <singularis/msg/Common.h>), as
+  # "Common.h" is found beside Probe.h first, and could differ from it (an IDL of another
+  # version); nothing compiles them. They are removed after generation: the generated headers then
+  # include the owner's, through its include directories (LINK).
+  set(own_stems "")
+  foreach(path IN LISTS idl_files)
+    get_filename_component(stem ${path} NAME_WE)
+    list(APPEND own_stems ${stem})
+  endforeach()
+  string(REPLACE ";" "," own_list "${own_stems}")
+  set(shadow_script ${CMAKE_CURRENT_BINARY_DIR}/${target}_remove_shadows.cmake)
+  file(WRITE ${shadow_script} "# Written by singularis_add_idl_types: removes what fastddsgen generated for included IDL files.
+string(REPLACE \",\" \";\" own \"\${own}\")
+file(GLOB generated \"${gen_dir}/*.h\" \"${gen_dir}/*.cxx\")
+foreach(f IN LISTS generated)
+  get_filename_component(stem \${f} NAME_WE)
+  string(REGEX REPLACE \"PubSubTypes$\" \"\" stem \${stem})
+  if(NOT stem IN_LIST own)
+    file(REMOVE \${f})
+  endif()
+endforeach()
+")
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir} ${tmp_dir}
     COMMAND ${SINGULARIS_FASTDDSGEN} -replace -d ${gen_dir} -t ${tmp_dir} ${include_flags} ${idl_files}
+    COMMAND ${CMAKE_COMMAND} -Down=${own_list} -P ${shadow_script}
     DEPENDS ${idl_files}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     COMMENT "fastddsgen: generating the topic types of ${target}"

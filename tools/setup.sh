@@ -10,7 +10,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   cyclonedds-dev cyclonedds-tools
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev
+  libcli11-dev libyaml-cpp-dev
   liborocos-kdl-dev
   libxml2-dev libzstd-dev liblz4-dev zlib1g-dev libssl-dev openssl
   python3 python3-numpy python3-matplotlib

@@ -37,6 +37,8 @@ add_library(singularis_framework SHARED
   src/budget.cpp
   src/scheduling.cpp
   src/participant.cpp
+  src/type_advertisement.cpp
+  src/data_paths.cpp
   src/runtime.cpp
   src/runtime/trust.cpp
   src/runtime/discovery.cpp

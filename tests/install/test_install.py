@@ -10,8 +10,13 @@
 3. the moved tree runs: `validate` and `sim` of a shipped scenario find the data beside the
    program; a shipped deployment runs (lockstep, 0.3 s) and writes its metrics;
 4. a component plugin is built out of tree with find_package(singularis) against the moved tree
-   (tests/install/out_of_tree: the test plugin of tests/plugin_types, with its own IDL type) and
-   deployed by the moved program: its check component must finish with every sample correct.
+   (tests/install/out_of_tree: the test plugin of tests/plugin_types, with its own IDL type),
+   installed into the moved tree's plugin directory (singularis_install_plugin) and deployed by
+   the moved program naming it only by name: its check component must finish with every sample
+   correct; `describe` with no --plugin lists its component types and the shipped plugin's;
+5. installed deployments by name and from anywhere: `deploy wrist-crossing` (no path) runs the
+   shipped file, and a copy of it made in another directory validates and runs (its profiles and
+   scenario from the installation's share/singularis/deploy).
 """
 import json
 import os
@@ -82,12 +87,26 @@ with tempfile.TemporaryDirectory(prefix="singularis-install-") as tmp:
     check(r.returncode == 0, "build out of tree: %s" % (r.stdout[-3000:] + r.stderr[-2000:]))
     plugin = os.path.join(oot, "plugins", "libsingularis_test_probe.so")
     check(os.path.exists(plugin), "no plugin built")
+    r = run(["cmake", "--install", oot, "--prefix", prefix], env=env)
+    check(r.returncode == 0, "cmake --install of the out-of-tree plugin: %s" % (r.stdout[-1000:] + r.stderr[-1000:]))
+    plugin_dir = os.path.join(prefix, "lib", "singularis", "plugins")
+    for f in ("libsingularis_test_probe.so", "libsingularis_test_probe_msgs.so"):
+        path = os.path.join(plugin_dir, f)
+        check(os.path.exists(path), "not installed into the plugin directory: " + f)
+        if os.path.exists(path):
+            data = open(path, "rb").read()
+            for n in needles + [oot.encode()]:
+                check(n not in data, "%s contains %s" % (f, n.decode()))
+    d = run([exe, "describe", "--json"], env=env)
+    listed = sorted(t["type"] for t in json.loads(d.stdout)["component_types"]) if d.returncode == 0 else []
+    check({"probe_source", "probe_check", "osc_controller", "ode_plant"} <= set(listed),
+          "describe alone in the moved tree lists %r (%s)" % (listed, d.stderr[-500:]))
     dep = os.path.join(tmp, "probe-loop.xml")
     with open(dep, "w") as f:
         f.write("""<?xml version="1.0"?>
 <deployment name="probe_loop" domain="0" time_mode="lockstep" match_timeout="10">
   <profiles file="%s/profiles/singularis-qos.xml"/>
-  <plugin library="%s"/>
+  <plugin library="singularis_test_probe"/>
   <topic name="probe" type="ProbeSample"/>
   <process name="main" participant_profile="singularis_participant">
     <component type="probe_source" name="source">
@@ -104,7 +123,7 @@ with tempfile.TemporaryDirectory(prefix="singularis-install-") as tmp:
     </component>
   </process>
 </deployment>
-""" % (data, plugin))
+""" % (data,))
     r = run([exe, "deploy", dep, "--domain", str(domain), "--duration", "3"], env=env, timeout=120)
     rows = [l.split() for l in r.stdout.splitlines() + r.stderr.splitlines()]
     # The report's row of the check component: [process] component state cycles ...
@@ -112,5 +131,20 @@ with tempfile.TemporaryDirectory(prefix="singularis-install-") as tmp:
     check(r.returncode == 0, "deploy of the out-of-tree plugin: %d %r %r" % (r.returncode, r.stdout[-2000:], r.stderr[-2000:]))
     check(check_row and check_row[0][1] == "finished" and check_row[0][2] == "50",
           "the out-of-tree check component did not finish with 50 correct samples: %r" % (check_row,))
+
+    # Installed deployments by name and from anywhere.
+    metrics = os.path.join(tmp, "by-name.json")
+    r = run([exe, "deploy", "wrist-crossing", "--domain", str(domain), "--duration", "0.3", "--metrics", metrics], env=env)
+    check(r.returncode == 0 and json.load(open(metrics))["scenario"] == "wrist-crossing",
+          "deploy wrist-crossing by name from the moved tree: %d %r" % (r.returncode, r.stderr[-1500:]))
+    elsewhere = os.path.join(tmp, "elsewhere")
+    os.makedirs(elsewhere)
+    shutil.copy(os.path.join(data, "wrist-crossing.xml"), os.path.join(elsewhere, "mine.xml"))
+    r = run([exe, "validate", os.path.join(elsewhere, "mine.xml")], env=env)
+    check(r.returncode == 0, "a copy of a shipped deployment elsewhere: %d %r" % (r.returncode, r.stderr[-1500:]))
+    metrics = os.path.join(tmp, "copy.json")
+    r = run([exe, "deploy", os.path.join(elsewhere, "mine.xml"), "--domain", str(domain), "--duration", "0.3",
+             "--metrics", metrics], env=env)
+    check(r.returncode == 0 and os.path.exists(metrics), "deploy of the copy: %d %r" % (r.returncode, r.stderr[-1500:]))
 
 cli.finish()

@@ -100,7 +100,7 @@ try:
         time.sleep(0.05)
     checker = start("deploy", os.path.join(test_dir, "probe-check.xml"), "--domain", str(domain + 1))
     # Two readers: the checker and the recorder that knows the type (the other has no reader on it).
-    r = run("replay", rec, "--topics", "probe", "--rate", "2", "--domain", str(domain + 1), "--wait-readers", "2",
+    r = run("replay", rec, "--topics", "probe", "--rate", "2", "--domain", str(domain + 1), "--wait-for-readers", "2",
             "--wait-timeout", "30")
     check(r.returncode == 0 and "%d messages replayed" % N in r.stdout, "replay: %r %r" % (r.stdout, r.stderr))
     try:

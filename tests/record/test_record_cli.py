@@ -170,7 +170,7 @@ with tempfile.TemporaryDirectory() as tmp:
                                 str(domain + 1), "--record", rec2, "--quiet"], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
         r = run("replay", rec, "--topics", "joint_state", "--rate", "4", "--domain", str(domain + 1),
-                "--wait-readers", "2", "--wait-timeout", "30")
+                "--wait-for-readers", "2", "--wait-timeout", "30")
         check(r.returncode == 0 and "6501 messages replayed" in r.stdout, "replay: %r %r" % (r.stdout, r.stderr))
         # Every replayed sample is in kinematics' reader (the replay waited for the acknowledgements);
         # give the detector and the second recorder time to finish the tail, then stop (Ctrl-C stops

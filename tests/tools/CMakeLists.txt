@@ -12,3 +12,15 @@ set_tests_properties(cli.help PROPERTIES TIMEOUT 300)
 # --quiet (domains 131, 132).
 add_test(NAME cli.progress COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_progress.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}/deploy)
 set_tests_properties(cli.progress PROPERTIES TIMEOUT 600)
+
+# CLI habits and installed deployments by name: --overwrite, deployments by name and copied
+# elsewhere, describe with no plugin, SINGULARIS_DOMAIN_ID, param get, replay without readers and
+# in a loop, --duration in realtime (tests/tools/test_cli_habits.py). DDS domains 157, 158, 159.
+set(_domain 157)
+foreach(_mode files live duration)
+  add_test(NAME cli.habits_${_mode}
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_habits.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}
+                   $<TARGET_FILE_DIR:singularis_test_probe> ${_mode} ${_domain})
+  set_tests_properties(cli.habits_${_mode} PROPERTIES TIMEOUT 240)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()

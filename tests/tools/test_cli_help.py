@@ -35,7 +35,8 @@ check(no_args.returncode == 2 and "usage: singularis" in no_args.stderr, "no ver
 
 # Options each verb's source reads (toolSecurity reads --keystore and --identity for the tools).
 tool_security = {"keystore", "identity"}
-SOURCES = {"list-controllers": ["controllers_command.cpp"], "topic": ["topic_command.cpp", "topic_echo.cpp"]}
+SOURCES = {"list-controllers": ["controllers_command.cpp"],
+           "topic": ["topic_command.cpp", "topic_echo.cpp", "topic_info.cpp", "topic_pub.cpp"]}
 for verb in verbs:
     h = run(verb, "--help")
     check(h.returncode == 0, f"{verb} --help exits 0 (got {h.returncode}: {h.stderr.strip()})")
@@ -118,6 +119,18 @@ try:
     check(set(complete("deploy", "x.xml", "--record", "r.mcap", "--log-time", "''")) == {"receive", "sim"},
           "completion: deploy --log-time -> receive sim")
     check(complete("check", "--foo") == [], "completion: an unknown verb offers nothing")
+    # Names, never the placeholders of the help (FILE, NAME): scenarios, controllers, shipped
+    # deployments, from the program itself (singularis completion names KIND).
+    words = set()
+    for line in (("sim", "--scenario", "''"), ("sim", "--controller", "''"), ("deploy", "''"), ("validate", "''"),
+                 ("analyze", "x.mcap", "--scenario", "''"), ("record", "--deployment", "''")):
+        words |= set(complete(*line))
+    check(not words & {"FILE", "NAME", "FILE.xml", "N", "S"}, f"completion offers placeholders: {sorted(words)[:20]}")
+    check("wrist-crossing" in complete("sim", "--scenario", "wri"), f"completion: sim --scenario wri ({complete('sim', '--scenario', 'wri')})")
+    check("paper" in complete("sim", "--controller", "''"), "completion: sim --controller -> paper")
+    check({"wrist-crossing", "wrist-crossing-split"} <= set(complete("deploy", "wrist-cr")),
+          f"completion: deploy wrist-cr ({complete('deploy', 'wrist-cr')})")
+    check("wrist-crossing" in complete("record", "--deployment", "wrist-cr"), "completion: record --deployment NAME")
 finally:
     os.unlink(completion)
 

@@ -107,7 +107,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     # ---- replay of the recording on a terminal ----
     rc, out, err = run_on_terminal(["replay", rec, "--topics", "joint_state", "--domain", str(DOMAIN + 1),
-                                   "--wait-readers", "0"])
+                                   "--wait-for-readers", "0"])
     check(rc == 0, f"replay: exit {rc}: {err[-1000:]}")
     total = re.search(r"(\d+) messages replayed", out)
     sent = [int(m.group(1)) for l in lines(err, "replay") for m in [re.search(r"(\d+) messages sent", l)] if m]
@@ -118,7 +118,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # ---- record on a terminal beside a replay ----
     out2 = os.path.join(tmp, "again.mcap")
     replayer = subprocess.Popen([EXE, "replay", rec, "--topics", "joint_state", "--domain", str(DOMAIN),
-                                 "--wait-readers", "0"],
+                                 "--wait-for-readers", "0"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     rc, out, err = run_on_terminal(["record", "-o", out2, "--all", "--domain", str(DOMAIN)], stop_after=4)
     replayer.wait(timeout=120)

@@ -5,8 +5,10 @@
 #   <prefix>/bin/singularis
 #   <prefix>/lib/libsingularis_framework.so, libsingularis_idl.so, libsingularis_robot_msgs.so,
 #                libsingularis_components.so (the plugin, found beside the framework)
+#   <prefix>/lib/singularis/plugins/ plugins installed later by singularis_install_plugin (found by name)
 #   <prefix>/lib/cmake/singularis/  singularisConfig.cmake: targets singularis::framework,
-#                singularis::idl, singularis::robot_msgs; SINGULARIS_IDL_DIR; singularis_add_idl_types
+#                singularis::idl, singularis::robot_msgs; SINGULARIS_IDL_DIR, SINGULARIS_PLUGIN_DIR;
+#                singularis_add_idl_types, singularis_install_plugin
 #   <prefix>/include/singularis/...
 #   <prefix>/share/singularis/idl/   the framework's IDL (Common.idl, ...); robot/: the robot types'
 #   <prefix>/share/singularis/deploy/ robots, scenarios, profiles, schema and the deployments
@@ -34,12 +36,15 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/deploy/ DESTINATION share/singularis/dep
 install(EXPORT singularisTargets NAMESPACE singularis:: DESTINATION lib/cmake/singularis)
 set(SINGULARIS_INSTALL_IDL_DIR share/singularis/idl)
 set(SINGULARIS_INSTALL_DATA_DIR share/singularis)
+set(SINGULARIS_INSTALL_PLUGIN_DIR lib/singularis/plugins)
+install(DIRECTORY DESTINATION ${SINGULARIS_INSTALL_PLUGIN_DIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/singularisConfig.cmake.in
   ${PROJECT_BINARY_DIR}/singularisConfig.cmake
   INSTALL_DESTINATION lib/cmake/singularis
-  PATH_VARS SINGULARIS_INSTALL_IDL_DIR SINGULARIS_INSTALL_DATA_DIR)
+  PATH_VARS SINGULARIS_INSTALL_IDL_DIR SINGULARIS_INSTALL_DATA_DIR SINGULARIS_INSTALL_PLUGIN_DIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/singularisConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/singularisConfig.cmake ${PROJECT_BINARY_DIR}/singularisConfigVersion.cmake
               ${PROJECT_SOURCE_DIR}/idl/SingularisIdl.cmake
+              ${PROJECT_SOURCE_DIR}/components/framework/SingularisPlugin.cmake
         DESTINATION lib/cmake/singularis)

@@ -5,6 +5,7 @@
 // cycle index, as the live `metrics` component sees them (the same code: robot/cycle_sample.hpp).
 #include "singularis/framework/atomic_file.hpp"
 #include "args.hpp"
+#include "output_path.hpp"
 #include "commands.hpp"
 
 #include "singularis/control/scenario.hpp"
@@ -58,6 +59,7 @@ void writeAtomically(const std::string& path, const std::string& text) {
 
 int runAnalyzeCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("analyze"));
+  checkOutputPaths(args, {"json", "csv"});  // before anything runs: an existing file needs --overwrite
   if (args.positional().size() != 1)
     throw UsageError("expected one recording: singularis analyze FILE.mcap [--json OUT] [--csv OUT]");
   const std::string path = args.positional().front();

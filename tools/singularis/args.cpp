@@ -161,6 +161,20 @@ int parseDomain(const std::string& text) {
   if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
   return static_cast<int>(d);
 }
+
+std::optional<int> domainOption(const Args& args) {
+  if (args.has("domain")) return parseDomain(args.get("domain"));
+  const char* env = std::getenv(kDomainVariable);
+  if (env == nullptr || *env == '\0') return std::nullopt;
+  const std::string text = env;
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (errno != 0 || end != text.c_str() + text.size() || v < 0 || v > 232)
+    throw UsageError(std::string(kDomainVariable) + ": expected a DDS domain id, an integer in [0, 232], got '" + text +
+                     "' (unset it or give --domain N)");
+  return static_cast<int>(v);
+}
 }  // namespace singularis::cli
 
 namespace singularis::cli {

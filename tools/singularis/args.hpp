@@ -7,6 +7,7 @@
 #include "singularis/model/model.hpp"
 
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -68,6 +69,12 @@ std::string parseChoice(const std::string& text, const std::vector<std::string>&
 namespace singularis::cli {
 // A DDS domain id given on the command line: an integer in [0, 232].
 int parseDomain(const std::string& text);
+// The environment variable that gives the domain of every verb that takes --domain (as
+// ROS_DOMAIN_ID does): --domain N wins over it, and it over a deployment file's domain.
+inline constexpr const char* kDomainVariable = "SINGULARIS_DOMAIN_ID";
+// --domain N, else SINGULARIS_DOMAIN_ID, else nullopt (the deployment's, or 0). Throws UsageError
+// naming the option or the variable.
+std::optional<int> domainOption(const Args& args);
 }  // namespace singularis::cli
 
 namespace singularis::cli {

@@ -42,7 +42,8 @@ int runBridgeCommand(int argc, char** argv) {
   }
   if (args.has("address")) o.address = args.get("address");
   o.reliable = args.has("reliable");
-  if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
+  const std::optional<int> domain = domainOption(args);
+  if (domain) o.domain = *domain;
   if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("queue")) {
@@ -56,9 +57,9 @@ int runBridgeCommand(int argc, char** argv) {
   loadPlugins(registry, args.getAll("plugin"));
   if (args.has("deployment")) {
     const DeploymentTopics dt = deploymentTopics(
-        args.get("deployment"), args.has("domain") ? std::optional<int>(o.domain) : std::nullopt, registry);
+        args.get("deployment"), domain, registry);
     o.known = dt.topics;
-    if (!args.has("domain")) o.domain = dt.domain;
+    o.domain = dt.domain;
     // The recorder's identity: the bridge reads what the recorder reads, and writes nothing.
     o.participant_properties = toolSecurity(args, "recorder", &dt.deployment);
   } else {

@@ -18,6 +18,10 @@ int runTopicCommand(int argc, char** argv);
 // The sub-verbs of singularis topic (argv[2] is the sub-verb).
 int runTopicEcho(int argc, char** argv);
 int runTopicHz(int argc, char** argv);
+int runTopicInfo(int argc, char** argv);
+int runTopicPub(int argc, char** argv);
+// singularis param (argv[2] is the sub-verb: get).
+int runParamCommand(int argc, char** argv);
 // singularis list-controllers (options from argv[first_option]); also singularis switch --list.
 int runListControllers(int argc, char** argv, int first_option);
 int runBridgeCommand(int argc, char** argv);

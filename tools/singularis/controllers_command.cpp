@@ -65,8 +65,7 @@ int runListControllers(int argc, char** argv, int first_option) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
   if (!args.has("deployment"))
     throw UsageError("--deployment FILE.xml is required: the switch groups are the file's (the status topic does not carry them)");
-  std::optional<int> domain;
-  if (args.has("domain")) domain = parseDomain(args.get("domain"));
+  const std::optional<int> domain = domainOption(args);
   double wait = 5.0;
   if (args.has("wait")) {
     wait = parseNumber(args.get("wait"), "wait");

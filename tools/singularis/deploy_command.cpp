@@ -20,10 +20,12 @@
 // validate (nothing was started); 3 (kBudgetExceededExit) when the run ended cleanly but exceeded
 // a budget (a warning names the budget, the measured value and the limit).
 #include "args.hpp"
+#include "recording.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
 #include "progress.hpp"
 #include "middleware_fault.hpp"
+#include "output_path.hpp"
 #include "report.hpp"
 
 #include "singularis/framework/budget.hpp"
@@ -75,6 +77,7 @@ struct Options {
   int extra_readers = 0;
   bool quiet = false;
   bool strict_scheduling = false;
+  bool overwrite = false;  // --record and --metrics may replace existing files
 };
 
 // The parameters declared as the run's result file, in the whole deployment or in `process`.
@@ -260,11 +263,11 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   const auto recorder_started = std::chrono::system_clock::now();
   if (o.record) {
     const std::string ready = supervisor.directory() + "/record.ready";
-    recorder = fw::ChildProcess::start("/proc/self/exe",
-                                       {"singularis", "record", "--output", *o.record, "--domain", std::to_string(domain),
-                                        "--deployment", o.file, "--ready-file", ready, "--quiet", "--log-time",
-                                        o.record_log_time},
-                                       "singularis deploy: cannot start the recorder");
+    std::vector<std::string> record_args = {"singularis", "record", "--output", *o.record, "--domain",
+                                            std::to_string(domain), "--deployment", o.file, "--ready-file", ready,
+                                            "--quiet", "--log-time", o.record_log_time};
+    if (o.overwrite) record_args.push_back("--overwrite");
+    recorder = fw::ChildProcess::start("/proc/self/exe", record_args, "singularis deploy: cannot start the recorder");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (!readText(ready)) {
       if (!recorder.poll())
@@ -337,23 +340,6 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   return checkBudgets(deployment, result.components, status, o.quiet);
 }
 
-// An output file named on the command line (--metrics, --record): checked before anything starts,
-// so that a run is not made for a file it cannot write, and an existing directory or device is
-// never removed or overwritten.
-void checkOutputPath(const std::string& option, const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::symlink_status(path, ec);
-  if (fs::exists(st) && !fs::is_regular_file(st))
-    throw UsageError(option + " " + path + ": " + (fs::is_directory(st) ? "is a directory" : "is not a regular file") +
-                     "; expected the name of a file to write");
-  const fs::path dir = fs::absolute(path, ec).parent_path();
-  if (!fs::is_directory(dir, ec))
-    throw UsageError(option + " " + path + ": the directory " + dir.string() + " does not exist");
-  if (access(dir.c_str(), W_OK) != 0)
-    throw UsageError(option + " " + path + ": cannot write in " + dir.string() + " (" + std::strerror(errno) + ")");
-}
-
 void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options& o) {
   const std::string where = o.file + (o.process ? " process '" + *o.process + "'" : std::string());
   if (results.empty())
@@ -378,13 +364,9 @@ int runDeployCommand(int argc, char** argv) {
     throw UsageError("expected one deployment file: singularis deploy FILE.xml [--process NAME] [--domain N] "
                      "[--duration S] [--metrics FILE] [--set COMPONENT.PARAM=VALUE]... [--strict-scheduling]");
   Options o;
-  o.file = args.positional().front();
+  o.file = deploymentFile(args.positional().front());  // a file, or a shipped deployment's name
   if (args.has("process")) o.process = args.get("process");
-  if (args.has("domain")) {
-    const double d = parseNumber(args.get("domain"), "domain");
-    if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-    o.domain = static_cast<int>(d);
-  }
+  o.domain = domainOption(args);
   if (args.has("duration")) {
     const double s = parseNumber(args.get("duration"), "duration");
     if (!(s > 0.0)) throw UsageError("--duration: expected a positive number of seconds");
@@ -394,6 +376,7 @@ int runDeployCommand(int argc, char** argv) {
   o.sets = args.getAll("set");
   if (args.has("report-out")) o.report_out = args.get("report-out");
   o.quiet = args.has("quiet");
+  o.overwrite = args.has("overwrite");
   o.strict_scheduling = args.has("strict-scheduling");
   if (args.has("record")) {
     if (args.has("process"))
@@ -432,12 +415,12 @@ int runDeployCommand(int argc, char** argv) {
       throw UsageError(std::string("--set ") + e.what());
     }
   }
-  if (o.record) checkOutputPath("--record", *o.record);
+  if (o.record) checkOutputPath("--record", *o.record, o.overwrite);
   if (o.record_log_time == "sim" && deployment.time_mode != fw::TimeMode::kLockstep)
     throw UsageError("--log-time sim: deployment '" + deployment.name + "' runs in realtime mode, where a sample's "
                      "stamp is wall-clock time; record it with --log-time receive");
   if (o.metrics) {
-    checkOutputPath("--metrics", *o.metrics);
+    checkOutputPath("--metrics", *o.metrics, o.overwrite);
     const std::vector<fw::ParameterRef> results = resultFiles(deployment, registry, o.process.value_or(""));
     checkResultFile(results, o);
     if (o.process) setParameter(deployment, registry, results.front(), *o.metrics);

@@ -3,7 +3,9 @@
 //
 //   singularis describe [--plugin LIB]... [--json|--markdown] [TYPE]
 //
-// Every type, or only TYPE. Text by default; --json one document; --markdown the tables that
+// Every type, or only TYPE, of the --plugin libraries, or with none of every component library
+// installed (ComponentRegistry::installedPlugins(): SINGULARIS_PLUGIN_PATH, <lib>/singularis/plugins
+// and the framework library's directory). Text by default; --json one document; --markdown the tables that
 // components/robot/README.md carries between its generated-table markers
 // (tools/gen_component_tables.py writes them; ctest introspect.component_tables compares them).
 #include "args.hpp"
@@ -152,9 +154,25 @@ int runDescribeCommand(int argc, char** argv) {
                      "': singularis describe [--plugin LIB]... [--json|--markdown] [TYPE]");
   if (args.has("json") && args.has("markdown")) throw UsageError("give --json or --markdown, not both");
   ComponentRegistry registry;
-  loadPlugins(registry, args.getAll("plugin"));
-  if (registry.typeNames().empty())
-    std::cerr << "singularis describe: no component type registered (name a component library: --plugin LIB)\n";
+  if (args.has("plugin")) {
+    loadPlugins(registry, args.getAll("plugin"));
+  } else {
+    // Every component library installed: the plugin directories' files with the Singularis note
+    // (read as files first; a library of another ABI version or without the note is skipped).
+    for (const std::string& path : ComponentRegistry::installedPlugins()) {
+      try {
+        registry.loadPlugin(path);
+      } catch (const framework::PluginError& e) {
+        std::cerr << "singularis describe: warning: " << e.what() << "\n";
+      }
+    }
+  }
+  if (registry.typeNames().empty()) {
+    std::string dirs;
+    for (const std::string& d : ComponentRegistry::pluginDirectories()) dirs += (dirs.empty() ? "" : ", ") + d;
+    std::cerr << "singularis describe: no component type registered (no plugin found in " << dirs
+              << "; name a component library: --plugin LIB)\n";
+  }
   std::vector<std::string> names = registry.typeNames();
   if (!args.positional().empty()) {
     const std::string& type = args.positional().front();

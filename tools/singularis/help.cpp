@@ -8,6 +8,7 @@
 #include <fastrtps/config.h>
 
 #include <algorithm>
+#include <cctype>
 #include <iostream>
 #include <sstream>
 
@@ -40,18 +41,61 @@ std::string verbHelp(const VerbSpec& verb) {
 
 namespace {
 
-// The words completion offers after an option: its choices ("on|off"), files, or nothing.
+// Names completion asks the program for (singularis completion names KIND), by option.
+const char* namesKind(const std::string& option) {
+  if (option == "scenario" || option == "scenarios") return "scenarios";
+  if (option == "controller" || option == "controllers") return "controllers";
+  if (option == "activate" || option == "deactivate") return "running-components";
+  if (option == "topics") return "topics";
+  if (option == "deployment") return "deployments";
+  return nullptr;
+}
+
+bool takesFiles(const std::string& v) {
+  return v.find("FILE") != std::string::npos || v.find("DIR") != std::string::npos || v == "LIB" ||
+         v.find(".xml") != std::string::npos || v.find(".mcap") != std::string::npos || v == "OUT";
+}
+
+// A value spelled as choices ("on|off", "zstd|lz4|none"): lower-case words only; a placeholder
+// (NAME, FILE, NAME|FILE) is never offered as a word.
+bool isChoiceList(const std::string& v) {
+  if (v.find('|') == std::string::npos) return false;
+  for (char c : v)
+    if (!(std::islower(static_cast<unsigned char>(c)) || c == '|' || c == '-' || std::isdigit(static_cast<unsigned char>(c))))
+      return false;
+  return true;
+}
+
+// What completion offers: names of `kind` (from the program), plus files if `files`.
+std::string namesCompletion(const char* kind, bool files) {
+  std::string s = "_singularis_names " + std::string(kind);
+  if (files) s += "; COMPREPLY+=( $(compgen -f -- \"$cur\") )";
+  return s;
+}
+
+// The words completion offers after an option: its choices ("on|off"), names (topics,
+// controllers, scenarios, deployments), files, or nothing.
 std::string valueCompletion(const OptionSpec& o) {
   const std::string& v = o.value;
-  if (v.find('|') != std::string::npos && v.find_first_of(" ,.") == std::string::npos) {
+  if (isChoiceList(v)) {
     std::string words = v;
     for (char& c : words)
       if (c == '|') c = ' ';
     return "COMPREPLY=( $(compgen -W '" + words + "' -- \"$cur\") )";
   }
-  if (v.find("FILE") != std::string::npos || v.find("DIR") != std::string::npos || v == "LIB" ||
-      v.find(".xml") != std::string::npos || v.find(".mcap") != std::string::npos || v == "OUT")
-    return "COMPREPLY=( $(compgen -f -- \"$cur\") )";
+  if (const char* kind = namesKind(o.name)) return namesCompletion(kind, takesFiles(v));
+  if (takesFiles(v)) return "COMPREPLY=( $(compgen -f -- \"$cur\") )";
+  return "COMPREPLY=()";
+}
+
+// What completion offers for a verb's positional argument, from its usage: topics for the topic
+// sub-verbs, deployments and files for FILE.xml|NAME, files for a FILE, else nothing.
+std::string positionalCompletion(const VerbSpec& v) {
+  const std::string& u = v.usage;
+  if (u.rfind("TOPIC", 0) == 0) return namesCompletion("topics", false);
+  if (u.rfind("FILE.xml|NAME", 0) == 0 || u.rfind("FILE.xml", 0) == 0) return namesCompletion("deployments", true);
+  if (u.rfind("COMPONENT", 0) == 0) return namesCompletion("running-components", false);
+  if (u.find("FILE") != std::string::npos) return "COMPREPLY=( $(compgen -f -- \"$cur\") )";
   return "COMPREPLY=()";
 }
 
@@ -71,7 +115,7 @@ void completionArm(std::ostringstream& s, const std::string& pattern, const Verb
   }
   s << indent << "  opts='--help";
   for (const OptionSpec& o : v.options) s << " --" << o.name;
-  s << "';;\n";
+  s << "'; positional() { " << positionalCompletion(v) << "; };;\n";
 }
 
 }  // namespace
@@ -79,8 +123,17 @@ void completionArm(std::ostringstream& s, const std::string& pattern, const Verb
 std::string bashCompletion() {
   std::ostringstream s;
   s << "# bash completion for singularis (made by: singularis completion bash)\n"
+       "# Names (topics of the domain, controllers, scenarios, deployments) come from the program:\n"
+       "# singularis completion names KIND [--domain N].\n"
+       "_singularis_names() {\n"
+       "  local dom='' i\n"
+       "  for ((i = 1; i < COMP_CWORD; i++)); do [ \"${COMP_WORDS[i]}\" = --domain ] && dom=\"${COMP_WORDS[i+1]}\"; done\n"
+       "  COMPREPLY=( $(compgen -W \"$(\"${COMP_WORDS[0]}\" completion names \"$1\" ${dom:+--domain \"$dom\"} 2>/dev/null)\" "
+       "-- \"${cur##*,}\") )\n"
+       "}\n"
        "_singularis() {\n"
        "  local cur=\"${COMP_WORDS[COMP_CWORD]}\" prev=\"${COMP_WORDS[COMP_CWORD-1]}\"\n"
+       "  positional() { COMPREPLY=( $(compgen -f -- \"$cur\") ); }\n"
        "  if [ \"$COMP_CWORD\" -eq 1 ]; then\n"
        "    COMPREPLY=( $(compgen -W '";
   for (const VerbSpec& v : verbSpecs())
@@ -108,7 +161,7 @@ std::string bashCompletion() {
        "  if [[ \"$cur\" == -* ]]; then\n"
        "    COMPREPLY=( $(compgen -W \"$opts\" -- \"$cur\") )\n"
        "  else\n"
-       "    COMPREPLY=( $(compgen -f -- \"$cur\") )\n"
+       "    positional\n"
        "  fi\n"
        "}\n"
        "complete -o filenames -F _singularis singularis\n";
@@ -123,8 +176,12 @@ std::string versionText() {
 
 int runCompletionCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("completion"));
-  if (args.positional().size() != 1 || args.positional().front() != "bash")
-    throw UsageError("expected the shell: singularis completion bash");
+  const auto& pos = args.positional();
+  if (pos.size() == 2 && pos[0] == "names") {  // (for the script) one name per line
+    for (const std::string& n : completionNames(pos[1], domainOption(args).value_or(0))) std::cout << n << "\n";
+    return 0;
+  }
+  if (pos.size() != 1 || pos.front() != "bash") throw UsageError("expected the shell: singularis completion bash");
   std::cout << bashCompletion();
   return 0;
 }

@@ -21,6 +21,7 @@
 #include <string>
 
 #include "args.hpp"
+#include "output_path.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
 #include "singularis/model/dynamics.hpp"
@@ -98,6 +99,7 @@ void writeRow(std::FILE* f, double t, const VectorX& q, const VectorX& qd) {
 
 int runPlantCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("plant"));
+  checkOutputPaths(args, {"csv"});  // before anything runs: an existing file needs --overwrite
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
 
   // Every argument is checked before the model is loaded or a file is created.

@@ -2,6 +2,7 @@
 
 #include "args.hpp"
 
+#include "singularis/framework/data_paths.hpp"
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/scheduling.hpp"
@@ -14,10 +15,19 @@
 
 namespace singularis::cli {
 
-DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain,
+std::string deploymentFile(const std::string& file_or_name) {
+  try {
+    return framework::findDeployment(file_or_name);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
+DeploymentTopics deploymentTopics(const std::string& file_or_name, std::optional<int> domain,
                                   framework::ComponentRegistry& registry) {
   framework::ValidateOptions vo;
   vo.domain = domain;
+  const std::string file = deploymentFile(file_or_name);
   const framework::ValidationResult v = framework::validateDeployment(file, registry, vo);
   if (!v.ok()) throw UsageError(v.diagnostics.format());
   const framework::Deployment& d = v.deployment;
@@ -52,8 +62,8 @@ DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> do
   for (const framework::ParamSetting& s : d.params)
     if (s.name == "scenario") {
       // As the components resolve it: a path relative to the deployment's directory, or a name.
-      const std::filesystem::path rel = std::filesystem::path(d.base_dir) / s.value;
-      md["scenario"] = std::filesystem::exists(rel) ? rel.string() : s.value;
+      const std::filesystem::path rel = framework::resolveDataPath(d.base_dir, s.value);
+      md["scenario"] = s.value.find('/') != std::string::npos && std::filesystem::exists(rel) ? rel.string() : s.value;
     }
   // The robot: the scenario names it, else the deployment-wide urdf parameter, else the default.
   std::string scenario_param, urdf_param;
@@ -63,11 +73,11 @@ DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> do
   }
   const auto resolve = [&](const std::string& v) {
     const std::filesystem::path p(v);
-    return p.is_absolute() ? v : (std::filesystem::path(d.base_dir) / p).lexically_normal().string();
+    return p.is_absolute() ? v : std::filesystem::path(framework::resolveDataPath(d.base_dir, v)).lexically_normal().string();
   };
   if (!scenario_param.empty()) {
     const std::string rel = resolve(scenario_param);
-    out.urdf = loadScenario(std::filesystem::exists(rel) ? rel : scenario_param).urdf;
+    out.urdf = loadScenario(scenario_param.find('/') != std::string::npos && std::filesystem::exists(rel) ? rel : scenario_param).urdf;
   } else {
     out.urdf = urdf_param.empty() ? defaultUrdfPath() : resolve(urdf_param);
   }

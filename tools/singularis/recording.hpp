@@ -28,10 +28,15 @@ struct DeploymentTopics {
   std::string joint_state_topic;
 };
 
-// Validates the deployment (errors: UsageError with the diagnostics), loading its plugins into
-// `registry`, whose topic types are then the recorder's catalog.
-DeploymentTopics deploymentTopics(const std::string& file, std::optional<int> domain,
+// Validates the deployment (a file, or the name of a shipped one: deploymentFile; errors:
+// UsageError with the diagnostics), loading its plugins into `registry`, whose topic types are
+// then the recorder's catalog.
+DeploymentTopics deploymentTopics(const std::string& file_or_name, std::optional<int> domain,
                                   framework::ComponentRegistry& registry);
+
+// A deployment named on the command line: a file, or the name of a shipped one
+// (framework::findDeployment). Throws UsageError.
+std::string deploymentFile(const std::string& file_or_name);
 
 // "--topics A,B" (names; entries with * ? [ are globs).
 record::TopicFilter parseTopicFilter(const std::string& list);

@@ -1,5 +1,7 @@
 // singularis replay FILE: republishes recorded topics with their original timing, at a rate
-// factor, or as fast as possible, so that components can be re-run on recorded data.
+// factor, or as fast as possible, once or in a loop (--loop, until Ctrl-C), so that components
+// can be re-run on recorded data. It plays whether readers are there or not (as ros2 bag play);
+// --wait-for-readers N waits (up to --wait-timeout S, default 10) until each topic has N.
 #include "args.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
@@ -24,7 +26,7 @@ int runReplayCommand(int argc, char** argv) {
     throw UsageError("expected one recording: singularis replay FILE.mcap [--topics A,B] [--rate R|--fast] [--domain N]");
   record::ReplayOptions o;
   o.input = args.positional().front();
-  if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
+  o.domain = domainOption(args).value_or(0);
   o.participant_properties = toolSecurity(args, "replayer");
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("rate") && args.has("fast")) throw UsageError("--rate and --fast exclude each other");
@@ -33,12 +35,18 @@ int runReplayCommand(int argc, char** argv) {
     if (!(o.rate > 0.0)) throw UsageError("--rate: expected a positive factor (2: twice as fast)");
   }
   if (args.has("fast")) o.rate = 0.0;
-  if (args.has("wait-readers")) {
-    const double n = parseNumber(args.get("wait-readers"), "wait-readers");
-    if (n < 0 || n != static_cast<int>(n)) throw UsageError("--wait-readers: expected a count >= 0");
+  if (args.has("wait-for-readers")) {
+    const double n = parseNumber(args.get("wait-for-readers"), "wait-for-readers");
+    if (n < 0 || n > 1000 || n != static_cast<int>(n))
+      throw UsageError("--wait-for-readers: expected a count of readers in [0, 1000]");
     o.wait_readers = static_cast<int>(n);
   }
-  if (args.has("wait-timeout")) o.wait_timeout = parseNumber(args.get("wait-timeout"), "wait-timeout");
+  if (args.has("wait-timeout")) {
+    if (!args.has("wait-for-readers")) throw UsageError("--wait-timeout is an option of --wait-for-readers N");
+    o.wait_timeout = parseNumber(args.get("wait-timeout"), "wait-timeout");
+    if (!(o.wait_timeout > 0.0) || o.wait_timeout > 3600.0) throw UsageError("--wait-timeout: expected seconds in (0, 3600]");
+  }
+  o.loop = args.has("loop");
   installStopSignals();
   std::atomic<std::uint64_t> sent{0};
   o.sent = &sent;
@@ -56,7 +64,9 @@ int runReplayCommand(int argc, char** argv) {
     n += c.messages;
   }
   std::cout << o.input << ": " << n << " messages replayed in " << std::fixed << std::setprecision(3) << r.wall_seconds
-            << " s (recorded over " << r.recorded_seconds << " s)\n";
+            << " s (recorded over " << r.recorded_seconds << " s)";
+  if (o.loop) std::cout << ", " << r.passes << " pass" << (r.passes == 1 ? "" : "es");
+  std::cout << "\n";
   return 0;
 }
 

@@ -6,6 +6,7 @@
 // singularis security check FILE.xml [--keystore DIR]: checks every identity of the keystore
 // against the deployment, as a deployment's processes and tools check theirs at start.
 #include "args.hpp"
+#include "recording.hpp"
 #include "commands.hpp"
 
 #include "singularis/framework/deployment.hpp"
@@ -48,7 +49,7 @@ int runSecurityCommand(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("security"));
   if (args.positional().size() != 1) throw UsageError(std::string("expected one deployment file: ") + kUsage);
   framework::ComponentRegistry registry;
-  const framework::Deployment d = readDeployment(args.positional().front(), registry);
+  const framework::Deployment d = readDeployment(deploymentFile(args.positional().front()), registry);
   const std::string dir = keystoreOf(args, d);
   try {
     if (sub == "check") {

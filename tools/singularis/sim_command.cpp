@@ -1,5 +1,6 @@
 // singularis sim: a scenario against the ODE plant in a direct-call loop (no DDS).
 #include "args.hpp"
+#include "output_path.hpp"
 #include "commands.hpp"
 #include "report.hpp"
 
@@ -82,6 +83,7 @@ ControllerConfig configFor(const Args& args, const std::string& law, const Scena
 
 int runSimCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("sim"));
+  checkOutputPaths(args, {"csv", "json", "markdown"});  // before anything runs: an existing file needs --overwrite
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
   if (args.has("compare")) {
     if (args.has("csv")) throw UsageError("--csv is for one run; --compare writes --json and --markdown");

@@ -64,12 +64,7 @@ using framework::askUntilAnswered;
 using framework::LoadClient;
 using framework::SwitchClient;
 
-int parseDomainOption(const Args& args) {
-  if (!args.has("domain")) return 0;
-  const double d = parseNumber(args.get("domain"), "domain");
-  if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-  return static_cast<int>(d);
-}
+int parseDomainOption(const Args& args) { return domainOption(args).value_or(0); }
 
 double parseTimeoutOption(const Args& args, double fallback) {
   if (!args.has("timeout")) return fallback;

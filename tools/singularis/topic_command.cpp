@@ -46,7 +46,7 @@ std::string joinTypes(const std::vector<std::string>& types) {
 int runList(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic list"));
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
-  const int domain = args.has("domain") ? parseDomain(args.get("domain")) : 0;
+  const int domain = domainOption(args).value_or(0);
   const double wait = parseWait(args, 2.0);
   TopicDiscovery discovery(domain, toolSecurity(args, "operator"));
   sleepFor(wait);
@@ -79,13 +79,16 @@ int runList(int argc, char** argv) {
 
 int runTopicCommand(int argc, char** argv) {
   const std::string usage =
-      "singularis topic list [--domain N] [--wait S] [--json] | echo TOPIC [--domain N] [--count K] [--wait S] "
-      "[--deployment FILE.xml|--plugin LIB...] | hz TOPIC [--domain N] [--window N] [--duration S] [--wait S]";
+      "singularis topic list [--domain N] [--wait S] [--json] | info TOPIC [--domain N] [--json] | echo TOPIC "
+      "[--domain N] [--count K] [--wait S] [--deployment FILE.xml|--plugin LIB...] | hz TOPIC [--domain N] [--window N] "
+      "[--duration S] [--wait S] | pub TOPIC VALUE [--type TYPE] [--count K] [--rate HZ]";
   if (argc < 3) throw UsageError("expected a sub-verb: " + usage);
   const std::string sub = argv[2];
   if (sub == "list") return runList(argc, argv);
   if (sub == "echo") return runTopicEcho(argc, argv);
   if (sub == "hz") return runTopicHz(argc, argv);
+  if (sub == "info") return runTopicInfo(argc, argv);
+  if (sub == "pub") return runTopicPub(argc, argv);
   throw UsageError("unknown sub-verb '" + sub + "': " + usage);
 }
 

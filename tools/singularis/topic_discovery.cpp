@@ -39,10 +39,24 @@ const char* durabilityName(fdds::DurabilityQosPolicyKind k) {
   return "?";
 }
 
+std::string seconds(const eprosima::fastrtps::Duration_t& d) {
+  if (d == eprosima::fastrtps::c_TimeInfinite) return "infinite";
+  std::ostringstream o;
+  o << d.to_ns() * 1e-9;
+  return o.str();
+}
+
 template <class Qos>
 void fillQos(DiscoveredEndpoint& e, const Qos& q) {
   e.reliability = q.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS ? "RELIABLE" : "BEST_EFFORT";
   e.durability = durabilityName(q.m_durability.kind);
+  e.deadline = seconds(q.m_deadline.period);
+  const char* kind = q.m_liveliness.kind == fdds::AUTOMATIC_LIVELINESS_QOS               ? "AUTOMATIC"
+                     : q.m_liveliness.kind == fdds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS ? "MANUAL_BY_PARTICIPANT"
+                                                                                        : "MANUAL_BY_TOPIC";
+  e.liveliness = std::string(kind) + " " + seconds(q.m_liveliness.lease_duration);
+  e.ownership = q.m_ownership.kind == fdds::EXCLUSIVE_OWNERSHIP_QOS ? "EXCLUSIVE" : "SHARED";
+  for (const auto& n : q.m_partition.names()) e.partitions.push_back(n);
 }
 
 }  // namespace

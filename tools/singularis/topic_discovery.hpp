@@ -22,6 +22,10 @@ struct DiscoveredEndpoint {
   std::string topic, dds_type;
   std::string reliability;  // RELIABLE | BEST_EFFORT
   std::string durability;   // VOLATILE | TRANSIENT_LOCAL | TRANSIENT | PERSISTENT
+  // The other policies discovery announces (topic info): deadline and liveliness lease in s
+  // ("infinite"), liveliness kind, ownership, the partitions.
+  std::string deadline, liveliness, ownership;
+  std::vector<std::string> partitions;
   bool writer = true;
 };
 

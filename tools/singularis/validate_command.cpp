@@ -1,5 +1,6 @@
 // singularis validate: checks a deployment file as a whole before anything starts.
 #include "args.hpp"
+#include "recording.hpp"
 #include "commands.hpp"
 
 #include "singularis/framework/deployment.hpp"
@@ -13,13 +14,9 @@ int runValidateCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("validate"));
   if (args.positional().size() != 1) throw UsageError("expected one deployment file: singularis validate FILE.xml");
   framework::ValidateOptions options;
-  if (args.has("domain")) {
-    const double d = parseNumber(args.get("domain"), "domain");
-    if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-    options.domain = static_cast<int>(d);
-  }
+  options.domain = domainOption(args);
   framework::ComponentRegistry registry;
-  const std::string& path = args.positional().front();
+  const std::string path = deploymentFile(args.positional().front());  // a file, or a shipped deployment's name
   const framework::ValidationResult result = framework::validateDeployment(path, registry, options);
   if (!result.ok()) {
     std::cerr << result.diagnostics.format();

@@ -26,7 +26,11 @@ OptionSpec withShort(OptionSpec o, char c) {
   return o;
 }
 
-OptionSpec domain() { return value("domain", "N", "DDS domain id, an integer in [0, 232] (default: the deployment's, else 0)"); }
+OptionSpec domain() {
+  return value("domain", "N",
+               "DDS domain id, an integer in [0, 232] (default: $SINGULARIS_DOMAIN_ID, else the deployment's, else 0)");
+}
+OptionSpec overwrite() { return flag("overwrite", "replace an output file that exists (default: refuse)"); }
 OptionSpec keystore() {
   return value("keystore", "DIR", "join a secure deployment with an identity of this keystore (made by security init)");
 }
@@ -76,7 +80,7 @@ std::vector<VerbSpec> makeVerbs() {
                 value("duration", "S", "simulated seconds (required)"), value("dt", "S", "step, s in (0, 0.01]"),
                 value("torque", "zero|gravity", "the applied torque"), value("friction", "on|off", "joint friction"),
                 value("limits", "on|off", "joint limits"), value("urdf", "FILE", "the robot"),
-                value("csv", "FILE", "the output: t,q1..q6,qd1..qd6 at every step (required)")},
+                value("csv", "FILE", "the output: t,q1..q6,qd1..qd6 at every step (required)"), overwrite()},
                "", runPlantCommand));
   std::vector<OptionSpec> sim = {
       value("scenario", "NAME|FILE", "one run: a shipped scenario or a scenario file"),
@@ -87,6 +91,7 @@ std::vector<VerbSpec> makeVerbs() {
       value("scenarios", "A,B", "--compare: these scenarios"),
       value("controllers", "X,Y", "--compare: these controllers"),
       value("markdown", "FILE", "--compare: the table as Markdown"),
+      overwrite(),
   };
   for (OptionSpec& o : conditions()) sim.push_back(o);
   v.push_back(verb("sim", "a scenario against the plant, direct calls (no DDS)",
@@ -101,7 +106,8 @@ std::vector<VerbSpec> makeVerbs() {
                "init makes a CA, one identity per process and per tool, governance and permissions derived from "
                "the deployment (idempotent; refuses to overwrite without --force); check verifies them against it.",
                runSecurityCommand));
-  v.push_back(verb("deploy", "run a deployment: every process, or one", "FILE.xml [options]",
+  v.push_back(verb("deploy", "run a deployment: every process, or one",
+               "FILE.xml|NAME [options] (NAME: a shipped deployment, e.g. wrist-crossing)",
                {value("process", "NAME", "run only this process (the others run elsewhere)"), domain(),
                 value("duration", "S", "end after S seconds of run (default: the deployment's)"),
                 value("metrics", "FILE", "write the run's metrics (JSON) to FILE"),
@@ -113,7 +119,7 @@ std::vector<VerbSpec> makeVerbs() {
                 value("extra-readers", "N",
                       "writers wait for N readers outside the deployment before cycle 0 (a recorder or bridge "
                       "started beforehand)"),
-                flag("quiet", "no progress and no report table"),
+                flag("quiet", "no progress and no report table"), overwrite(),
                 flag("strict-scheduling", "a <scheduling> the host refuses is an error, not a warning"),
                 internal(value("report-out", "FILE", "the process's report, for the supervisor"))},
                "Exit status: 0 clean run, 1 a process or component failed (named), 2 bad command line or "
@@ -148,17 +154,21 @@ std::vector<VerbSpec> makeVerbs() {
                 value("log-time", "receive|sim",
                       "the MCAP log time of lockstep samples: when received (default) or their simulated time "
                       "(needs --deployment)"),
-                flag("quiet", "no start message and no progress line"), keystore(), identity("tool/recorder"),
+                flag("quiet", "no start message and no progress line"), overwrite(), keystore(), identity("tool/recorder"),
                 internal(value("ready-file", "FILE", "written once every reader exists"))},
-               "", runRecordCommand));
+               "Types: the framework's, the plugins', and those the deployments describe on singularis/types (no flag "
+               "needed); a topic whose type cannot be learned is recorded without a schema and the exit status is 1.",
+               runRecordCommand));
   v.push_back(verb("replay", "republish a recording on DDS", "FILE.mcap [options]",
                {topics(), domain(), value("rate", "R", "speed factor (2: twice as fast)"),
-                flag("fast", "as fast as the readers take it"), flag("quiet", "no progress line"),
-                value("wait-readers", "N", "wait for N readers before the first sample"),
-                value("wait-timeout", "S", "how long to wait for them"), keystore(), identity("tool/replayer")},
+                flag("fast", "as fast as the readers take it"), flag("loop", "play the file again and again until Ctrl-C"),
+                flag("quiet", "no progress line"),
+                value("wait-for-readers", "N", "wait until each topic has N readers before the first sample (default: play at once)"),
+                value("wait-timeout", "S", "--wait-for-readers: how long to wait, s (default 10)"), keystore(),
+                identity("tool/replayer")},
                "", runReplayCommand));
   v.push_back(verb("analyze", "the metrics (JSON) and the CSV of a recorded run", "FILE.mcap [options]",
-               {value("json", "OUT", "the metrics as JSON"), value("csv", "OUT", "the run as CSV"),
+               {value("json", "OUT", "the metrics as JSON"), value("csv", "OUT", "the run as CSV"), overwrite(),
                 value("scenario", "NAME|FILE", "the scenario (default: the file's metadata)"),
                 value("controller", "NAME", "the controller's name for the report (default: from the commands)"),
                 value("truth-topic", "TOPIC", "the true joint state (default joint_state_truth)"),
@@ -167,8 +177,9 @@ std::vector<VerbSpec> makeVerbs() {
                 value("regions-topic", "TOPIC", "the region state (default region_state)")},
                "", runAnalyzeCommand));
   v.push_back(verb("topic", "the topics of a domain: list them, print the samples of one, measure its rate",
-               "list|echo|hz [TOPIC] [options]", {},
-               "sub-verbs: list, echo, hz (singularis topic SUB-VERB --help)", runTopicCommand, {"list", "echo", "hz"}));
+               "list|info|echo|hz|pub [TOPIC] [options]", {},
+               "sub-verbs: list, info, echo, hz, pub (singularis topic SUB-VERB --help)", runTopicCommand,
+               {"list", "info", "echo", "hz", "pub"}));
   // topic list joins as the operator (every topic readable); echo and hz, which read samples, as
   // the recorder (topic_echo.cpp), like the bridge.
   auto join_as = [](const std::string& who) {
@@ -182,6 +193,10 @@ std::vector<VerbSpec> makeVerbs() {
   };
   v.push_back(verb("topic list", "every topic with its types, writers and readers (like ros2 topic list -v)", "[options]",
                plus(join, {flag("json", "print JSON")}), "", nullptr));
+  v.push_back(verb("topic info", "one topic: its type, its writers and readers with their participants and QoS (like ros2 "
+                                 "topic info -v)",
+               "TOPIC [options]", plus(join, {flag("json", "print JSON")}), "Exit status: 1 when no endpoint of TOPIC was seen.",
+               nullptr));
   const std::vector<OptionSpec> typed = {
       value("deployment", "FILE.xml", "the deployment whose plugins know the topic's type"),
       repeated("plugin", "LIB", "a plugin whose types join the catalog")};
@@ -191,10 +206,22 @@ std::vector<VerbSpec> makeVerbs() {
                plus(plus(join_as("recorder"), typed),
                     {value("window", "N", "statistics over the last N periods"),
                      value("duration", "S", "stop after S seconds"),
-                     value("times", "FILE", "write each reception time to FILE"), flag("json", "print JSON")}),
+                     value("times", "FILE", "write each reception time to FILE"), overwrite(), flag("json", "print JSON")}),
                "", nullptr));
-  v.push_back(verb("describe", "every registered component type's ports and parameters", "[TYPE] [options]",
-               {repeated("plugin", "LIB", "a plugin whose component types join"), flag("json", "print JSON"),
+  v.push_back(verb("topic pub", "write samples to a topic, from YAML or JSON (like ros2 topic pub)",
+               "TOPIC VALUE [options] (VALUE: YAML or JSON of the members, e.g. '{dof: 6, tau: [1, 2]}')",
+               plus(plus(join_as("replayer"), typed),
+                    {value("type", "TYPE", "the topic's type (a DDS or short name; default: the type its endpoints have)"),
+                     value("file", "FILE", "the value from FILE instead of VALUE"),
+                     value("count", "K", "write K samples (default 1)"), value("rate", "HZ", "samples per second (default 10)"),
+                     value("wait-for-readers", "N", "wait until N readers matched before the first sample (default 1)"),
+                     flag("stamp", "stamp.cycle counts up from the value's, one per sample")}),
+               "Members left out are zero; the value is checked against the type's IDL text (range, bounds, names).",
+               nullptr));
+  v.push_back(verb("describe", "every registered component type's ports and parameters (default: of every installed plugin)",
+               "[TYPE] [options]",
+               {repeated("plugin", "LIB", "only this plugin's component types (default: every plugin in the plugin directories)"),
+                flag("json", "print JSON"),
                 flag("markdown", "print Markdown tables (the README's)")},
                "", runDescribeCommand));
   v.push_back(verb("list-controllers", "every switch group's controllers and their state (like ros2 control list_controllers)",
@@ -202,6 +229,16 @@ std::vector<VerbSpec> makeVerbs() {
                plus({value("deployment", "FILE.xml", "the running deployment's file (its switch groups)")},
                     plus(join, {flag("json", "print JSON"), internal(flag("list", "given by singularis switch --list"))})),
                "", [](int argc, char** argv) { return runListControllers(argc, argv, 2); }));
+  v.push_back(verb("param", "the parameters of a running deployment's components (like ros2 param get)", "get [TARGET] [options]",
+               {}, "sub-verbs: get (singularis param get --help)", runParamCommand, {"get"}));
+  v.push_back(verb("param get", "a component's parameters, or one, with their values in the running deployment",
+               "COMPONENT[.PARAM] --deployment FILE.xml|NAME [options]",
+               plus({value("deployment", "FILE.xml|NAME", "the deployment (its components' parameters and values)")},
+                    plus(join, {flag("json", "print JSON")})),
+               "Values are those the deployment runs with: its file, the deployment-wide parameters and each "
+               "parameter's default, as validated; the running deployment's status topic confirms the component "
+               "is running (and its state). Exit status: 1 when the component is not running within --wait.",
+               nullptr));
   v.push_back(verb("bridge", "serve the DDS topics live to Foxglove (WebSocket) until Ctrl-C", "[options]",
                {value("port", "N", "TCP port (default 8765; 0: any free port)"),
                 value("address", "IP", "address to listen on (default 127.0.0.1)"), topics(),
@@ -217,7 +254,10 @@ std::vector<VerbSpec> makeVerbs() {
                {flag("json", "print JSON")}, "Exit status: 0 a complete file, 1 a truncated one, 2 not a recording.",
                runInfoCommand));
   v.push_back(verb("completion", "print a bash completion script", "bash",
-               {}, "Install: singularis completion bash > /etc/bash_completion.d/singularis (or source it).",
+               {internal(domain())},
+               "Install: singularis completion bash > /etc/bash_completion.d/singularis (or source it). It completes "
+               "verbs, options, choices, files, and the names of topics (of the domain: --domain on the line, or "
+               "$SINGULARIS_DOMAIN_ID), controllers, scenarios and shipped deployments.",
                runCompletionCommand));
   return v;
 }

@@ -46,6 +46,11 @@ std::string verbHelp(const VerbSpec& verb);
 // A bash completion script: verbs, then each verb's options (source it, or put it in
 // /etc/bash_completion.d/singularis).
 std::string bashCompletion();
+// The names completion offers for `kind` (one of: topics, controllers, scenarios, deployments,
+// running-components), for the script's calls of singularis completion names KIND; topics and
+// running components from the domain (a short discovery), the others from the installation.
+// An unknown kind gives none.
+std::vector<std::string> completionNames(const std::string& kind, int domain);
 // "singularis 0.1.0 (Fast DDS 2.9.x, ...)".
 std::string versionText();
 

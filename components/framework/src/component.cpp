@@ -1,3 +1,4 @@
+#include "singularis/framework/data_paths.hpp"
 #include "singularis/framework/component.hpp"
 
 #include <cctype>
@@ -48,7 +49,7 @@ bool isIdentifier(std::string_view name) {
 
 std::string ComponentContext::resolvePath(const std::string& path) const {
   if (path.empty() || path[0] == '/' || base_dir.empty()) return path;
-  return base_dir + "/" + path;
+  return resolveDataPath(base_dir, path);  // beside the deployment, else the installation's (data_paths.hpp)
 }
 
 PortBase* Component::findPort(std::string_view name) const noexcept {

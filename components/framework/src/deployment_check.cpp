@@ -41,7 +41,8 @@ void Checker::run() {
 }
 
 void Checker::loadProfiles() {
-  for (ProfileFileSpec& f : d_.profile_files) profiles_.load(f.path, f.file, f.where, diag_);
+  for (ProfileFileSpec& f : d_.profile_files)
+    if (!profiles_.load(f.path, f.file, f.where, diag_)) profile_file_failed_ = true;
 }
 
 void Checker::loadPlugins() {
@@ -166,6 +167,7 @@ bool Checker::checkProfile(const std::string& name, QosProfiles::Kind kind, cons
       (kind == QosProfiles::Kind::kReader && profiles_.readerQos(name, q)) ||
       (kind == QosProfiles::Kind::kParticipant && profiles_.hasParticipantProfile(name)))
     return true;
+  if (profile_file_failed_) return false;  // reported once, as the file that did not load
   std::string msg = std::string("QoS profile '") + name + "' not found among the " + toString(kind) +
                     " profiles of " + joinNames(profiles_.files(), "(no profile file: add <profiles file=...>)");
   const QosProfiles::Kind other =

@@ -1,5 +1,6 @@
 // The Checker, for each component against its type: its parameters (and the deployment-wide
 // ones), its port bindings (topic, type, QoS profile, data-sharing) and its trigger.
+#include "singularis/framework/data_paths.hpp"
 #include "access.hpp"
 #include "deployment_internal.hpp"
 #include "singularis/framework/registry.hpp"
@@ -67,7 +68,7 @@ bool Checker::sameValue(const ParameterBase& p, const std::string& a, const std:
   if (a == b) return true;
   if (p.kind() != ParameterKind::kString || a.empty() || b.empty()) return false;
   const auto resolve = [&](const std::string& v) {
-    return v[0] == '/' ? std::filesystem::path(v) : std::filesystem::path(d_.base_dir) / v;
+    return std::filesystem::path(resolveDataPath(d_.base_dir, v));
   };
   std::error_code ec;
   return std::filesystem::equivalent(resolve(a), resolve(b), ec) && !ec;

@@ -94,6 +94,9 @@ class Checker {
 
   Deployment& d_;
   QosProfiles& profiles_;
+  // A profile file did not load: the profiles it would define are not reported missing one by one
+  // (one error per cause: the file's).
+  bool profile_file_failed_ = false;
   ComponentRegistry& registry_;
   const ValidateOptions& options_;
   Diagnostics& diag_;

@@ -1,5 +1,6 @@
 // Reading a deployment file that has passed the schema into the Deployment model: readModel and
 // readScheduling.
+#include "singularis/framework/data_paths.hpp"
 #include "deployment_external.hpp"
 #include "deployment_internal.hpp"
 #include "xml_document.hpp"
@@ -65,7 +66,7 @@ void readModel(const XmlDocument& doc, Deployment& d) {
   for (const xmlNode* e : detail::children(root, "profiles")) {
     ProfileFileSpec f;
     f.file = detail::attribute(e, "file");
-    f.path = f.file[0] == '/' ? f.file : d.base_dir + "/" + f.file;
+    f.path = resolveDataPath(d.base_dir, f.file);  // beside the file, else the installation's
     f.where = doc.where(e, "file");
     d.profile_files.push_back(std::move(f));
   }

@@ -5,9 +5,13 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include "singularis/framework/plugin_file.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
+#include <set>
 
 namespace singularis::framework {
 namespace {
@@ -171,15 +175,48 @@ std::string ComponentRegistry::resolvePlugin(const std::string& library, const s
   const bool is_so = library.size() > 3 &&
                      (library.compare(library.size() - 3, 3, ".so") == 0 || library.find(".so.") != std::string::npos);
   const std::string file = is_so ? library : "lib" + library + ".so";
-  std::vector<std::string> dirs = search_dirs;
-  for (const std::string& d : pluginPathFromEnvironment()) dirs.push_back(d);
-  const std::string own = frameworkLibraryDir();
-  if (!own.empty()) dirs.push_back(own);
-  for (const std::string& d : dirs) {
+  for (const std::string& d : pluginDirectories(search_dirs)) {
     const std::string p = d + "/" + file;
     if (attempt(p)) return p;
   }
   return {};
+}
+
+std::vector<std::string> ComponentRegistry::pluginDirectories(const std::vector<std::string>& search_dirs) {
+  std::vector<std::string> dirs = search_dirs;
+  for (const std::string& d : pluginPathFromEnvironment()) dirs.push_back(d);
+  const std::string installed = installedPluginDirectory();
+  if (!installed.empty()) dirs.push_back(installed);
+  const std::string own = frameworkLibraryDir();
+  if (!own.empty()) dirs.push_back(own);
+  return dirs;
+}
+
+std::string ComponentRegistry::installedPluginDirectory() {
+  const std::string own = frameworkLibraryDir();
+  return own.empty() ? std::string() : own + "/singularis/plugins";
+}
+
+std::vector<std::string> ComponentRegistry::installedPlugins() {
+  std::vector<std::string> found;
+  std::set<std::string> names;
+  for (const std::string& dir : pluginDirectories()) {
+    std::error_code ec;
+    std::vector<std::filesystem::path> files;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (name.rfind("lib", 0) == 0 && name.size() > 6 && name.compare(name.size() - 3, 3, ".so") == 0)
+        files.push_back(it->path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const std::filesystem::path& f : files) {
+      if (!std::filesystem::is_regular_file(f, ec) || names.count(f.filename().string()) > 0) continue;
+      if (!readPluginNote(f.string(), kPluginAbiVersion).ok()) continue;
+      names.insert(f.filename().string());
+      found.push_back(std::filesystem::absolute(f).lexically_normal().string());
+    }
+  }
+  return found;
 }
 
 }  // namespace singularis::framework

@@ -17,6 +17,7 @@
 #include "runtime/switch_groups.hpp"
 
 #include <chrono>
+#include <sstream>
 #include <thread>
 
 namespace singularis::framework {
@@ -147,6 +148,7 @@ void Runtime::start() {
     m.status.create();
     m.service.create();
     m.barrier.create(m.dds.prefix());
+    m.dds.advertiseTypes();  // before the match wait: a tool joining now learns them at once
     m.dds.waitForMatches(m.instances, [&m] { m.barrier.pollStarting(); });
     const std::int64_t shared_epoch = m.barrier.arrive(m.ctx.matchTimeout());
     // Who may write to the inputs: this process's participant and those the others announced.
@@ -208,6 +210,17 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
       }
     }
     if (any_finished) return WaitResult::kFinished;
+    // In realtime the duration is wall-clock time since the epoch (cycle k of a periodic trigger
+    // has time k period): a process whose components only react to data (no periodic trigger, or
+    // its data stopped) ends when it is over too, rather than when a cycle stamped after it runs.
+    const rt::ProcessContext& ctx = impl_->ctx;
+    if (ctx.d.time_mode == TimeMode::kRealtime && ctx.stop_time > 0.0 && ctx.running.load() &&
+        rt::monotonicNs() - impl_->executor.epoch() >= static_cast<std::int64_t>(ctx.stop_time * 1e9)) {
+      std::ostringstream what;
+      what << "the deployment's duration (" << ctx.stop_time << " s of wall-clock time) is over";
+      impl_->wait_reason = what.str();
+      return WaitResult::kFinished;
+    }
     if (const auto peer = impl_->barrier.poll(impl_->wait_reason)) {
       if (*peer != WaitResult::kPeerStopped) impl_->failure = impl_->wait_reason;
       return *peer;

@@ -19,7 +19,11 @@ RobotComponent::RobotComponent() {
 void RobotComponent::resolveRobot(std::optional<Scenario>& scenario, std::string& urdf) const {
   scenario.reset();
   try {
-    if (!scenario_->empty()) scenario = loadScenario(context().resolvePath(*scenario_));
+    // A bare name ("wrist-crossing", as singularis sim --scenario takes it) is a shipped scenario;
+    // anything with a '/' or ending in .xml is a file, relative to the deployment's directory.
+    const std::string& v = *scenario_;
+    const bool name = v.find('/') == std::string::npos && (v.size() < 4 || v.compare(v.size() - 4, 4, ".xml") != 0);
+    if (!v.empty()) scenario = loadScenario(name ? v : context().resolvePath(v));
   } catch (const std::exception& e) {
     throw framework::ParameterError("scenario", e.what());
   }

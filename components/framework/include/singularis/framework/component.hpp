@@ -78,7 +78,9 @@ struct ComponentContext {
   TimeMode time_mode = TimeMode::kLockstep;
   double period = 0.0;   // trigger period, s; 0 for a data trigger
   std::string base_dir;  // directory of the deployment file
-  // `path` if absolute, else relative to base_dir (for file parameters such as a URDF).
+  // `path` if absolute, else relative to base_dir, or, when it is not there, to the installation's
+  // deploy directory (data_paths.hpp: a copy of a shipped deployment made elsewhere), for file
+  // parameters such as a URDF or a scenario.
   std::string resolvePath(const std::string& path) const;
 };
 

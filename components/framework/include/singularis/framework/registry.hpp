@@ -86,13 +86,25 @@ class ComponentRegistry {
   const std::vector<std::string>& plugins() const { return plugins_; }
 
   // Where a <plugin library="X"> is: X itself if it contains a '/' (relative to base_dir), else
-  // libX.so (or X if it ends in .so) in each of `search_dirs`, then in the directory of the
-  // framework library. Returns the path found, or empty; `tried` gets every candidate.
+  // libX.so (or X if it ends in .so) in each of pluginDirectories(search_dirs). Returns the path
+  // found, or empty; `tried` gets every candidate.
   static std::string resolvePlugin(const std::string& library, const std::string& base_dir,
                                    const std::vector<std::string>& search_dirs,
                                    std::vector<std::string>* tried = nullptr);
   // The plugin search directories from the environment variable SINGULARIS_PLUGIN_PATH (':'-separated).
   static std::vector<std::string> pluginPathFromEnvironment();
+  // Where plugins are looked for by name, in order: `search_dirs`, SINGULARIS_PLUGIN_PATH, the
+  // installation's plugin directory (installedPluginDirectory()) and the framework library's own
+  // directory (where the shipped plugin is).
+  static std::vector<std::string> pluginDirectories(const std::vector<std::string>& search_dirs = {});
+  // <lib>/singularis/plugins beside libsingularis_framework.so: where singularis_install_plugin
+  // (SingularisPlugin.cmake) installs a plugin built out of tree ("" if the library's directory
+  // is unknown).
+  static std::string installedPluginDirectory();
+  // Every component library in pluginDirectories(): the regular lib*.so files that carry the
+  // Singularis note of this ABI version (read as files, never loaded), the first of each file
+  // name, in directory order (what singularis describe lists with no --plugin).
+  static std::vector<std::string> installedPlugins();
 
  private:
   std::vector<Entry> entries_;
