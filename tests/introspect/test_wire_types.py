@@ -19,7 +19,7 @@ raw    a plain Fast DDS program (tests/robot/foreign_commander) writes JointTorq
 late   a standalone recorder started after a lockstep run began (the run paused meanwhile): the samples written before are
        counted as lost and reported as "started late" with the first cycle recorded; the first
        cycle in the file (read by the Foxglove decoder) equals that count, and recorded + lost =
-       every state written. With deploy --extra-readers 1 and the recorder started first: from
+       every state written (the plant's steps + 1, from the deployment's own report). With deploy --extra-readers 1 and the recorder started first: from
        cycle 0, nothing lost.
 pub    `topic pub` of a JointTorqueCommand (YAML, --stamp, 3 samples) is read by a plain Fast DDS
        reader with the generated type (tests/introspect/plain_torque_reader) and by `topic echo`
@@ -29,6 +29,7 @@ pub    `topic pub` of a JointTorqueCommand (YAML, --stamp, 3 samples) is read by
 """
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -202,8 +203,10 @@ elif mode == "late":
     late_out = os.path.join(tmp, "late.mcap")
     # The process itself (--process: no supervisor), so that it can be paused: once its first
     # states are on the wire it is stopped (SIGSTOP) until the recorder runs, then continued. The
-    # recorder is then certainly late, by the cycles run before the pause.
-    dep = start("deploy", wc, "--process", "main", "--duration", "5", "--domain", str(domain), "--quiet")
+    # recorder is then certainly late, by the cycles run before the pause. The plant holds the arm
+    # after the scenario (plant.duration) until the process is stopped; its report says how many
+    # steps it made: one state per step, and the state of cycle 0.
+    dep = start("deploy", wc, "--process", "main", "--set", "plant.duration=36000", "--domain", str(domain))
     e = run("topic", "echo", "joint_state", "--count", "1", "--domain", str(domain), "--wait", "60")
     check(e.returncode == 0, "the run did not start: %s" % e.stderr[-800:])
     dep.send_signal(signal.SIGSTOP)
@@ -213,14 +216,19 @@ elif mode == "late":
     check(wait_file(ready), "the recorder did not start")
     time.sleep(0.5)
     dep.send_signal(signal.SIGCONT)
-    dep_out, dep_err = dep.communicate(timeout=170)
-    check(dep.returncode == 0, "deploy: exit %d %s" % (dep.returncode, dep_err[-1000:]))
+    time.sleep(3.0)
+    drc, dep_out, dep_err = stop(dep)
+    check(drc == 0, "deploy, stopped by SIGINT: exit %d %s" % (drc, dep_err[-1000:]))
+    steps = re.search(r"plant: steps (\d+)", dep_err)
+    check(steps is not None, "no plant steps in the report: %s" % dep_err[-1500:])
+    written = int(steps.group(1)) + 1 if steps else -1
     time.sleep(1.0)
     rc, out, err = stop(rec)
     check(rc == 0, "record: exit %d %s" % (rc, err[-800:]))
     table = recorder_table(out, late=True)
     n, lost, late = table.get("joint_state", (0, 0, 0))
-    check(n + lost == 5001, "joint_state: %d recorded + %d lost != the 5001 states of a 5 s run" % (n, lost))
+    check(n + lost == written, "joint_state: %d recorded + %d lost != the %d states written (the plant's report)"
+          % (n, lost, written))
     check(late > 0 and lost >= late, "a recorder that joined a running loop reported %d late, %d lost" % (late, lost))
     check("started late" in err and "joint_state" in err, "no 'started late' warning: %r" % err[-800:])
     msgs, _ = node_decode(check, check_mjs, late_out)

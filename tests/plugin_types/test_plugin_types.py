@@ -13,8 +13,9 @@ the framework and the recorder know nothing of:
      probe-check.xml, whose probe_check reads the plugin's generated type and fails at the first
      sample that differs from the formulas: it must finish with 100 correct samples. The replay
      is recorded at the same time by a standalone `record --plugin singularis_test_probe`, whose
-     file decodes to the same messages; a standalone recorder without --plugin reports the topic
-     as not recordable and writes none of it.
+     file decodes to the same messages, and by a standalone recorder without --plugin, which
+     learns the type from the description the replayer writes on singularis/types (the file's
+     schema): its file decodes to the same messages too.
 """
 import json
 import os
@@ -99,8 +100,8 @@ try:
     while not (os.path.exists(ready2) and os.path.exists(ready3)) and time.time() < deadline:
         time.sleep(0.05)
     checker = start("deploy", os.path.join(test_dir, "probe-check.xml"), "--domain", str(domain + 1))
-    # Two readers: the checker and the recorder that knows the type (the other has no reader on it).
-    r = run("replay", rec, "--topics", "probe", "--rate", "2", "--domain", str(domain + 1), "--wait-for-readers", "2",
+    # Three readers: the checker and the two recorders.
+    r = run("replay", rec, "--topics", "probe", "--rate", "2", "--domain", str(domain + 1), "--wait-for-readers", "3",
             "--wait-timeout", "30")
     check(r.returncode == 0 and "%d messages replayed" % N in r.stdout, "replay: %r %r" % (r.stdout, r.stderr))
     try:
@@ -120,10 +121,9 @@ try:
     again = check_probe_messages(node_decode(rec2), "record --plugin of the replay")
     check([m["message"] for m in again] == [m["message"] for m in recorded],
           "the replayed samples differ from the recorded ones")
-    out = outs["record"][0]
-    check("singularis_test::ProbeSample" in out and "not in the recorder's type catalog" in out,
-          "a recorder without the plugin should report the probe topic: %r" % out)
-    check(not any(m["topic"] == "probe" for m in node_decode(rec3)), "a recorder without the plugin recorded probe")
+    learned = check_probe_messages(node_decode(rec3), "record without the plugin (the type learned)")
+    check([m["message"] for m in learned] == [m["message"] for m in recorded],
+          "the samples recorded with the learned type differ from the recorded ones")
 
     # Bad input: a --plugin that is not there.
     r = run("record", "-o", os.path.join(tmp, "x.mcap"), "--plugin", "no_such_plugin")

@@ -201,7 +201,11 @@ TEST_F(Keystore, GrantsFollowTheDeployment) {
   EXPECT_TRUE(has(g[2].publish, "singularis/switch/request"));
   EXPECT_FALSE(has(g[2].publish, "t"));
   EXPECT_TRUE(g[3].publish.empty());  // the recorder writes nothing
-  EXPECT_TRUE(g[4].publish.empty());  // t has a writer in the deployment: not the replayer's
+  // t has a writer in the deployment: not the replayer's; it describes the recorded types.
+  EXPECT_EQ(g[4].publish, std::vector<std::string>{"singularis/types"});
+  // Every process describes its types for the tools (docs/introspection.md, "Types on the wire").
+  EXPECT_TRUE(has(g[0].publish, "singularis/types"));
+  EXPECT_TRUE(has(g[1].publish, "singularis/types"));
 }
 
 }  // namespace

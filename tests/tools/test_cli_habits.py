@@ -117,8 +117,9 @@ try:
     elif mode == "live":
         dom = {"SINGULARIS_DOMAIN_ID": str(domain)}
         rec = os.path.join(tmp, "run.mcap")
-        dep = subprocess.Popen([exe, "deploy", "wrist-crossing", "--duration", "60", "--quiet"], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, env=dict(env, **dom))
+        # The shipped wrist crossing by name, holding the arm after its scenario until stopped.
+        dep = subprocess.Popen([exe, "deploy", "wrist-crossing", "--set", "plant.duration=36000", "--quiet"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(env, **dom))
         e = run("topic", "echo", "joint_state", "--count", "1", "--wait", "60", extra_env=dom)
         check(e.returncode == 0 and '"stamp"' in e.stdout, "topic echo on $SINGULARIS_DOMAIN_ID: %d %s" % (e.returncode, e.stderr))
         l = run("topic", "list", "--json", extra_env=dom)

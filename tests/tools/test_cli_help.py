@@ -59,6 +59,8 @@ for verb in verbs:
     used = set(re.findall(r'args\.(?:has|get|getOr|getAll)\("([a-z0-9-]+)"', text))
     if "toolSecurity(args" in text:
         used |= tool_security
+    if "domainOption(args" in text:  # --domain, else $SINGULARIS_DOMAIN_ID (args.cpp)
+        used |= {"domain"}
     check(used, f"{verb}: found the options its source reads")
     for option in sorted(used):
         check(f"--{option}" in text_help, f"{verb} --help names --{option}, which {', '.join(files)} reads")

@@ -7,6 +7,8 @@
 #include <Eigen/Core>
 #include <fastrtps/config.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <iostream>
@@ -64,6 +66,16 @@ bool isChoiceList(const std::string& v) {
     if (!(std::islower(static_cast<unsigned char>(c)) || c == '|' || c == '-' || std::isdigit(static_cast<unsigned char>(c))))
       return false;
   return true;
+}
+
+// This program's path, for a completion script used where the typed command is not on PATH.
+std::string selfPath() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  std::string p = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("singularis");
+  std::string out;
+  for (char c : p) out += c == '\'' ? std::string("'\\''") : std::string(1, c);  // inside '...'
+  return out;
 }
 
 // What completion offers: names of `kind` (from the program), plus files if `files`.
@@ -126,9 +138,10 @@ std::string bashCompletion() {
        "# Names (topics of the domain, controllers, scenarios, deployments) come from the program:\n"
        "# singularis completion names KIND [--domain N].\n"
        "_singularis_names() {\n"
-       "  local dom='' i\n"
+       "  local dom='' i exe=\"${COMP_WORDS[0]}\"\n"
+       "  command -v \"$exe\" >/dev/null 2>&1 || exe='" << selfPath() << "'\n"
        "  for ((i = 1; i < COMP_CWORD; i++)); do [ \"${COMP_WORDS[i]}\" = --domain ] && dom=\"${COMP_WORDS[i+1]}\"; done\n"
-       "  COMPREPLY=( $(compgen -W \"$(\"${COMP_WORDS[0]}\" completion names \"$1\" ${dom:+--domain \"$dom\"} 2>/dev/null)\" "
+       "  COMPREPLY=( $(compgen -W \"$(\"$exe\" completion names \"$1\" ${dom:+--domain \"$dom\"} 2>/dev/null)\" "
        "-- \"${cur##*,}\") )\n"
        "}\n"
        "_singularis() {\n"

@@ -86,12 +86,6 @@ class RawTopicReader {
       if (!(wait_ >= 0.0) || wait_ > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
     }
     discovery_ = std::make_unique<TopicDiscovery>(domain_, security);
-    std::vector<framework::TopicType> known;
-    for (const framework::TopicType* t : registry_.topicTypes()) known.push_back(*t);
-    record::TypeCatalogOptions co;
-    co.who = std::string("singularis topic ") + verb;
-    catalog_ = std::make_unique<record::TypeCatalog>(known, co);
-    catalog_->learnFrom(discovery_->participant());
     started_ = std::chrono::steady_clock::now();
   }
 
@@ -110,14 +104,30 @@ class RawTopicReader {
   }
 
   // The type: the catalog's, or learned on the wire (nullptr if it is not known).
-  const framework::TopicType* type() const { return catalog_->find(dds_type_); }
-  // The type, waiting for its description until --wait has passed since the start (nullptr if it
-  // did not come).
-  const framework::TopicType* waitForType() const {
+  const framework::TopicType* type() const {
+    for (const framework::TopicType* t : registry_.topicTypes())
+      if (t->dds_name == dds_type_) return t;
+    return catalog_ ? catalog_->find(dds_type_) : nullptr;
+  }
+  // The type: the catalog's, else the one described on singularis/types (a type catalog is made
+  // only then: hz and a type of the catalog need none), waiting for its description until --wait
+  // has passed since the start (nullptr if it did not come).
+  const framework::TopicType* waitForType() {
+    if (const framework::TopicType* t = type()) return t;
+    if (!catalog_) {
+      std::vector<framework::TopicType> known;
+      for (const framework::TopicType* t : registry_.topicTypes()) known.push_back(*t);
+      record::TypeCatalogOptions co;
+      co.who = std::string("singularis topic ") + verb_;
+      catalog_ = std::make_unique<record::TypeCatalog>(known, co);
+      catalog_->learnFrom(discovery_->participant());
+    }
     const double left = wait_ - std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     return catalog_->waitFor(dds_type_, std::max(left, 0.5));
   }
-  std::string unknownReason() const { return catalog_->unknownReason(dds_type_); }
+  std::string unknownReason() const {
+    return catalog_ ? catalog_->unknownReason(dds_type_) : "type '" + dds_type_ + "' is not known";
+  }
   const std::string& ddsType() const { return dds_type_; }
   const std::string& topic() const { return topic_; }
 
@@ -161,7 +171,7 @@ class RawTopicReader {
 
   ~RawTopicReader() {
     if (reader_ != nullptr) waitset_.detach_condition(reader_->get_statuscondition());
-    catalog_->stop();  // before the participant goes
+    if (catalog_) catalog_->stop();  // before the participant goes
   }
 
  private:

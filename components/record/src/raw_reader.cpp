@@ -1,5 +1,6 @@
 #include "singularis/record/raw_reader.hpp"
 
+#include "singularis/framework/type_advertisement.hpp"
 #include "singularis/record/raw_type.hpp"
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -20,6 +21,9 @@ std::optional<KnownTopic> discoveredTopic(const eprosima::fastrtps::rtps::Writer
   t.name = info.info.topicName().to_string();
   t.dds_type = info.info.typeName().to_string();
   t.reliable = info.info.m_qos.m_reliability.kind == fdds::RELIABLE_RELIABILITY_QOS;
+  // The type topic is the tools' own (TypeCatalog reads it): what it says is in every channel's
+  // schema, so it is neither recorded nor served.
+  if (t.name == framework::kTypeTopic) return std::nullopt;
   if (!filter.accepts(t.name)) return std::nullopt;
   return t;
 }

@@ -3,17 +3,12 @@
 #include "singularis/cdr/omgidl.hpp"
 #include "singularis/framework/participant.hpp"
 #include "singularis/framework/type_advertisement.hpp"
-#include "singularis/msg/TypeDescriptionPubSubTypes.h"
-#include "singularis/record/raw_reader.hpp"
-#include "singularis/record/raw_type.hpp"
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/rtps/common/SerializedPayload.h>
-
-#include <cstring>
+#include <fastdds/dds/topic/Topic.hpp>
 
 #include <condition_variable>
 #include <iostream>
@@ -79,38 +74,14 @@ struct TypeCatalog::Impl : fdds::DataReaderListener {
     log << opt.who << ": warning: " << what << "\n";
   }
 
-  // A DDS thread: every description the reader holds, as bytes (the reader is a raw one, so that
-  // the owner's own raw reader of the type topic, a recorder's, shares its type registration),
-  // deserialized by the generated type support (which checks every length against the bytes).
+  // A DDS thread: every description the reader holds (the generated type's deserializer checks
+  // every length against the bytes; a bounded string longer than its bound is cut to it).
   void on_data_available(fdds::DataReader* r) override {
-    RawSample raw;
+    auto d = std::make_unique<msg::TypeDescription>();  // 64 KiB: not on the stack
     fdds::SampleInfo info;
-    msg::TypeDescriptionPubSubType support;
-    while (r->take_next_sample(&raw, &info) == ReturnCode_t::RETCODE_OK) {
+    while (r->take_next_sample(d.get(), &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      const std::string writer = guidText(info.sample_identity.writer_guid());
-      auto d = std::make_unique<msg::TypeDescription>();
-      bool ok = raw.bytes.size() >= 4 && raw.bytes.size() <= support.m_typeSize;
-      if (ok) {
-        eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(raw.bytes.size()));
-        std::memcpy(payload.data, raw.bytes.data(), raw.bytes.size());
-        payload.length = static_cast<std::uint32_t>(raw.bytes.size());
-        try {
-          ok = support.deserialize(&payload, d.get());
-        } catch (const std::exception&) {
-          ok = false;
-        }
-      }
-      // (Bounded strings are not bounded by the deserializer: checked here.)
-      ok = ok && d->type_name().size() <= msg::TYPE_NAME_LENGTH && d->idl().size() <= msg::TYPE_IDL_LENGTH &&
-           d->deployment().size() <= msg::NAME_LENGTH && d->process().size() <= msg::NAME_LENGTH;
-      if (!ok) {
-        std::lock_guard<std::mutex> lock(mutex);
-        problem("|malformed|" + writer, "a sample of " + std::string(framework::kTypeTopic) + " from writer " + writer +
-                                            " (" + std::to_string(raw.bytes.size()) + " bytes) is not a TypeDescription: ignored");
-        continue;
-      }
-      add(*d, writer);
+      add(*d, guidText(info.sample_identity.writer_guid()));
     }
   }
 
@@ -197,17 +168,20 @@ TypeCatalog::TypeCatalog(std::vector<framework::TopicType> known, TypeCatalogOpt
 
 TypeCatalog::~TypeCatalog() { stop(); }
 
-void TypeCatalog::learnFrom(framework::DdsParticipant& participant) {
+bool TypeCatalog::learnFrom(framework::DdsParticipant& participant) {
   Impl& m = *impl_;
-  if (m.reader != nullptr) return;
-  fdds::TopicDescription* topic =
-      rawTopic(*participant.get(), framework::kTypeTopic, framework::TopicTraits<msg::TypeDescription>::type());
+  if (m.reader != nullptr) return true;
+  // (The participant's one topic of that name: a TypeAdvertiser on it shares it.)
+  fdds::Topic* topic = participant.topic(framework::kTypeTopic, framework::TopicTraits<msg::TypeDescription>::type());
   m.reader = participant.subscriber()->create_datareader(topic, framework::typeReaderQos(participant), &m,
                                                          fdds::StatusMask::data_available());
-  if (m.reader == nullptr)
-    throw std::runtime_error(std::string("Fast DDS could not create a reader of the type topic '") +
-                             framework::kTypeTopic + "'");
+  if (m.reader == nullptr) {  // (with DDS Security: an identity that may not read it)
+    m.log << m.opt.who << ": warning: Fast DDS could not create a reader of the type topic '" << framework::kTypeTopic
+          << "': only the types of the catalog are known\n";
+    return false;
+  }
   m.participant = &participant;
+  return true;
 }
 
 void TypeCatalog::stop() {

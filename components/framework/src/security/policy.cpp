@@ -58,8 +58,9 @@ std::vector<SecurityGrant> securityGrants(const Deployment& d) {
   grants.push_back({toolIdentity("recorder"), {}, {"*"}});
   // The replayer feeds a deployment what it reads from outside: topics it reads and no process
   // writes, or declared external.
-  // (And the type topic: it describes the recorded types to the tools, as a process does.)
-  SecurityGrant rp{toolIdentity("replayer"), {kTypeTopic}, {}};
+  // (And the type topic: it describes the recorded types to the tools, as a process does, and
+  // topic pub, which joins as the replayer, learns the type it writes from it.)
+  SecurityGrant rp{toolIdentity("replayer"), {kTypeTopic}, {kTypeTopic}};
   for (const TopicSpec& t : d.topics)
     if (!d.endpoints(t.name, PortDirection::kInput).empty() &&
         (t.external || d.endpoints(t.name, PortDirection::kOutput).empty()))

@@ -17,7 +17,8 @@
 
 namespace singularis::record {
 
-// The topic of a newly discovered writer, if `filter` accepts it (nullopt for other statuses).
+// The topic of a newly discovered writer, if `filter` accepts it (nullopt for other statuses, and
+// for the type topic singularis/types: the tools' own, its content in every channel's schema).
 std::optional<KnownTopic> discoveredTopic(const eprosima::fastrtps::rtps::WriterDiscoveryInfo& info,
                                           const TopicFilter& filter);
 

@@ -60,9 +60,11 @@ class TypeCatalog {
   TypeCatalog& operator=(const TypeCatalog&) = delete;
 
   // Subscribes to the type topic on `participant` (its subscriber; reliable, transient-local: the
-  // descriptions written before are received too). Throws std::runtime_error. Call stop() (or
-  // destroy the catalog) before the participant is deleted.
-  void learnFrom(framework::DdsParticipant& participant);
+  // descriptions written before are received too). False, with a warning, when Fast DDS refuses
+  // the reader (DDS Security: an identity that may not read the topic): only the catalog's types
+  // are known then. Throws std::runtime_error for the topic. Call stop() (or destroy the catalog)
+  // before the participant is deleted.
+  bool learnFrom(framework::DdsParticipant& participant);
   // Deletes the type reader; idempotent.
   void stop();
 
