@@ -38,9 +38,9 @@ TEST(Idl, TheFrameworkHasOnlyItsOwnStructs) {
             (std::vector<std::string>{"singularis::msg::CycleStamp", "singularis::msg::ComponentStatus",
                                       "singularis::msg::SwitchRequest", "singularis::msg::SwitchReply",
                                       "singularis::msg::LoadRequest", "singularis::msg::LoadReply",
-                                      "singularis::msg::ProcessState"}));
-  EXPECT_EQ(msg::idlFileNames(),
-            (std::vector<std::string>{"Common.idl", "ComponentStatus.idl", "ControllerSwitch.idl", "ProcessState.idl"}));
+                                      "singularis::msg::ProcessState", "singularis::msg::TypeDescription"}));
+  EXPECT_EQ(msg::idlFileNames(), (std::vector<std::string>{"Common.idl", "ComponentStatus.idl", "ControllerSwitch.idl",
+                                                            "ProcessState.idl", "TypeDescription.idl"}));
 }
 
 TEST(Idl, TheRobotTypesAreThePluginLibrarys) {

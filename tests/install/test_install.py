@@ -94,9 +94,9 @@ with tempfile.TemporaryDirectory(prefix="singularis-install-") as tmp:
         path = os.path.join(plugin_dir, f)
         check(os.path.exists(path), "not installed into the plugin directory: " + f)
         if os.path.exists(path):
-            data = open(path, "rb").read()
+            content = open(path, "rb").read()
             for n in needles + [oot.encode()]:
-                check(n not in data, "%s contains %s" % (f, n.decode()))
+                check(n not in content, "%s contains %s" % (f, n.decode()))
     d = run([exe, "describe", "--json"], env=env)
     listed = sorted(t["type"] for t in json.loads(d.stdout)["component_types"]) if d.returncode == 0 else []
     check({"probe_source", "probe_check", "osc_controller", "ode_plant"} <= set(listed),

@@ -18,6 +18,9 @@ keystores made by `singularis security init`, real processes, real attackers.
     switch is done; the same switch from the recorder identity is refused by Fast DDS (its
     permissions do not allow the request topic), and from an unauthenticated client gets no
     answer; in each case the controllers stay as they were.
+  * types on the wire: with the keystore, topic echo decodes joint_state with no plugin (its type
+    learned from the encrypted singularis/types) and topic info says the type is known; without a
+    keystore the type topic is not even seen.
   * clear failures before anything starts: a missing keystore, a deployment changed since its
     keystore was made, a tampered signed file: exit 1, one message naming the identity and the
     file, no process started.
@@ -153,6 +156,19 @@ with tempfile.TemporaryDirectory() as tmp:
         check(rc != 0 and "permissions" in err, "recorder-identity switch: %d %s %s" % (rc, out, err))
         rc, out, err = run("switch", "--activate", "paper", "--domain", str(d), "--timeout", "3", timeout=60)
         check(rc != 0 and "no deployment" in err, "unauthenticated switch: %d %s %s" % (rc, out, err))
+        # Types on the wire under DDS Security: with the keystore (the recorder identity), topic echo
+        # decodes joint_state with no plugin, its type learned from the encrypted singularis/types;
+        # without one, nothing of the deployment is seen, its types neither.
+        rc, out, err = run("topic", "echo", "joint_state", "--count", "1", "--domain", str(d), "--keystore", swap_ks,
+                           "--wait", "30", timeout=90)
+        check(rc == 0 and '"stamp"' in out and '"q"' in out, "secure topic echo, the type learned: %d %s %s"
+              % (rc, out[-500:], err[-1500:]))
+        rc, out, err = run("topic", "info", "joint_state", "--domain", str(d), "--keystore", swap_ks, "--json",
+                           timeout=60)
+        info = json.loads(out) if rc == 0 else {}
+        check(rc == 0 and info["types"][0]["known"] is True, "secure topic info: %d %s %s" % (rc, out[-500:], err[-500:]))
+        rc, out, err = run("topic", "info", "singularis/types", "--domain", str(d), "--wait", "2", timeout=60)
+        check(rc == 1, "without a keystore the type topic is seen: %d %s" % (rc, out[-500:]))
     finally:
         dep.send_signal(signal.SIGINT)
         _, derr = dep.communicate(timeout=120)

@@ -133,7 +133,10 @@ try:
         other = run("topic", "list", "--json", "--domain", str(domain + 1), "--wait", "1", extra_env=dom)
         check(other.returncode == 0 and "joint_state" not in other.stdout, "--domain does not win over the variable")
         # Completion of topic names, from the domain of the line.
-        comp = run("completion", "names", "topics", extra_env=dom)
+        for _ in range(5):  # (1 s of discovery each: a loaded machine may need more)
+            comp = run("completion", "names", "topics", extra_env=dom)
+            if "joint_state" in comp.stdout.split():
+                break
         check("joint_state" in comp.stdout.split(), "completion names topics: %r" % comp.stdout)
         # param get: the file's value and a default, the component seen running on the status topic.
         p = run("param", "get", "controller", "--deployment", "wrist-crossing", "--json", extra_env=dom)

@@ -25,7 +25,7 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 
 // Short: completion must answer while the user waits.
-constexpr std::chrono::milliseconds kListen{700};
+constexpr std::chrono::milliseconds kListen{1000};
 
 std::vector<std::string> runningComponents(int domain) {
   framework::ParticipantOptions po;

@@ -450,6 +450,7 @@ int runDeployCommand(int argc, char** argv) {
     if (!stalled || attempt == kSecureStartAttempts) return status;
     std::cerr << "singularis deploy: " << deployment.name << ": the secure start stalled (attempt " << attempt << " of "
               << kSecureStartAttempts << "): starting again with new participants\n";
+    o.overwrite = true;  // the --record and --metrics files are this run's own now
   }
 }
 

@@ -8,7 +8,7 @@
 
 namespace singularis::cli {
 
-void checkOutputPath(const std::string& option, const std::string& path, bool overwrite) {
+void checkNoOverwrite(const std::string& option, const std::string& path, bool overwrite) {
   namespace fs = std::filesystem;
   if (path.empty()) throw UsageError(option + ": expected the name of a file to write");
   std::error_code ec;
@@ -18,6 +18,12 @@ void checkOutputPath(const std::string& option, const std::string& path, bool ov
                      "; expected the name of a file to write");
   if (fs::exists(st) && !overwrite)
     throw UsageError(option + " " + path + ": the file exists; give --overwrite to replace it");
+}
+
+void checkOutputPath(const std::string& option, const std::string& path, bool overwrite) {
+  namespace fs = std::filesystem;
+  checkNoOverwrite(option, path, overwrite);
+  std::error_code ec;
   const fs::path dir = fs::absolute(path, ec).parent_path();
   if (!fs::is_directory(dir, ec))
     throw UsageError(option + " " + path + ": the directory " + dir.string() + " does not exist");
@@ -27,7 +33,7 @@ void checkOutputPath(const std::string& option, const std::string& path, bool ov
 
 void checkOutputPaths(const Args& args, const std::vector<std::string>& options) {
   for (const std::string& o : options)
-    if (args.has(o)) checkOutputPath("--" + o, args.get(o), args.has("overwrite"));
+    if (args.has(o)) checkNoOverwrite("--" + o, args.get(o), args.has("overwrite"));
 }
 
 }  // namespace singularis::cli

@@ -19,7 +19,11 @@ namespace singularis::cli {
 // replace it"), a directory that does not exist or cannot be written in.
 void checkOutputPath(const std::string& option, const std::string& path, bool overwrite);
 
-// checkOutputPath for each of `options` the command line gives, with its --overwrite flag.
+// Only the overwrite rule (and no directory or device as output), for a verb whose own writer
+// reports a missing or unwritable directory when it creates the file (sim, analyze, plant, hz).
+void checkNoOverwrite(const std::string& option, const std::string& path, bool overwrite);
+
+// checkNoOverwrite for each of `options` the command line gives, with its --overwrite flag.
 void checkOutputPaths(const Args& args, const std::vector<std::string>& options);
 
 }  // namespace singularis::cli

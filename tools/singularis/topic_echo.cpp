@@ -243,7 +243,7 @@ int runTopicHz(int argc, char** argv) {
     duration = parseNumber(args.get("duration"), "duration");
     if (!(duration > 0.0) || duration > 86400.0) throw UsageError("--duration: expected seconds in (0, 86400]");
   }
-  if (args.has("times")) checkOutputPath("--times", args.get("times"), args.has("overwrite"));
+  if (args.has("times")) checkNoOverwrite("--times", args.get("times"), args.has("overwrite"));
   installStopSignals();
   RawTopicReader r(args, "hz");
   if (!r.waitForWriter()) return 1;
