@@ -1,4 +1,5 @@
 #include "singularis/bridge/bridge.hpp"
+#include "singularis/record/type_catalog.hpp"
 
 #include "client_queue.hpp"
 #include "switch_worker.hpp"
@@ -112,7 +113,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     // A derived channel (/robot_description, /joint_states, /tf): no reader; schemaEncoding ros2msg.
     bool derived = false;
     std::string schema_encoding = "omgidl";
-    fdds::Topic* dds_topic = nullptr;
+    fdds::TopicDescription* dds_topic = nullptr;
     fdds::DataReader* reader = nullptr;
     TopicTraffic traffic;  // guarded by owner->mutex
     void on_data_available(fdds::DataReader* r) override { owner->take(*this, *r); }
@@ -137,9 +138,6 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
 
   std::mutex discovered_mutex;
   std::vector<record::KnownTopic> discovered;
-  std::map<std::string, record::KnownTopic> unresolved;  // server thread: topics whose type is not known
-  std::atomic<bool> retry{false};
-
   // The robot's channels (guarded by `mutex`, used on the joint-state reader's listener thread).
   Track* robot_description = nullptr;
   Track* joint_states = nullptr;
@@ -155,6 +153,8 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
 
   std::unique_ptr<detail::SwitchWorker> switches;
   std::unique_ptr<detail::WebFiles> web;
+  // The types: opt.types and those the deployments describe on singularis/types (learned).
+  std::unique_ptr<record::TypeCatalog> catalog;
 
   explicit Impl(BridgeOptions o) : opt(std::move(o)), log(opt.log ? *opt.log : std::cerr) {}
 
@@ -331,13 +331,18 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
       }
       return;
     }
-    const std::optional<framework::TopicType> type = opt.topics.typeOf(k);
-    if (!type) {
-      unresolved[k.name] = k;
-      problem(k.name, record::notInCatalog(k.dds_type, "bridge"));
-      return;
+    const framework::TopicType* type = nullptr;
+    switch (catalog->lookup(k.dds_type, type)) {
+      case record::TypeCatalog::Lookup::kKnown: break;
+      case record::TypeCatalog::Lookup::kWaiting: {  // its description may still come: later
+        std::lock_guard<std::mutex> lock(discovered_mutex);
+        discovered.push_back(k);
+        return;
+      }
+      case record::TypeCatalog::Lookup::kUnknown:
+        problem(k.name, catalog->unknownReason(k.dds_type) + ": it is not served");
+        return;
     }
-    unresolved.erase(k.name);
     record::registerRawType(*participant, *type, registered_types);
     auto t = std::make_unique<Track>();
     t->owner = this;
@@ -348,8 +353,7 @@ struct Bridge::Impl : fdds::DomainParticipantListener {
     t->stamped = record::startsWithCycleStamp(type->idl, k.dds_type);
     t->traffic.topic = k.name;
     t->traffic.dds_type = k.dds_type;
-    t->dds_topic = participant->create_topic(k.name, k.dds_type, fdds::TOPIC_QOS_DEFAULT);
-    if (t->dds_topic == nullptr) throw std::runtime_error("Fast DDS could not create topic '" + k.name + "'");
+    t->dds_topic = record::rawTopic(*participant, k.name, *type);  // (the type topic is the catalog's already)
     Track* raw = t.get();
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -695,13 +699,13 @@ Bridge::Bridge(BridgeOptions options) : impl_(std::make_unique<Impl>(std::move(o
   m.dds = std::make_unique<framework::DdsParticipant>(m.opt.domain, po);
   m.participant = m.dds->get();
   m.subscriber = m.dds->subscriber();
+  record::TypeCatalogOptions co;
+  co.log = &m.log;
+  co.who = "singularis bridge";
+  m.catalog = std::make_unique<record::TypeCatalog>(m.opt.topics.types, co);
+  m.catalog->learnFrom(*m.dds);
   for (const record::KnownTopic& t : m.opt.topics.known)
     if (m.opt.topics.filter.accepts(t.name)) m.addTopic(t);
-}
-
-void Bridge::retryUnresolved() {
-  impl_->retry = true;
-  impl_->server->wake();
 }
 
 Bridge::~Bridge() {
@@ -711,6 +715,7 @@ Bridge::~Bridge() {
   if (m.subscriber != nullptr)
     for (auto& [name, t] : m.tracks)
       if (t->reader != nullptr) m.subscriber->delete_datareader(t->reader);
+  if (m.catalog) m.catalog->stop();
   m.dds.reset();
 }
 
@@ -728,11 +733,6 @@ void Bridge::run(const std::atomic<bool>& stop) {
       fresh.swap(m.discovered);
     }
     for (const record::KnownTopic& t : fresh) m.addTopic(t);
-    if (m.retry.exchange(false)) {
-      std::vector<record::KnownTopic> again;
-      for (const auto& [name, t] : m.unresolved) again.push_back(t);
-      for (const record::KnownTopic& t : again) m.addTopic(t);
-    }
     m.tick();
     m.drain(scratch);
   }

@@ -130,9 +130,6 @@ class Bridge {
   Bridge& operator=(const Bridge&) = delete;
 
   int port() const;
-  // Tries again, on the server thread, the topics whose type `topics.resolve` could not give
-  // (e.g. once a type has been learned). Thread-safe.
-  void retryUnresolved();
   // Serves until `stop` becomes true (polled every 20 ms at most), then closes the clients.
   void run(const std::atomic<bool>& stop);
   BridgeSummary summary() const;

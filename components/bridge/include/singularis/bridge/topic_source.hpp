@@ -1,18 +1,16 @@
-// Where the bridge learns which topics to serve and of which types: the one place a type source
-// plugs in. Today the catalog (the framework's types and the plugins'); a source that learns
-// types from the wire sets `resolve` and calls Bridge::retryUnresolved() when it learns one.
+// Where the bridge learns which topics to serve and of which types.
 //
 // Flow: a writer is discovered (DDS discovery thread) -> record::discoveredTopic(info, filter)
-// gives a KnownTopic -> on the server thread, resolve(topic) gives its TopicType (name, IDL text,
-// type support) -> a raw reader is created and the channel advertised. A topic whose type cannot
-// be resolved is kept, named once in the log, and tried again on retryUnresolved().
+// gives a KnownTopic -> on the server thread the bridge's record::TypeCatalog gives its type: the
+// catalog's own (`types`: the framework's and the plugins') or one a deployment described on
+// singularis/types. A type still to be described is tried again on a later pass; one that cannot
+// be learned is named once in the log and not served. Then a raw reader is created and the
+// channel advertised.
 #pragma once
 
 #include "singularis/framework/topic_type.hpp"
 #include "singularis/record/recorder.hpp"
 
-#include <functional>
-#include <optional>
 #include <vector>
 
 namespace singularis::bridge {
@@ -21,10 +19,6 @@ struct TopicSource {
   record::TopicFilter filter;                 // which topic names (--topics, --all)
   std::vector<record::KnownTopic> known;      // subscribed from the start (a deployment's topics)
   std::vector<framework::TopicType> types;    // the catalog (as the recorder's)
-  // The type of a topic; nullopt: not known (yet). Empty function: the catalog, by DDS type name.
-  std::function<std::optional<framework::TopicType>(const record::KnownTopic&)> resolve;
-
-  std::optional<framework::TopicType> typeOf(const record::KnownTopic& t) const;
 };
 
 }  // namespace singularis::bridge
