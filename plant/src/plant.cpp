@@ -28,16 +28,18 @@ std::atomic<std::uint64_t> g_ode_messages{0};
 
 void countOdeMessage(int, const char*, va_list) { g_ode_messages.fetch_add(1, std::memory_order_relaxed); }
 
-// dInitODE2 once per process, and the precision check.
+// dInitODE2 once per process, ODE's per-thread data once per thread that builds a plant (plants
+// may be built and stepped on several threads at once, each its own), and the precision check.
 void initOde() {
   static std::once_flag once;
   static bool double_precision = false;
   std::call_once(once, [] {
     dInitODE2(0);
-    dAllocateODEDataForThread(dAllocateMaskAll);
     dSetMessageHandler(&countOdeMessage);
     double_precision = dCheckConfiguration("ODE_double_precision") == 1;
   });
+  thread_local bool thread_data = false;
+  if (!thread_data) thread_data = dAllocateODEDataForThread(dAllocateMaskAll) != 0;
   if (!double_precision)
     throw PlantError(
         "ODE is not built in double precision (dCheckConfiguration(\"ODE_double_precision\") is 0); "
@@ -89,6 +91,10 @@ std::uint64_t Plant::odeMessageCount() { return g_ode_messages.load(std::memory_
 
 struct Plant::Ode {
   dWorldID world = nullptr;
+  // The world's own (self-threaded, i.e. sequential) threading implementation: ODE's default is one
+  // object shared by every world of the process, which two worlds stepped on two threads at once
+  // corrupt (an assertion in WaitWakeup); with one each, plants run in parallel threads.
+  dThreadingImplementationID threading = nullptr;
   std::array<dBodyID, kMaxDof> body{};
   std::array<dJointID, kMaxDof> hinge{};
   std::array<dJointID, kMaxDof> motor{};  // AMotor per joint: Coulomb row (axis 0), stop rows (axis 1)
@@ -117,6 +123,7 @@ struct Plant::Ode {
 
   ~Ode() {
     if (world) dWorldDestroy(world);  // destroys its bodies and joints
+    if (threading) dThreadingFreeImplementation(threading);
   }
 };
 
@@ -188,6 +195,9 @@ Plant::Plant(const Model& model, const PlantConfig& config)
 
   o.world = dWorldCreate();
   if (!o.world) fail("ODE could not create a world");
+  o.threading = dThreadingAllocateSelfThreadedImplementation();
+  if (!o.threading) fail("ODE could not create a threading implementation");
+  dWorldSetStepThreadingImplementation(o.world, dThreadingImplementationGetFunctions(o.threading), o.threading);
   const Vector3d g = config_.gravity ? model_.gravity_W : Vector3d::Zero();
   dWorldSetGravity(o.world, g.x(), g.y(), g.z());
   dWorldSetERP(o.world, kWorldErp);

@@ -20,7 +20,8 @@ SHIPPED = sorted(f[:-4] for f in os.listdir(os.path.join(os.path.dirname(os.path
 
 KEYS = ["scenario", "controller", "nominal_duration_s", "time_to_goal_s", "final_position_error_mm",
         "max_position_error_mm", "rms_position_error_mm", "max_orientation_error_deg", "rms_error_inside_mm",
-        "max_torque_jump", "max_torque_jump_at_exit", "torque_jump_noise_floor", "boundary_crossings", "time_inside_s", "jerk_integral",
+        "max_torque_jump", "max_torque_jump_at_exit", "torque_jump_noise_floor", "torque_steps", "boundary_crossings",
+        "time_inside_s", "jerk_integral",
         "peak_torque_ratio", "saturated_cycles", "peak_joint_speed"]
 
 with tempfile.TemporaryDirectory() as tmp:

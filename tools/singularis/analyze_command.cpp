@@ -182,6 +182,20 @@ int runAnalyzeCommand(int argc, char** argv) {
       throw UsageError(path + ": the recorded commands do not name their control law: give --controller LAW");
   }
   const std::size_t gaps = robot::fillGaps(samples, have, sc.dt);
+  {
+    // A change of the commanding law between recorded cycles is a switch event of the metrics.
+    std::vector<std::string> seen;
+    std::vector<signed char> law(last, -1);
+    for (std::uint64_t k = 0; k < last; ++k) {
+      if (!have[k]) continue;
+      const std::string name = cycles.at(k).cmd->law().c_str();
+      if (name.empty()) continue;
+      auto it = std::find(seen.begin(), seen.end(), name);
+      if (it == seen.end()) it = seen.insert(seen.end(), name);
+      law[k] = static_cast<signed char>(std::min<long>(it - seen.begin(), 127));
+    }
+    robot::markSwitches(samples, have, law);
+  }
   for (std::uint64_t k = 0; k < last; ++k) result.cycles[k].sample = samples[k];
   const MetricsInput in = metricsInputFor(sc, model, controller, samples);
   const Metrics metrics = computeMetrics(in);

@@ -3,11 +3,14 @@
 #include "commands.hpp"
 #include "report.hpp"
 
+#include "singularis/control/families.hpp"
 #include "singularis/framework/atomic_file.hpp"
+#include "singularis/sim/benchmark.hpp"
 #include "singularis/sim/simulation.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -78,31 +81,106 @@ ControllerConfig configFor(const Args& args, const std::string& law, const Scena
   return cfg;
 }
 
+// A comma-separated list of names: at least one, none empty ("a,,b", "," and "" are refused).
+std::vector<std::string> splitNames(const Args& args, const char* option, const char* what) {
+  const std::string s = args.get(option);
+  std::vector<std::string> v;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) v.push_back(item);
+  if (!s.empty() && s.back() == ',') v.emplace_back();
+  if (v.empty()) throw UsageError(std::string("--") + option + ": expected at least one " + what + " name");
+  for (const std::string& item : v)
+    if (item.empty())
+      throw UsageError(std::string("--") + option + ": empty " + what + " name in '" + s +
+                       "' (expected names separated by single commas)");
+  return v;
+}
+
+// A whole number >= lo given to an option.
+long long wholeNumber(const Args& args, const char* option, long long fallback, long long lo) {
+  if (!args.has(option)) return fallback;
+  const double v = parseNumber(args.get(option), std::string("--") + option);
+  if (v != std::floor(v) || v < static_cast<double>(lo) || v > 1e15)
+    throw UsageError(std::string("--") + option + ": expected a whole number >= " + std::to_string(lo) + ", got '" +
+                     args.get(option) + "'");
+  return static_cast<long long>(v);
+}
+
+// singularis sim --family: the held-out benchmark (components/sim/benchmark.hpp).
+int runFamilies(const Args& args, int argc, char** argv) {
+  for (const char* o : {"scenario", "controller", "compare", "csv", "scenarios", "seed"})
+    if (args.has(o))
+      throw UsageError(std::string("--family runs generated paths: --") + o +
+                       " does not apply (each path draws its own noise seed; --first/--paths choose paths)");
+  BenchmarkRequest req;
+  for (const std::string& f : splitNames(args, "family", "family")) {
+    if (f == "all") {
+      for (const FamilySpec& spec : scenarioFamilies()) req.families.push_back(spec.name);
+      continue;
+    }
+    try {
+      familyByName(f);
+    } catch (const ScenarioError& e) {
+      throw UsageError(std::string("--family: ") + e.what() + " or all");
+    }
+    req.families.push_back(f);
+  }
+  const std::string set = args.getOr("set", "test");
+  if (!parsePathSet(set, req.set)) throw UsageError("--set: expected train or test, got '" + set + "'");
+  req.paths = static_cast<int>(wholeNumber(args, "paths", 200, 1));
+  req.first = static_cast<std::uint64_t>(wholeNumber(args, "first", 0, 0));
+  req.jobs = static_cast<int>(wholeNumber(args, "jobs", 1, 1));
+  if (args.has("write-scenario")) {
+    if (req.families.size() != 1) throw UsageError("--write-scenario: give one --family");
+    const FamilyPath p = generatePath(familyByName(req.families.front()), req.set, req.first);
+    writeFileAtomically(args.get("write-scenario"), p.xml);
+    std::cerr << "singularis sim: " << p.scenario.name << " written to " << args.get("write-scenario") << "\n";
+    return 0;
+  }
+  req.controllers = args.has("controllers") ? splitNames(args, "controllers", "controller") : controlLawNames();
+  {
+    const Scenario probe = loadScenario(familyByName(req.families.front()).base);
+    for (const auto& c : req.controllers) controllerConfigFor(c, probe);  // unknown names: exit 2 before running
+  }
+  req.conditions = [&args](Scenario& sc) { applyConditions(args, sc); };
+  req.config = [&args](const std::string& law, const Scenario& sc) { return configFor(args, law, sc); };
+  std::string command = "singularis";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    command += " " + a;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<FamilyResult> results;
+  for (const std::string& f : req.families) {  // one at a time, to report each as it finishes
+    BenchmarkRequest one = req;
+    one.families = {f};
+    auto r = runBenchmark(one);
+    std::cerr << "  " << f << ": " << r.front().paths.size() << " paths x " << req.controllers.size()
+              << " controllers, generated in " << std::fixed << std::setprecision(1) << r.front().generate_seconds
+              << " s, run in " << r.front().run_seconds << " s (" << req.jobs << " jobs)\n";
+    results.push_back(std::move(r.front()));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string md = benchmarkMarkdown(results, req, command, wall);
+  std::cout << md;
+  if (args.has("markdown")) writeFileAtomically(args.get("markdown"), md);
+  if (args.has("json")) writeFileAtomically(args.get("json"), benchmarkJson(results, req, command, wall) + "\n");
+  return 0;
+}
+
 }  // namespace
 
 int runSimCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("sim"));
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
+  if (args.has("family")) return runFamilies(args, argc, argv);
+  for (const char* o : {"set", "paths", "first", "jobs", "write-scenario"})
+    if (args.has(o)) throw UsageError(std::string("--") + o + " is an option of --family");
   if (args.has("compare")) {
     if (args.has("csv")) throw UsageError("--csv is for one run; --compare writes --json and --markdown");
     std::vector<std::string> scenarios = scenarioNames(), controllers = controlLawNames();
-    // A comma-separated list of names: at least one, none empty ("a,,b", "," and "" are refused).
-    auto split = [&args](const char* option, const char* what) {
-      const std::string s = args.get(option);
-      std::vector<std::string> v;
-      std::stringstream ss(s);
-      for (std::string item; std::getline(ss, item, ',');) v.push_back(item);
-      if (!s.empty() && s.back() == ',') v.emplace_back();
-      if (v.empty())
-        throw UsageError(std::string("--") + option + ": expected at least one " + what + " name");
-      for (const std::string& item : v)
-        if (item.empty())
-          throw UsageError(std::string("--") + option + ": empty " + what + " name in '" + s +
-                           "' (expected names separated by single commas)");
-      return v;
-    };
-    if (args.has("scenarios")) scenarios = split("scenarios", "scenario");
-    if (args.has("controllers")) controllers = split("controllers", "controller");
+    if (args.has("scenarios")) scenarios = splitNames(args, "scenarios", "scenario");
+    if (args.has("controllers")) controllers = splitNames(args, "controllers", "controller");
     std::vector<Scenario> loaded;
     for (const auto& s : scenarios) {
       loaded.push_back(loadScenario(s));

@@ -85,12 +85,18 @@ std::vector<VerbSpec> makeVerbs() {
       value("json", "FILE", "the metrics as JSON"),
       flag("compare", "every scenario against every controller (or those of --scenarios/--controllers)"),
       value("scenarios", "A,B", "--compare: these scenarios"),
-      value("controllers", "X,Y", "--compare: these controllers"),
-      value("markdown", "FILE", "--compare: the table as Markdown"),
+      value("controllers", "X,Y", "--compare, --family: these controllers"),
+      value("markdown", "FILE", "--compare, --family: the table as Markdown"),
+      value("family", "A,B|all", "the held-out benchmark: these scenario families' paths against --controllers"),
+      value("set", "train|test", "--family: the seed set (default test)"),
+      value("paths", "N", "--family: paths per family (default 200)"),
+      value("first", "I", "--family: the first path's index (default 0)"),
+      value("jobs", "N", "--family: parallel runs (default 1)"),
+      value("write-scenario", "FILE", "--family: write path --first of the family as a scenario file and stop"),
   };
   for (OptionSpec& o : conditions()) sim.push_back(o);
   v.push_back(verb("sim", "a scenario against the plant, direct calls (no DDS)",
-               "--scenario NAME --controller NAME [options] | --compare [options]", sim, "", runSimCommand));
+               "--scenario NAME --controller NAME [options] | --compare [options] | --family NAME [options]", sim, "", runSimCommand));
   v.push_back(verb("validate", "check a deployment file as a whole; nothing is started or loaded", "FILE.xml [options]",
                {domain()}, "Exit status: 0 valid, 2 not valid (every problem printed with file:line:column).",
                runValidateCommand));

@@ -26,6 +26,50 @@ std::vector<double> movingAverage(const std::vector<double>& x, int window) {
   return y;
 }
 
+using Json = nlohmann::ordered_json;
+
+Json stepJson(const TorqueStep& st) {
+  Json j;
+  j["value"] = st.value;
+  j["t"] = st.t;
+  j["joint"] = st.joint;
+  j["where"] = torqueStepWhereName(st.where);
+  j["region"] = st.region.empty() ? Json(nullptr) : Json(st.region);
+  const bool event = st.where != TorqueStep::Where::Outside && st.where != TorqueStep::Where::Inside;
+  j["cycles_after"] = event ? Json(st.cycles_after) : Json(nullptr);
+  return j;
+}
+
+Json stepJson(const std::optional<TorqueStep>& st) { return st ? stepJson(*st) : Json(nullptr); }
+
+Json optJson(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+Json torqueStepsJson(const TorqueSteps& ts) {
+  Json j;
+  j["worst"] = stepJson(ts.worst);
+  j["floor"] = optJson(ts.floor);
+  j["quiet_steps"] = ts.quiet_steps;
+  j["floor_inside"] = optJson(ts.floor_inside);
+  j["floor_outside"] = optJson(ts.floor_outside);
+  j["worst_over_floor"] = optJson(ts.worst_over_floor);
+  j["clean"] = ts.clean ? Json(*ts.clean) : Json(nullptr);
+  j["clean_multiple"] = kCleanStepMultiple;
+  Json pj = Json::array();
+  for (const TorqueStep& st : ts.per_joint) pj.push_back(stepJson(st));
+  j["per_joint"] = pj;
+  Json regions = Json::object();
+  for (const auto& [name, pr] : ts.regions) {
+    Json r;
+    r["inside"] = stepJson(pr.inside);
+    r["entry"] = stepJson(pr.entry);
+    r["exit"] = stepJson(pr.exit);
+    regions[name] = r;
+  }
+  j["regions"] = regions;
+  j["event"] = stepJson(ts.event);
+  return j;
+}
+
 }  // namespace
 
 Metrics computeMetrics(const MetricsInput& in) {
@@ -56,7 +100,6 @@ Metrics computeMetrics(const MetricsInput& in) {
   double sum_sq = 0.0, sum_sq_inside = 0.0;
   int inside_count = 0;
   const int R = static_cast<int>(in.region_names.size());
-  std::vector<long> exits;
   for (size_t k = 0; k < N; ++k) {
     const double e = (s[k].p - s[k].p_d).norm();
     m.max_position_error_mm = std::max(m.max_position_error_mm, e * 1e3);
@@ -67,7 +110,6 @@ Metrics computeMetrics(const MetricsInput& in) {
       any = any || s[k].inside[r];
       if (k > 0 && s[k].inside[r] != s[k - 1].inside[r]) {
         ++m.boundary_crossings[in.region_names[r]];
-        if (!s[k].inside[r]) exits.push_back(static_cast<long>(k));
       }
     }
     if (any) {
@@ -88,36 +130,11 @@ Metrics computeMetrics(const MetricsInput& in) {
   if (inside_count > 0) m.rms_error_inside_mm = std::sqrt(sum_sq_inside / inside_count) * 1e3;
   m.time_inside_s = inside_count * dt;
 
-  std::vector<double> jump(N, 0.0);
-  for (size_t k = 1; k < N; ++k) {
-    jump[k] = (s[k].tau - s[k - 1].tau).cwiseAbs().maxCoeff();
-    m.max_torque_jump = std::max(m.max_torque_jump, jump[k]);
-  }
-  if (!exits.empty()) {
-    double worst = 0.0;
-    for (long k0 : exits)
-      for (long k = k0; k < std::min<long>(static_cast<long>(N), k0 + kExitWindowCycles); ++k) worst = std::max(worst, jump[k]);
-    m.max_torque_jump_at_exit = worst;
-  }
-  {
-    // The noise floor: p99 of the per-cycle step over the steps whose both cycles are outside every
-    // region and not in an exit window (the cycle-to-cycle torque noise of the run itself).
-    std::vector<char> excluded(N, 0);
-    for (long k0 : exits)
-      for (long k = k0; k < std::min<long>(static_cast<long>(N), k0 + kExitWindowCycles); ++k) excluded[k] = 1;
-    std::vector<double> outside;
-    outside.reserve(N);
-    for (size_t k = 1; k < N; ++k) {
-      bool in = excluded[k] != 0;
-      for (int r = 0; r < R; ++r) in = in || s[k].inside[r] || s[k - 1].inside[r];
-      if (!in) outside.push_back(jump[k]);
-    }
-    if (!outside.empty()) {
-      const size_t i = std::min(outside.size() - 1, static_cast<size_t>(std::ceil(0.99 * outside.size())) - 1);
-      std::nth_element(outside.begin(), outside.begin() + static_cast<long>(i), outside.end());
-      m.torque_jump_noise_floor = outside[i];
-    }
-  }
+  m.torque_steps = computeTorqueSteps(in);
+  m.max_torque_jump = m.torque_steps.worst.value;
+  for (const auto& [name, pr] : m.torque_steps.regions)
+    if (pr.exit) m.max_torque_jump_at_exit = std::max(m.max_torque_jump_at_exit.value_or(0.0), pr.exit->value);
+  m.torque_jump_noise_floor = m.torque_steps.floor;
 
   // Jerk: light zero-phase filtering of each coordinate, then third differences.
   if (N > 3 && dt > 0.0) {
@@ -144,9 +161,10 @@ Metrics computeMetrics(const MetricsInput& in) {
   return m;
 }
 
+std::string torqueStepToJson(const TorqueStep& st) { return stepJson(st).dump(); }
+
 std::string metricsToJson(const Metrics& m, int indent) {
-  using Json = nlohmann::ordered_json;
-  auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  const auto opt = optJson;
   Json j;
   j["scenario"] = m.scenario;
   j["controller"] = m.controller;
@@ -160,6 +178,7 @@ std::string metricsToJson(const Metrics& m, int indent) {
   j["max_torque_jump"] = m.max_torque_jump;
   j["max_torque_jump_at_exit"] = opt(m.max_torque_jump_at_exit);
   j["torque_jump_noise_floor"] = opt(m.torque_jump_noise_floor);
+  j["torque_steps"] = torqueStepsJson(m.torque_steps);
   Json bc = Json::object();
   for (const auto& [k, v] : m.boundary_crossings) bc[k] = v;
   j["boundary_crossings"] = bc;

@@ -44,14 +44,15 @@ using namespace framework;
 // update() does not allocate.
 class LawNames {
  public:
-  void note(const char* law) noexcept {
+  // The law's index among the noted ones (-1: an empty or too long name, or more than kMax laws).
+  int note(const char* law) noexcept {
     const std::size_t n = std::strlen(law);
-    if (n == 0 || n >= kLength) return;
+    if (n == 0 || n >= kLength) return -1;
     for (std::size_t i = 0; i < count_; ++i)
-      if (std::strcmp(law, names_[i].data()) == 0) return;
-    if (count_ == kMax) return;
+      if (std::strcmp(law, names_[i].data()) == 0) return static_cast<int>(i);
+    if (count_ == kMax) return -1;
     std::memcpy(names_[count_].data(), law, n + 1);
-    ++count_;
+    return static_cast<int>(count_++);
   }
   std::string label() const {
     std::string s;
@@ -103,12 +104,14 @@ class MetricsRecorder final : public RobotComponent {
       s.tau = VectorX::Zero(n);
     }
     have_.assign(cycles, 0);
+    law_.assign(cycles, -1);
     switches_.configure(cycles, n);
     metrics_.reset();
   }
 
   void onActivate() override {
     std::fill(have_.begin(), have_.end(), 0);
+    std::fill(law_.begin(), law_.end(), -1);
     laws_ = {};
     switches_.reset();
     overflow_ = 0;
@@ -125,7 +128,7 @@ class MetricsRecorder final : public RobotComponent {
                          ref_in_.get(), regions_in_.get(), J_, samples_[cycle.cycle]))
       return UpdateCode::kError;
     have_[cycle.cycle] = 1;
-    if (cmd_in_.valid()) laws_.note(cmd_in_.get().law().c_str());
+    if (cmd_in_.valid()) law_[cycle.cycle] = static_cast<signed char>(laws_.note(cmd_in_.get().law().c_str()));
     replies_in_.forEachNew([this](const msg::SwitchReply& r) { switches_.recordReply(r); });
     if (audit_in_.valid() && audit_in_.cycle() == cycle.cycle) switches_.recordAudit(audit_in_.get());
     return UpdateCode::kOk;
@@ -142,6 +145,7 @@ class MetricsRecorder final : public RobotComponent {
     std::vector<CycleSample> samples(samples_.begin(), samples_.begin() + static_cast<std::ptrdiff_t>(last));
     std::vector<unsigned char> have(have_.begin(), have_.begin() + static_cast<std::ptrdiff_t>(last));
     const std::size_t gaps = fillGaps(samples, have, scenario_value_.dt);
+    markSwitches(samples, have, law_);
     metrics_ = computeMetrics(metricsInputFor(scenario_value_, *model_, laws_.label(), samples));
     if (gaps > 0 || last < samples_.size())
       std::cerr << "singularis: metrics '" << context().name << "': " << recorded << " of " << samples_.size()
@@ -169,6 +173,7 @@ class MetricsRecorder final : public RobotComponent {
   Matrix6X J_;
   std::vector<CycleSample> samples_;
   std::vector<unsigned char> have_;
+  std::vector<signed char> law_;  // per cycle: the index of its law in laws_ (-1: none noted)
   std::uint64_t overflow_ = 0;
   std::optional<Metrics> metrics_;
   SwitchFigures switches_;

@@ -115,6 +115,7 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name, const C
     c.removed = cs.removed_directions;
     c.blend = cs.blend;
     c.replanned = gs.replanned;
+    s.replanned = gs.replanned;
     c.held = cs.held;
     result.cycles.push_back(c);
 

@@ -42,6 +42,8 @@ inline bool fillCycleSample(const Model& model, Data& data, int frame, const Vec
     s.factor[i] = used ? regions.regions()[static_cast<std::size_t>(i)].factor() : 0.0;
     s.inside[i] = used && regions.regions()[static_cast<std::size_t>(i)].active();
   }
+  s.replanned = ref.replanned();
+  s.switched = false;  // the caller marks a change of law (it knows the cycle before's)
   return true;
 }
 
@@ -77,8 +79,22 @@ inline std::size_t fillGaps(std::vector<CycleSample>& samples, const std::vector
     s.R = a.R.slerp(w, b.R);
     s.R_d = a.R_d.slerp(w, b.R_d);
     for (int i = 0; i < kMaxRecordedRegions; ++i) s.factor[i] = (1 - w) * a.factor[i] + w * b.factor[i];
+    s.replanned = false;  // an event is not copied into the cycles around it
+    s.switched = false;
   }
   return gaps;
+}
+
+// Marks samples[k].switched where the law that commanded cycle k (law[k], an index into the run's
+// laws; < 0: not known) differs from the law of the last recorded cycle before it.
+inline void markSwitches(std::vector<CycleSample>& samples, const std::vector<unsigned char>& have,
+                         const std::vector<signed char>& law) {
+  int last = -1;
+  for (std::size_t k = 0; k < samples.size() && k < have.size() && k < law.size(); ++k) {
+    if (!have[k] || law[k] < 0) continue;
+    samples[k].switched = last >= 0 && law[k] != last;
+    last = law[k];
+  }
 }
 
 }  // namespace singularis::robot
