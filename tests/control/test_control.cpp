@@ -659,9 +659,115 @@ TEST(Metrics, JsonHasTheIssueKeys) {
   const std::string j = metricsToJson(computeMetrics(in));
   for (const char* key : {"scenario", "controller", "nominal_duration_s", "time_to_goal_s", "final_position_error_mm",
                           "max_position_error_mm", "rms_position_error_mm", "max_orientation_error_deg",
-                          "rms_error_inside_mm", "max_torque_jump", "max_torque_jump_at_exit", "boundary_crossings",
+                          "rms_error_inside_mm", "max_torque_jump", "max_torque_jump_at_exit", "torque_steps", "boundary_crossings",
                           "time_inside_s", "jerk_integral", "peak_torque_ratio", "saturated_cycles", "peak_joint_speed"})
     EXPECT_NE(j.find(std::string("\"") + key + "\""), std::string::npos) << key;
+}
+
+// ---- Torque steps and the noise floor on a hand-built run with known answers ----
+// Two joints, one region "a" (inside for cycles 500..1499), 1 kHz. Joint 1 alternates 0, 0.1 N m
+// (every step 0.1). Added: joint 2 +0.7 from cycle 200 (outside); +2 from 500 (the entry's cycle);
+// inside noise 0.3 (k mod 2) on joint 2 for 600 <= k < 1400 (steps 0.3 at k = 601 .. 1400); a 5 N m
+// spike on joint 1 at k = 1000 (steps 4.9 at 1000 and 1001); joint 1 +3 from 1503 (exit + 3: 3.1);
+// a re-plan at 1800 and joint 2 +1.5 from 1802 (re-plan + 2). The windows [500, 510), [1500, 1510),
+// [1800, 1810) hold 30 of the 2000 steps; the 1970 quiet ones are 1169 x 0.1, 798 x 0.3, 0.7 and
+// 2 x 4.9, so the p99 (rank ceil(0.99 * 1970) = 1951) is 0.3. Inside alone (990 quiet steps:
+// 190 x 0.1, 798 x 0.3, 2 x 4.9; rank 981) 0.3; outside alone (980: 979 x 0.1, 0.7; rank 971) 0.1.
+MetricsInput handBuiltSteps() {
+  MetricsInput in = synthetic(2001, 1e-3);
+  in.region_names = {"a"};
+  for (int k = 0; k <= 2000; ++k) {
+    CycleSample& s = in.samples[k];
+    s.tau[0] = 0.1 * (k % 2) + (k == 1000 ? 5.0 : 0.0) + (k >= 1503 ? 3.0 : 0.0);
+    s.tau[1] = (k >= 200 ? 0.7 : 0.0) + (k >= 500 ? 2.0 : 0.0) + (k >= 600 && k < 1400 ? 0.3 * (k % 2) : 0.0) +
+               (k >= 1802 ? 1.5 : 0.0);
+    s.inside[0] = k >= 500 && k < 1500;
+    s.replanned = k == 1800;
+  }
+  return in;
+}
+
+TEST(TorqueSteps, KnownStepsPlacesAndFloor) {
+  const MetricsInput in = handBuiltSteps();
+  const Metrics m = computeMetrics(in);
+  const TorqueSteps& ts = m.torque_steps;
+  using W = TorqueStep::Where;
+  EXPECT_NEAR(ts.worst.value, 4.9, 1e-12);
+  EXPECT_NEAR(ts.worst.t, 1.0, 1e-12);
+  EXPECT_EQ(ts.worst.joint, 1);
+  EXPECT_EQ(ts.worst.where, W::Inside);
+  EXPECT_EQ(ts.worst.region, "a");
+  ASSERT_EQ(ts.per_joint.size(), 2u);
+  EXPECT_NEAR(ts.per_joint[0].value, 4.9, 1e-12);
+  EXPECT_NEAR(ts.per_joint[1].value, 2.0, 1e-12);
+  EXPECT_NEAR(ts.per_joint[1].t, 0.5, 1e-12);
+  EXPECT_EQ(ts.per_joint[1].where, W::Entry);
+  EXPECT_EQ(ts.per_joint[1].cycles_after, 0);
+  const auto& a = ts.regions.at("a");
+  ASSERT_TRUE(a.inside && a.entry && a.exit);
+  EXPECT_NEAR(a.inside->value, 4.9, 1e-12);
+  EXPECT_NEAR(a.entry->value, 2.0, 1e-12);
+  EXPECT_EQ(a.entry->joint, 2);
+  EXPECT_NEAR(a.exit->value, 3.1, 1e-12);
+  EXPECT_EQ(a.exit->cycles_after, 3);
+  EXPECT_EQ(a.exit->joint, 1);
+  EXPECT_NEAR(a.exit->t, 1.503, 1e-12);
+  ASSERT_TRUE(ts.event.has_value());
+  EXPECT_EQ(ts.event->where, W::Replan);
+  EXPECT_NEAR(ts.event->value, 1.5, 1e-12);
+  EXPECT_EQ(ts.event->cycles_after, 2);
+  EXPECT_EQ(ts.quiet_steps, 1970);
+  ASSERT_TRUE(ts.floor && ts.floor_inside && ts.floor_outside);
+  EXPECT_NEAR(*ts.floor, 0.3, 1e-12);
+  EXPECT_NEAR(*ts.floor_inside, 0.3, 1e-12);
+  EXPECT_NEAR(*ts.floor_outside, 0.1, 1e-12);
+  EXPECT_NEAR(*ts.worst_over_floor, 4.9 / 0.3, 1e-9);
+  EXPECT_EQ(ts.clean, std::optional<bool>(false));
+  // The scalar metrics agree.
+  EXPECT_NEAR(m.max_torque_jump, 4.9, 1e-12);
+  EXPECT_NEAR(*m.max_torque_jump_at_exit, 3.1, 1e-12);
+  EXPECT_NEAR(*m.torque_jump_noise_floor, 0.3, 1e-12);
+}
+
+TEST(TorqueSteps, CleanWhenWithinThreeTimesTheFloorAndEventsNameTheirSteps) {
+  MetricsInput in = handBuiltSteps();
+  for (int k = 0; k <= 2000; ++k) {  // no spike and a 0.85 N m exit step: 0.85 <= 3 x 0.3
+    CycleSample& s = in.samples[k];
+    s.tau[0] = 0.1 * (k % 2) + (k >= 1503 ? 0.75 : 0.0);
+    s.tau[1] = (k >= 600 && k < 1400 ? 0.3 * (k % 2) : 0.0);
+    s.switched = k == 300;  // a controller switch with a 0.5 N m step in its window
+    if (k >= 305) s.tau[1] += 0.5;
+  }
+  const TorqueSteps ts = computeTorqueSteps(in);
+  EXPECT_NEAR(ts.worst.value, 0.85, 1e-12);
+  EXPECT_EQ(ts.worst.where, TorqueStep::Where::Exit);
+  EXPECT_EQ(ts.clean, std::optional<bool>(true));
+  ASSERT_TRUE(ts.event.has_value());
+  EXPECT_EQ(ts.event->where, TorqueStep::Where::Switch);
+  EXPECT_EQ(ts.event->cycles_after, 5);
+  EXPECT_NEAR(ts.event->value, 0.5, 1e-12);
+  // An entry and a re-plan at one cycle: the region's event names the step.
+  in.samples[500].replanned = true;
+  EXPECT_EQ(computeTorqueSteps(in).regions.at("a").entry->where, TorqueStep::Where::Entry);
+  // Saturated cycles (|τ1| = 10.5 > 10 N m for 1700 <= k < 1720) are not quiet: the 21 steps that
+  // touch them leave the floor's sample, whose value stays.
+  const int quiet_before = computeTorqueSteps(in).quiet_steps;
+  const double floor_before = *computeTorqueSteps(in).floor;
+  for (int k = 1700; k < 1720; ++k) in.samples[k].tau[0] = 10.5;
+  const TorqueSteps sat = computeTorqueSteps(in);
+  EXPECT_EQ(sat.quiet_steps, quiet_before - 21);
+  EXPECT_EQ(*sat.floor, floor_before);
+  EXPECT_EQ(sat.worst.where, TorqueStep::Where::Outside);
+  EXPECT_NEAR(sat.worst.value, 10.5 - 0.75, 1e-12);  // leaving it at k = 1720 (τ1 back to 0 + 0.75)
+  EXPECT_NEAR(sat.worst.t, 1.72, 1e-12);
+  // A run that is never quiet has no floor, and then no verdict.
+  MetricsInput one = synthetic(2, 1e-3);
+  one.region_names = {"a"};
+  one.samples[1].inside[0] = true;
+  const TorqueSteps none = computeTorqueSteps(one);
+  EXPECT_FALSE(none.floor.has_value());
+  EXPECT_FALSE(none.clean.has_value());
+  EXPECT_TRUE(none.regions.at("a").entry.has_value());
 }
 
 // ---- Scenarios ----

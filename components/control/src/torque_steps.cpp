@@ -66,6 +66,12 @@ TorqueSteps computeTorqueSteps(const MetricsInput& in) {
   for (size_t e = 0; e < events.size(); ++e)
     for (long k = events[e].k0; k < std::min(N, events[e].k0 + kEventWindowCycles); ++k) owner[k] = static_cast<int>(e);
 
+  // A saturated cycle (some |τ_j| above its effort limit) is not quiet either.
+  std::vector<char> saturated(static_cast<size_t>(N), 0);
+  for (long k = 0; k < N; ++k)
+    for (int j = 0; j < n && j < in.effort_limits.size(); ++j)
+      if (in.effort_limits[j] > 0.0 && std::abs(s[k].tau[j]) > in.effort_limits[j]) saturated[k] = 1;
+
   std::vector<double> quiet, quiet_inside, quiet_outside;
   quiet.reserve(static_cast<size_t>(N));
   size_t first_open = 0;  // events before this one own no step from k on
@@ -111,8 +117,10 @@ TorqueSteps computeTorqueSteps(const MetricsInput& in) {
           ir.region = in.region_names[r];
           keepLarger(out.regions[in.region_names[r]].inside, ir);
         }
-      quiet.push_back(st.value);
-      (inside >= 0 ? quiet_inside : quiet_outside).push_back(st.value);
+      if (!saturated[k] && !saturated[k - 1]) {
+        quiet.push_back(st.value);
+        (inside >= 0 ? quiet_inside : quiet_outside).push_back(st.value);
+      }
     }
     while (first_open < events.size() && events[first_open].k0 + kEventWindowCycles <= k) ++first_open;
     for (size_t ei = first_open; ei < events.size() && events[ei].k0 <= k; ++ei) {

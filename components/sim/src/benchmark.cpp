@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <exception>
 #include <iomanip>
 #include <mutex>
@@ -256,6 +257,7 @@ std::vector<FamilyResult> runBenchmark(const BenchmarkRequest& req) {
   }
   std::vector<FamilyResult> results;
   for (const FamilySpec* f : specs) {
+    const std::clock_t cpu0 = std::clock();
     FamilyResult fr;
     fr.family = f->name;
     fr.set = req.set;
@@ -281,11 +283,17 @@ std::vector<FamilyResult> runBenchmark(const BenchmarkRequest& req) {
       p.runs[i % L] = evaluateRun(r, sc, f->region, p.path.check.start_inside);
     });
     fr.run_seconds = seconds(t_run);
+    fr.cpu_seconds = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+    std::vector<double> ratios, named;
     for (const PathRecord& p : fr.paths) {
       (p.path.check.inside ? fr.inside : fr.near) += 1;
       fr.rejected += static_cast<int>(p.path.rejected.size());
       for (const std::string& why : p.path.rejected) ++fr.rejected_by_reason[why];
+      ratios.push_back(p.path.check.min_ratio);
+      named.push_back(p.path.check.measure.min_named);
     }
+    fr.min_ratio = quantiles(ratios);
+    fr.min_named = quantiles(named);
     for (size_t c = 0; c < L; ++c) fr.summary.push_back(summarizeLaw(req.controllers[c], fr.paths, c));
     results.push_back(std::move(fr));
   }
@@ -327,19 +335,33 @@ std::string benchmarkJson(const std::vector<FamilyResult>& results, const Benchm
     Json why = Json::object();
     for (const auto& [k, v] : fr.rejected_by_reason) why[k] = v;
     gen["rejected_by_reason"] = why;
+    gen["min_ratio"] = quantilesJson(fr.min_ratio);
+    gen["min_named_factor"] = quantilesJson(fr.min_named);
     fj["generator"] = gen;
     fj["generate_seconds"] = fr.generate_seconds;
     fj["run_seconds"] = fr.run_seconds;
+    fj["cpu_seconds"] = fr.cpu_seconds;
     Json sum = Json::object();
     for (const LawSummary& s : fr.summary) sum[s.law] = summaryJson(s);
     fj["summary"] = sum;
-    Json recs = Json::array();
-    for (const PathRecord& p : fr.paths) recs.push_back(pathJson(p, fr.controllers));
-    fj["path_records"] = recs;
+    fj["path_records"] = Json::array();
     fams.push_back(fj);
   }
   j["families"] = fams;
-  return j.dump(1);
+  // Indented, but each path record on one line (200 paths x 6 laws stay a few hundred kB).
+  std::string text = j.dump(1);
+  const std::string empty = "\"path_records\": []";
+  size_t at = 0;
+  for (const FamilyResult& fr : results) {
+    at = text.find(empty, at);
+    std::string recs = "\"path_records\": [";
+    for (size_t i = 0; i < fr.paths.size(); ++i)
+      recs += (i ? ",\n  " : "\n  ") + pathJson(fr.paths[i], fr.controllers).dump();
+    recs += "\n  ]";
+    text.replace(at, empty.size(), recs);
+    at += recs.size();
+  }
+  return text;
 }
 
 std::string benchmarkMarkdown(const std::vector<FamilyResult>& results, const BenchmarkRequest& req,
@@ -354,8 +376,9 @@ std::string benchmarkMarkdown(const std::vector<FamilyResult>& results, const Be
     o << "\n### " << fr.family << " (" << pathSetName(fr.set) << " paths " << fr.first << "–"
       << fr.first + fr.paths.size() - 1 << ", around " << f.base << ")\n\n";
     o << fr.paths.size() << " paths; their desired path enters the " << f.region << " region on " << fr.inside
-      << " and comes within " << fmt(kNearRatio) << " s0 of it on " << fr.near << "; " << fr.rejected
-      << " draws rejected";
+      << " and comes within " << fmt(kNearRatio) << " s0 of it on " << fr.near << " (min |s|/s0 along it "
+      << triple(fr.min_ratio) << "; the " << f.singularity << " factor's min |·| " << triple(fr.min_named) << "); "
+      << fr.rejected << " draws rejected";
     if (!fr.rejected_by_reason.empty()) {
       o << " (";
       bool first = true;
@@ -365,7 +388,8 @@ std::string benchmarkMarkdown(const std::vector<FamilyResult>& results, const Be
       }
       o << ")";
     }
-    o << ".\n\n";
+    o << ". Generated in " << fmt(fr.generate_seconds) << " s, run in " << fmt(fr.run_seconds) << " s wall ("
+      << fmt(fr.cpu_seconds) << " s CPU).\n\n";
     o << "| law | failure rate | sat / final / stall / non-finite | final err mm | max err mm | sat cycles | worst Δτ N·m "
          "| floor N·m | Δτ/floor | clean | time to goal s | worst Δτ at (paths) | worst path |\n";
     o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

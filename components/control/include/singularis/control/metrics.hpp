@@ -66,7 +66,8 @@ struct TorqueSteps {
   std::map<std::string, PerRegion> regions;  // by region name
   std::optional<TorqueStep> event;    // the largest in a re-plan's or a switch's window
   // The noise floor: the p99 (nearest rank) of ‖Δτ‖∞ over the quiet steps, those no event owns
-  // (inside the regions and outside them); none when no step is quiet.
+  // and neither of whose cycles saturated (some |τ_j| above its effort limit), inside the regions
+  // and outside them; none when no step is quiet.
   std::optional<double> floor;
   int quiet_steps = 0;
   std::optional<double> floor_inside, floor_outside;  // the same over the quiet steps inside some

@@ -88,7 +88,10 @@ struct FamilyResult {
   // rejected before them, by reason.
   int inside = 0, near = 0, rejected = 0;
   std::map<std::string, int> rejected_by_reason;
-  double generate_seconds = 0.0, run_seconds = 0.0;
+  Quantiles min_ratio;  // over the paths: the smallest |s| / s0 of the region along the desired path
+  Quantiles min_named;  // the smallest |named factor| (FamilySpec::named) along it
+  double generate_seconds = 0.0, run_seconds = 0.0;  // wall
+  double cpu_seconds = 0.0;                          // the process's CPU time (all threads) for both
 };
 
 // Generates and runs everything, `jobs` threads; throws ScenarioError for an unknown family,
