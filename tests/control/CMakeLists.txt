@@ -25,3 +25,8 @@ add_test(NAME cli.torque_steps_csv COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/t
 # The held-out benchmark on a fixed test-seed subset: 10 paths of every family, blend and paper.
 add_test(NAME cli.benchmark COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchmark_cli.py $<TARGET_FILE:singularis>)
 set_tests_properties(cli.benchmark PROPERTIES TIMEOUT 300)
+
+# The benchmark runner's C++ API (a record is a path's scenario run alone; the summary).
+add_executable(singularis_benchmark_tests test_benchmark.cpp)
+target_link_libraries(singularis_benchmark_tests PRIVATE singularis::sim GTest::gtest GTest::gtest_main)
+gtest_discover_tests(singularis_benchmark_tests DISCOVERY_TIMEOUT 60)

@@ -261,15 +261,16 @@ TEST(Claims, TheGenericSingularityModelOnThePuma) {
 }
 
 // The second arm (the UR5e, generic singularity model) through its wrist singularity: osc
-// saturates; the paper's stiff type-2 potential saturates too; blend reaches the goal cleanly with
-// its exit step at the noise floor.
+// saturates; the paper's stiff type-2 potential saturates too; blend reaches the goal without
+// saturating, its exit step under the floor outside the region (its largest step is inside the
+// region, above 3x the run's floor: docs/method.md says so, and says it from the table).
 TEST(Claims, OnTheUr5eWristOscAndPaperSaturateAndBlendDoesNot) {
   EXPECT_GE(run("ur5e-wrist-crossing", "osc").m.saturated_cycles, 50);
   EXPECT_GE(run("ur5e-wrist-crossing", "osc").m.max_position_error_mm, 10.0);
   EXPECT_GE(run("ur5e-wrist-crossing", "paper").m.saturated_cycles, 10);
   expectReachesCleanly("ur5e-wrist-crossing", "blend");
   const Metrics& b = run("ur5e-wrist-crossing", "blend").m;
-  EXPECT_LE(exitStep(b), 1.5 * floorOf(b));
+  EXPECT_LE(exitStep(b), 1.5 * b.torque_steps.floor_outside.value_or(0.0));
   EXPECT_LT(b.max_position_error_mm, run("ur5e-wrist-crossing", "paper").m.max_position_error_mm);
   EXPECT_EQ(b.boundary_crossings.at("svd"), 2);
 }
@@ -290,6 +291,25 @@ TEST(Claims, AtTheUr5eElbowOscIsBestAndTheHandlingLawsPayInError) {
     EXPECT_GE(run("ur5e-elbow-retraction", law).m.max_position_error_mm, 20.0) << law;
   }
   EXPECT_LT(exitStep(run("ur5e-elbow-retraction", "blend").m), exitStep(run("ur5e-elbow-retraction", "paper").m));
+}
+
+// The UR5e's shoulder singularity (c2 a2 + c23 a3 + s234 d5 = 0, ur5e-shoulder-crossing): as at the
+// PUMA's shoulder, unhandled osc has the smallest error and no saturated cycle; every law reaches
+// the goal; the laws that switch at the boundary step at the exit, 10x their floor or more, and
+// blend does not.
+TEST(Claims, AtTheUr5eShoulderOscHasTheSmallestErrorAndTheSwitchingLawsStepAtTheExit) {
+  const char* s = "ur5e-shoulder-crossing";
+  const Metrics& osc = run(s, "osc").m;
+  for (const auto& law : controlLawNames()) {
+    expectReachesCleanly(s, law);
+    EXPECT_EQ(run(s, law).m.boundary_crossings.at("svd"), 2) << law;
+    if (law != "osc") {
+      EXPECT_LT(osc.max_position_error_mm, run(s, law).m.max_position_error_mm) << law;
+    }
+  }
+  for (const char* law : {"reduced", "reduced-null", "paper"})
+    EXPECT_GE(exitStep(run(s, law).m), 10.0 * floorOf(run(s, law).m)) << law;
+  EXPECT_LE(exitStep(run(s, "blend").m), floorOf(run(s, "blend").m));
 }
 
 // The velocity estimator in closed loop (paper on the wrist crossing, joints 2, 3 and 5, which

@@ -391,8 +391,8 @@ std::string benchmarkMarkdown(const std::vector<FamilyResult>& results, const Be
     o << ". Generated in " << fmt(fr.generate_seconds) << " s, run in " << fmt(fr.run_seconds) << " s wall ("
       << fmt(fr.cpu_seconds) << " s CPU).\n\n";
     o << "| law | failure rate | sat / final / stall / non-finite | final err mm | max err mm | sat cycles | worst Δτ N·m "
-         "| floor N·m | Δτ/floor | clean | time to goal s | worst Δτ at (paths) | worst path |\n";
-    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+         "| floor N·m | Δτ/floor | clean | entered | time to goal s | worst Δτ at (paths) | worst path |\n";
+    o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const LawSummary& s : fr.summary) {
       std::string where;
       for (const auto& [k, v] : s.worst_where) where += (where.empty() ? "" : ", ") + k + " " + std::to_string(v);
@@ -400,7 +400,7 @@ std::string benchmarkMarkdown(const std::vector<FamilyResult>& results, const Be
         << s.saturated << " / " << s.final << " / " << s.stall << " / " << s.non_finite << " | "
         << triple(s.final_error_mm) << " | " << triple(s.max_error_mm) << " | " << triple(s.saturated_cycles) << " | "
         << triple(s.worst_step) << " | " << triple(s.floor) << " | " << triple(s.worst_over_floor) << " | " << s.clean
-        << "/" << s.paths << " | " << triple(s.time_to_goal_s) << " (" << s.time_to_goal_s.n << ") | " << where << " | "
+        << "/" << s.paths << " | " << s.entered << "/" << s.paths << " | " << triple(s.time_to_goal_s) << " (" << s.time_to_goal_s.n << ") | " << where << " | "
         << s.worst_path << ": " << fmt(s.worst_path_step.value) << " N·m, " << place(s.worst_path_step) << " |\n";
     }
   }
