@@ -10,8 +10,9 @@ agrees with a recomputation from its own per-path records, from the definitions 
   clean            worst step <= 3 x floor;
   percentiles      nearest rank.
 
-Also: --jobs 1 gives the same records as --jobs 2, a path written with --write-scenario runs to the
-same metrics, and bad input is refused with exit status 2. (Distributional claims on this subset
+Also: tools/plot_benchmark.py draws from the JSON, --jobs 1 gives the same records as --jobs 2, a
+path written with --write-scenario runs to the same metrics, and bad input is refused with exit
+status 2. (Distributional claims on this subset
 are item 6 of issue 21: they go in tests/control/test_claims.cpp through the C++ runBenchmark.)
 """
 import json
@@ -126,6 +127,24 @@ with tempfile.TemporaryDirectory() as tmp:
                 row = "| %s | %s %% (%d/%d) |" % (law, ("%.3g" % (100.0 * failures / PATHS)), failures, PATHS)
                 check(row in table, "%s: the table has no row %r" % (name, row))
             check(("### %s (test paths 0–%d" % (name, PATHS - 1)) in table, name + ": no table heading")
+
+        # tools/plot_benchmark.py draws a figure per family and the failure map, and its summary has a
+        # row per law with the failure rate the JSON gives.
+        figs, summary = os.path.join(tmp, "figs"), os.path.join(tmp, "summary.md")
+        plot = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "plot_benchmark.py")
+        rp = subprocess.run([sys.executable, plot, "--out", figs, "--summary", summary, js], capture_output=True, text=True)
+        check(rp.returncode == 0, "plot_benchmark.py: %s" % rp.stderr)
+        if rp.returncode == 0:
+            for name in list(FAMILIES) + ["failures"]:
+                png = os.path.join(figs, "benchmark-%s.png" % name)
+                check(os.path.exists(png) and open(png, "rb").read(8) == b"\x89PNG\r\n\x1a\n", "no PNG " + png)
+            text = open(summary).read()
+            for fam in b["families"]:
+                for law in LAWS:
+                    row = "| %s | %.3g %% |" % (law, 100.0 * fam["summary"][law]["failure_rate"])
+                    check(row in text, "summary: no row %r for %s" % (row, fam["family"]))
+        rp = subprocess.run([sys.executable, plot, os.path.join(tmp, "b.md")], capture_output=True, text=True)
+        check(rp.returncode == 2 and "not a benchmark JSON" in rp.stderr, "plot_benchmark.py on a Markdown file: %d %s" % (rp.returncode, rp.stderr))
 
         # --jobs 1 gives the same records; a written path runs to its record's metrics.
         one = os.path.join(tmp, "one.json")
