@@ -117,7 +117,9 @@ int runSimCommand(int argc, char** argv) {
         all.push_back(nlohmann::ordered_json::parse(metricsToJson(r.metrics)));
         j.push_back(all.back());
         std::cerr << "  " << sc.name << " / " << c << ": " << r.cycles.size() << " cycles in " << std::fixed
-                  << std::setprecision(2) << r.wall_seconds << " s\n";
+                  << std::setprecision(2) << r.wall_seconds << " s"
+                  << (r.safety_text.empty() ? std::string() : "; a deployment would have stopped: " + r.safety_text)
+                  << "\n";
       }
     const std::string table = metricsMarkdownTable(all);
     std::cout << table;
@@ -138,6 +140,10 @@ int runSimCommand(int argc, char** argv) {
   }
   if (args.has("json")) writeFileAtomically(args.get("json"), json + "\n");
   std::cout << json << "\n";
+  // The safety monitor is report-only here (docs/plant.md): the run went to its end.
+  if (!r.safety_text.empty())
+    std::cerr << "singularis sim: note: " << r.safety_text
+              << " (report only in sim: a deployment of this run would have held the arm and stopped there)\n";
   return 0;
 }
 

@@ -56,6 +56,7 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name, const C
   if (sc.payload_mass > 0.0) addPointMass(plant_model, plant_model.frameIndex(sc.frame), sc.payload_mass, sc.payload_com);
   Plant plant(plant_model, pcfg);
   plant.reset(sc.q0, sc.qd0);
+  SafetyMonitor monitor(SafetyConfig{}, plant_model.effortLimits(), sc.dt);  // report only (SimResult::safety)
 
   Data data(model);
   const int frame = model.frameIndex(sc.frame);
@@ -119,11 +120,17 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name, const C
     result.cycles.push_back(c);
 
     plant.step(tau);
+    // (The error after the step, as the deployed plant judges it: the true position of the
+    // controlled point against this cycle's reference.)
+    monitor.observe(tau, plant.output().t,
+                    (framePose(model, truth, plant.output().q, frame) * sc.offset - ref.p).norm());
     if (plant.output().code == StepCode::kFault) break;
   }
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.plant = plant.counters();
   result.replans = gs.replans;
+  result.safety = monitor.finding();
+  result.safety_text = monitor.describe();
   std::vector<CycleSample> samples;
   samples.reserve(result.cycles.size());
   for (const auto& c : result.cycles) samples.push_back(c.sample);

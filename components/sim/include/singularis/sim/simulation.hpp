@@ -6,6 +6,7 @@
 #include "singularis/control/metrics.hpp"
 #include "singularis/control/scenario.hpp"
 #include "singularis/plant/plant.hpp"
+#include "singularis/plant/safety.hpp"
 
 #include <ostream>
 #include <string>
@@ -30,6 +31,11 @@ struct SimResult {
   PlantCounters plant;
   int replans = 0;
   double wall_seconds = 0.0;
+  // What the plant's safety monitor (plant/safety.hpp, default limits) found, report only: the
+  // simulation runs every law to its end whatever it finds (the comparison measures the failing
+  // baselines; a deployment of the same run would have held the arm and stopped at safety.t).
+  SafetyFinding safety;
+  std::string safety_text;  // SafetyMonitor::describe(), "" if it never tripped
 };
 
 // The controller configuration for a law name (the gains every law shares, the law, and friction
