@@ -23,11 +23,15 @@
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>
   <topic name="singularis/switch/reply" type="SwitchReply" external="true"/>
+  <!-- singularis switch (switching and loading controllers): the only client outside the
+       deployment that it answers (without <security> a name can be forged: docs/security.md). -->
+  <operator participant="singularis/operator" load="true"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
+      <input port="ref" topic="task_reference" qos="lockstep"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
       <output port="audit" topic="command_audit" qos="lockstep"/>

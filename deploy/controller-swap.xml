@@ -25,6 +25,9 @@
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>
   <topic name="singularis/switch/reply" type="SwitchReply" external="true"/>
+  <!-- singularis switch (switching and loading controllers): the only client outside the
+       deployment that it answers (without <security> a name can be forged: docs/security.md). -->
+  <operator participant="singularis/operator" load="true"/>
   <status topic="singularis/status" period="1.0" qos="status"/>
   <!-- A process not heard from for this long is declared failed (at FIFO 80: see the
        liveliness section of docs/realtime.md). -->
@@ -39,6 +42,7 @@
       <trigger period="0.001"/>
       <param name="command_timeout" value="0.005"/>
       <input port="cmd" topic="torque" qos="rt_command"/>
+      <input port="ref" topic="task_reference" qos="rt_state"/>
       <output port="state" topic="joint_state" qos="rt_state"/>
       <output port="truth" topic="joint_state_truth" qos="rt_state"/>
       <output port="audit" topic="command_audit" qos="rt_state"/>

@@ -30,6 +30,7 @@
       <trigger period="0.001"/>
       <param name="command_timeout" value="0.005"/>
       <input port="cmd" topic="torque" qos="rt_command"/>
+      <input port="ref" topic="task_reference" qos="rt_state"/>
       <output port="state" topic="joint_state" qos="rt_state"/>
       <output port="truth" topic="joint_state_truth" qos="rt_state"/>
       <output port="audit" topic="command_audit" qos="rt_state"/>

@@ -24,6 +24,7 @@
     <component type="ode_plant" name="plant">
       <trigger inputs="cmd"/>
       <input port="cmd" topic="torque" qos="lockstep_command"/>
+      <input port="ref" topic="task_reference" qos="lockstep"/>
       <output port="state" topic="joint_state" qos="lockstep"/>
       <output port="truth" topic="joint_state_truth" qos="lockstep"/>
       <output port="audit" topic="command_audit" qos="lockstep"/>

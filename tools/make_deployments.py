@@ -10,6 +10,7 @@ The graph (what `singularis sim` computes in one loop):
   trajectory --task_reference--> controller --torque--> plant
   plant --joint_state_truth, command_audit--> metrics <-- torque, task_reference, region_state (observer)
   controller --torque--> trajectory (the active controller's law decides the exit re-planning)
+  trajectory --task_reference--> plant (its safety monitor's tracking-error check, docs/plant.md)
 The scenario is named once, as a deployment parameter: every component takes the robot, the
 controlled point, the region thresholds and the plant settings from it.
 The controller swap has three controllers in one switch group on the torque topic (one active),
@@ -56,6 +57,7 @@ def components(scenario, mode):
         "plant": f"""    <component type="ode_plant" name="plant">
       {plant_trigger}{plant_extra}
       <input port="cmd" topic="torque" qos="{cmd}"/>
+      <input port="ref" topic="task_reference" qos="{st}"/>
       <output port="state" topic="joint_state" qos="{st}"/>
       <output port="truth" topic="joint_state_truth" qos="{st}"/>
       <output port="audit" topic="command_audit" qos="{st}"/>
@@ -171,6 +173,11 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False, secure=F
         header += ("\n     The secure twin: DDS Security (authentication, access control, encryption) for every\n"
                    "     participant, with the keystore deploy/keystores/" + name + ", made once by\n"
                    "     singularis security init deploy/" + name + ".xml (docs/security.md).")
+    # Who may operate the controller swap (singularis switch joins as 'singularis/operator'); nobody
+    # else is answered (components/framework/README.md, "Who may operate"; docs/security.md).
+    operator = ("  <!-- singularis switch (switching and loading controllers): the only client outside the\n"
+                "       deployment that it answers (without <security> a name can be forged: docs/security.md). -->\n"
+                '  <operator participant="singularis/operator" load="true"/>\n') if swap else ""
     out = [f"""<?xml version="1.0"?>
 <!-- {header}
      Written by tools/make_deployments.py. -->
@@ -186,7 +193,7 @@ def deployment(scenario, split, mode="lockstep", name=None, swap=False, secure=F
   <topic name="task_reference" type="TaskReference"/>
   <topic name="torque" type="JointTorqueCommand" command="true"/>
   <topic name="command_audit" type="CommandAudit"/>{swap_topics}
-  <status topic="singularis/status" period="1.0" qos="status"/>"""]
+{operator}  <status topic="singularis/status" period="1.0" qos="status"/>"""]
     if mode != "lockstep" and split:
         out.append("  <!-- A process not heard from for this long is declared failed (at FIFO 80: see the\n"
                    "       liveliness section of docs/realtime.md). -->")

@@ -34,14 +34,17 @@ add_library(singularis_framework SHARED
   src/deployment_check.cpp
   src/deployment_check_component.cpp
   src/deployment_external.cpp
+  src/deployment_guard.cpp
   src/budget.cpp
   src/scheduling.cpp
   src/participant.cpp
   src/runtime.cpp
   src/runtime/trust.cpp
+  src/runtime/trust_filter.cpp
   src/runtime/discovery.cpp
   src/runtime/instance.cpp
   src/runtime/dds_entities.cpp
+  src/runtime/operators.cpp
   src/runtime/switch_groups.cpp
   src/runtime/executor.cpp
   src/runtime/barrier.cpp

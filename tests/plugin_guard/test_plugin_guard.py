@@ -40,6 +40,7 @@ DEPLOYMENT = """<?xml version="1.0"?>
   <plugin_dir path="{plugin_dir}"/>
   <topic name="probe" type="ProbeSample"/>
   <topic name="spare" type="JointState"/>
+  <operator participant="singularis/operator" load="true"/>
   <process name="control" participant_profile="singularis_participant">
     <component type="probe_source" name="source" group="g">
       <trigger period="0.01"/>

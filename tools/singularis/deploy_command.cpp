@@ -195,9 +195,14 @@ int runOneProcess(const fw::Deployment& deployment, fw::ComponentRegistry& regis
       std::cerr << "singularis deploy: process '" << name << "' component '" << r.name << "' (" << r.type
                 << ") failed: " << r.error << "\n";
     }
+  const std::vector<fw::RefusedRequest> refused = runtime.refusedRequests();
   if (o.report_out) {
-    fw::writeProcessReport(*o.report_out, report, reason);
-  } else if (!o.quiet) {
+    fw::writeProcessReport(*o.report_out, report, reason, refused);
+  } else {
+    if (const std::string r = fw::formatRefusedRequests(name, refused); !r.empty())
+      std::cerr << "singularis deploy: warning: " << r << "\n";
+  }
+  if (!o.report_out && !o.quiet) {
     std::ostringstream text;
     text << "process '" << name << "': " << reason << "\n" << fw::formatReport(report);
     std::cerr << text.str();
@@ -325,6 +330,9 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
               << result.formatReasons() << fw::formatReport(result.components);
   int status = failures.empty() ? 0 : 1;
   for (const std::string& f : failures) std::cerr << "singularis deploy: " << f << "\n";
+  for (const fw::ProcessOutcome& p : result.processes)
+    if (const std::string r = fw::formatRefusedRequests(p.name, p.refused); !r.empty())
+      std::cerr << "singularis deploy: warning: " << r << "\n";
   if (!result_file.empty()) {
     if (const auto json = readText(result_file)) {
       std::cout << metricsMarkdownTable({nlohmann::ordered_json::parse(*json)});

@@ -24,10 +24,14 @@
 #include "stop_signals.hpp"
 #include "commands.hpp"
 #include "singularis/model/dynamics.hpp"
+#include "singularis/framework/component.hpp"
 #include "singularis/plant/plant.hpp"
+#include "singularis/plant/safety.hpp"
 
 namespace singularis::cli {
 namespace {
+
+using framework::SafetyLimits;
 
 constexpr double kMaxSteps = 1e8;
 
@@ -119,6 +123,8 @@ int runPlantCommand(int argc, char** argv) {
   const bool gravity_torque = parseChoice(args.getOr("torque", "zero"), {"zero", "gravity"}, "torque") == "gravity";
   config.friction = parseSwitch(args, "friction", true);
   config.limits = parseSwitch(args, "limits", true);
+  // The safety monitor (docs/plant.md): on by default, as in a deployment.
+  const std::string safety = parseChoice(args.getOr("safety", "on"), {"on", "report", "off"}, "safety");
   const std::string csv = args.get("csv");
   if (csv.empty()) throw UsageError("--csv: expected a file name");
 
@@ -159,6 +165,11 @@ int runPlantCommand(int argc, char** argv) {
   }
   Plant& plant = *plant_ptr;
   plant.reset(q0, qd0);
+  // The deployments' default limits; no reference here, so no tracking check.
+  SafetyMonitor monitor(SafetyConfig{}, model.effortLimits(), config.dt);
+  const SafetyLimits hold_limits;
+  const long hold_steps = static_cast<long>(std::ceil(hold_limits.hold_time / config.dt - 1e-9));
+  long held = 0;
   Data data(model);
   const VectorX zero = VectorX::Zero(n);
   VectorX tau = VectorX::Zero(n);
@@ -176,10 +187,20 @@ int runPlantCommand(int argc, char** argv) {
       throw std::runtime_error(std::string("stopped by ") + stopSignalName(sig) + " at t = " +
                                std::to_string(plant.output().t) + " s: nothing written to " + csv);
     if (gravity_torque) inverseDynamics(model, data, plant.output().q, zero, zero, tau);
-    if (plant.step(tau) == StepCode::kFault)
+    const bool holding = safety == "on" && monitor.tripped();
+    if ((holding ? plant.stepHold() : plant.step(tau)) == StepCode::kFault)
       throw std::runtime_error("the simulation diverged at t = " + std::to_string(plant.output().t) + " s");
     writeRow(f, plant.output().t, plant.output().q, plant.output().qd);
+    if (safety != "off" && !monitor.tripped()) monitor.observe(tau, plant.output().t, std::nan(""));
+    // A trip: the arm is held for the deployments' hold time, then the run fails (nothing written).
+    if (holding && ++held >= hold_steps)
+      throw std::runtime_error(monitor.describe() + "; the arm was held for " + std::to_string(hold_limits.hold_time) +
+                               " s: nothing written to " + csv + " (--safety report only reports it)");
   }
+  if (safety == "on" && monitor.tripped())
+    throw std::runtime_error(monitor.describe() + ": the run ended while the arm was held: nothing written to " + csv);
+  if (safety == "report" && monitor.tripped())
+    std::fprintf(stderr, "singularis plant: warning: %s (--safety report: nothing was done)\n", monitor.describe().c_str());
   out.commit();
 
   const PlantCounters& c = plant.counters();

@@ -6,6 +6,11 @@
 //   singularis switch --load FILE.xml --process NAME [--library LIB] [--timeout S] [--domain N]
 //                     [--deployment NAME]
 //
+// The client joins as DDS participant 'singularis/operator' (--participant NAME: another name): a
+// deployment answers only its own processes and the operators it declares (<operator
+// participant="singularis/operator"/>; load="true" to allow --load), and refuses the others with
+// a reason ("refused: not an operator of deployment ...").
+//
 // --load writes one LoadRequest on singularis/switch/load with the <component> fragment of
 // FILE.xml (state="inactive", group="..."): the process validates it against the running
 // deployment, instantiates, configures and connects it, inactive in its switch group, and replies
@@ -96,7 +101,12 @@ auto ask(const Args& args, Request& request, double fallback_timeout, const char
   const std::uint64_t id = static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
   request.client(client.c_str());
   request.request_id(id);
-  Client dds(domain, request_topic, reply_topic, toolSecurity(args, "operator"));
+  // The participant's name: what the deployment's <operator participant="..."> must declare.
+  const std::string participant = args.getOr("participant", framework::kOperatorParticipantName);
+  if (participant.empty() || participant.size() > 255 ||
+      std::any_of(participant.begin(), participant.end(), [](char c) { return c < 0x20 || c > 0x7e; }))
+    throw UsageError("--participant: expected a participant name of 1 to 255 printable characters");
+  Client dds(domain, request_topic, reply_topic, toolSecurity(args, "operator"), participant);
   if (!dds.waitForService(10.0)) {
     std::cerr << "singularis switch: no deployment with a switch group answers on domain " << domain
               << " (is it running? on this domain?)\n";

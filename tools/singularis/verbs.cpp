@@ -76,6 +76,7 @@ std::vector<VerbSpec> makeVerbs() {
                 value("duration", "S", "simulated seconds (required)"), value("dt", "S", "step, s in (0, 0.01]"),
                 value("torque", "zero|gravity", "the applied torque"), value("friction", "on|off", "joint friction"),
                 value("limits", "on|off", "joint limits"), value("urdf", "FILE", "the robot"),
+                value("safety", "on|report|off", "the safety monitor (default on: a trip holds the arm and fails the run)"),
                 value("csv", "FILE", "the output: t,q1..q6,qd1..qd6 at every step (required)")},
                "", runPlantCommand));
   std::vector<OptionSpec> sim = {
@@ -132,6 +133,9 @@ std::vector<VerbSpec> makeVerbs() {
                 value("library", "LIB",
                       "--load: the plugin library (one of the deployment's <plugin> files or directly in one of "
                       "its <plugin_dir>s)"),
+                value("participant", "NAME",
+                      "the DDS participant name to ask as (default singularis/operator, what the deployment's "
+                      "<operator participant> declares)"),
                 keystore(), identity("operator"),
                 flag("list", "list the controllers instead (as singularis list-controllers; needs --deployment FILE.xml)")},
                "Exit status: 0 done, 1 refused, no deployment answered or no reply in time, 2 bad command line.",

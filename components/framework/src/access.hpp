@@ -25,6 +25,7 @@ struct PortAccess {
     in.arrivals_.store(0, std::memory_order_relaxed);
     in.overwritten_.store(0, std::memory_order_relaxed);
     in.foreign_.store(0, std::memory_order_relaxed);
+    in.foreign_filtered_.store(0, std::memory_order_relaxed);
     in.seen_ = 0;
   }
 
@@ -37,6 +38,12 @@ struct PortAccess {
     const std::uint64_t n = in.foreign_.load(std::memory_order_relaxed) + 1;
     in.foreign_.store(n, std::memory_order_release);
     return n;
+  }
+
+  // A sample kept out of the reader's history by its content filter (a DDS thread; any number of
+  // them at once). Returns the new count of such samples.
+  static std::uint64_t refuseFiltered(InputBase& in) noexcept {
+    return in.foreign_filtered_.fetch_add(1, std::memory_order_relaxed) + 1;
   }
 
   // Where the next sample goes (the oldest slot).

@@ -37,6 +37,10 @@ const char* toString(LifecycleState state) {
 
 const char* toString(TimeMode mode) { return mode == TimeMode::kLockstep ? "lockstep" : "realtime"; }
 
+const char* toString(SafetyLimits::Monitor m) {
+  return m == SafetyLimits::Monitor::kOn ? "on" : m == SafetyLimits::Monitor::kReport ? "report" : "off";
+}
+
 const char* toString(PortDirection direction) { return direction == PortDirection::kInput ? "input" : "output"; }
 
 bool isIdentifier(std::string_view name) {

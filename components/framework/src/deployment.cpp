@@ -2,6 +2,7 @@
 // validateDeployment); reading is in deployment_read.cpp, checking in deployment_check*.cpp.
 #include "singularis/framework/deployment.hpp"
 
+#include "deployment_guard.hpp"
 #include "deployment_internal.hpp"
 #include "xml_document.hpp"
 
@@ -91,6 +92,7 @@ ValidationResult validateDeploymentText(const std::string& text, const std::stri
   if (!doc.parse(text, path, r.diagnostics)) return r;
   if (!doc.validate(deploymentSchema(), r.diagnostics)) return r;
   readModel(doc, d);
+  detail::readGuards(doc, d, r.diagnostics);
   if (options.domain) d.domain = *options.domain;
   Checker(d, r.profiles, registry, options, r.diagnostics).run();
   return r;

@@ -1,6 +1,7 @@
 // The Checker, for the deployment as a whole: profile files, plugins, topics, status, liveliness,
 // processes, budgets, switch groups, QoS profiles, scheduling and the topic graph.
 #include "deployment_external.hpp"
+#include "deployment_guard.hpp"
 #include "deployment_internal.hpp"
 #include "singularis/framework/registry.hpp"
 
@@ -38,6 +39,7 @@ void Checker::run() {
   checkDeploymentParametersUsed();
   for (const TopicSpec& t : d_.topics) checkTopicGraph(t);
   detail::checkExternals(d_, profiles_, diag_);
+  detail::checkGuards(d_, diag_);
 }
 
 void Checker::loadProfiles() {

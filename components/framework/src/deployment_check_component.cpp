@@ -159,6 +159,7 @@ void Checker::checkParameterSet(const ProcessSpec& p, const ComponentSpec& c, Co
   cc.time_mode = d_.time_mode;
   cc.period = c.trigger.kind == TriggerSpec::Kind::kPeriodic ? c.trigger.period : 0.0;
   cc.base_dir = d_.base_dir;
+  cc.safety = d_.safety;
   try {
     comp.checkParameters();
   } catch (const ParameterError& e) {

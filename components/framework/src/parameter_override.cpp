@@ -79,6 +79,7 @@ void applyParameterOverride(Deployment& deployment, const ComponentRegistry& reg
   cc.time_mode = deployment.time_mode;
   cc.period = spec->trigger.kind == TriggerSpec::Kind::kPeriodic ? spec->trigger.period : 0.0;
   cc.base_dir = deployment.base_dir;
+  cc.safety = deployment.safety;
   try {
     comp->checkParameters();
   } catch (const std::exception& e) {

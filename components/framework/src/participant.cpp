@@ -10,8 +10,15 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
+#include <ifaddrs.h>
 #include <limits.h>
+#include <linux/if_packet.h>
+#include <net/if.h>
 #include <stdlib.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
 
 namespace singularis::framework {
 
@@ -108,6 +115,34 @@ fdds::Topic* DdsParticipant::topic(const std::string& name, const TopicType& typ
     throw DdsSetupError(where("Fast DDS could not create topic '" + name + "' of type " + type.dds_name));
   topics_[name] = t;
   return t;
+}
+
+std::uint16_t dataSharingDomain(const std::string& deployment_name) {
+  // FNV-1a over the name and this network namespace's MAC addresses (sorted: their order is not
+  // the kernel's promise).
+  std::vector<std::array<unsigned char, 6>> macs;
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) == 0) {
+    for (const ifaddrs* a = list; a != nullptr; a = a->ifa_next) {
+      if (a->ifa_addr == nullptr || a->ifa_addr->sa_family != AF_PACKET) continue;
+      const auto* ll = reinterpret_cast<const sockaddr_ll*>(a->ifa_addr);
+      std::array<unsigned char, 6> m{};
+      std::copy(ll->sll_addr, ll->sll_addr + std::min<std::size_t>(ll->sll_halen, m.size()), m.begin());
+      macs.push_back(m);
+    }
+    ::freeifaddrs(list);
+  }
+  std::sort(macs.begin(), macs.end());
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](unsigned char c) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  };
+  for (char c : deployment_name) mix(static_cast<unsigned char>(c));
+  mix(0);
+  for (const auto& m : macs)
+    for (unsigned char c : m) mix(c);
+  return static_cast<std::uint16_t>((h >> 48) ^ (h >> 32) ^ (h >> 16) ^ h);
 }
 
 fdds::DataWriterQos serviceWriterQos(DdsParticipant& participant) {

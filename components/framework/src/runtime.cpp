@@ -12,6 +12,7 @@
 #include "runtime/executor.hpp"
 #include "runtime/instance.hpp"
 #include "runtime/loader.hpp"
+#include "runtime/operators.hpp"
 #include "runtime/service.hpp"
 #include "runtime/status.hpp"
 #include "runtime/switch_groups.hpp"
@@ -32,9 +33,10 @@ struct Runtime::Impl {
   rt::SwitchCoordinator switches{ctx, instances};
   rt::Executor executor{ctx, instances};
   rt::ProcessBarrier barrier{ctx};
-  rt::StatusPublisher status{ctx, dds, instances};
+  rt::RequestGuard guard{ctx, dds.trusted(), dds.discovery()};
+  rt::StatusPublisher status{ctx, dds, instances, guard};
   rt::Loader loader{ctx, instances, dds, switches, executor};
-  rt::ControlService service{ctx, dds, switches, loader};
+  rt::ControlService service{ctx, dds, switches, loader, guard};
   bool started = false;
   std::string wait_reason;
   // Why this process stops, when wait() found a failure (its own or a peer's): stop() tells the
@@ -333,6 +335,10 @@ std::vector<ComponentReport> Runtime::report() const {
   for (const auto& in : impl_->instances) v.push_back(rt::reportOf(impl_->ctx, *in));
   return v;
 }
+
+std::vector<RefusedRequest> Runtime::refusedRequests() const { return impl_->guard.refused(); }
+
+std::uint64_t Runtime::refusedRequestCount() const { return impl_->guard.count(); }
 
 const std::string& Runtime::process() const { return impl_->ctx.process->name; }
 

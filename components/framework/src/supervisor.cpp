@@ -94,11 +94,14 @@ ComponentReport fromJson(const nlohmann::json& c) {
 }  // namespace
 
 void writeProcessReport(const std::string& path, const std::vector<ComponentReport>& report,
-                        const std::string& reason) {
+                        const std::string& reason, const std::vector<RefusedRequest>& refused) {
   nlohmann::json j;
   j["reason"] = reason;
   j["components"] = nlohmann::json::array();
   for (const ComponentReport& r : report) j["components"].push_back(toJson(r));
+  j["refused_requests"] = nlohmann::json::array();
+  for (const RefusedRequest& r : refused)
+    j["refused_requests"].push_back({{"who", r.who}, {"what", r.what}, {"why", r.why}, {"count", r.count}});
   writeFileAtomically(path, j.dump() + "\n");
 }
 
@@ -112,6 +115,9 @@ ProcessReport readProcessReport(const std::string& path) {
     ProcessReport r;
     r.reason = j.at("reason").get<std::string>();
     for (const auto& c : j.at("components")) r.components.push_back(fromJson(c));
+    if (j.contains("refused_requests"))
+      for (const auto& x : j.at("refused_requests"))
+        r.refused.push_back({x.at("who"), x.at("what"), x.at("why"), x.at("count")});
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(path + ": " + e.what());
@@ -220,7 +226,12 @@ Supervisor::WaitResult Supervisor::wait(double timeout_s) {
       const Clock::time_point now = Clock::now();
       if (!any_ended_) first_end_ = now;
       any_ended_ = true;
-      if (!c.process.succeeded() && !c.killed) failed.emplace_back(&c, reportedReason(c.name));
+      if (c.process.succeeded() || c.killed) continue;
+      const std::string why = reportedReason(c.name);
+      // A process still starting when this supervisor stopped the run (SIGTERM) gives up its start:
+      // it followed the stop, it did not fail (a slow start on a loaded machine, seen in CI).
+      if (stopping_ && why == "process '" + c.name + "': start cancelled") continue;
+      failed.emplace_back(&c, why);
     }
     const auto aboutAnother = [](const Child& c, const std::string& why) {
       return why.rfind("process '", 0) == 0 && why.rfind("process '" + c.name + "'", 0) != 0;
@@ -229,12 +240,33 @@ Supervisor::WaitResult Supervisor::wait(double timeout_s) {
       return !aboutAnother(*a.first, a.second) && aboutAnother(*b.first, b.second);
     });
     for (const auto& [c, why] : failed) {
-      // A process that stopped because another one failed (its supervision found it, and its
-      // report says so) is not a second failure once that one is known; before, it is the news
-      // and its reason names the culprit.
-      if (failures_.empty() || !aboutAnother(*c, why))
-        failures_.push_back("process '" + c->name + "' failed (" + describeExit(c->process.waitStatus()) + ")" +
-                            (why.empty() ? std::string() : ": " + why));
+      const std::string own = "process '" + c->name + "' failed (" + describeExit(c->process.waitStatus()) + ")" +
+                              (why.empty() ? std::string() : ": " + why);
+      if (aboutAnother(*c, why)) {
+        // A process that stopped because another one failed (its supervision found it, and its
+        // report says so) is not a failure of its own: the news is the process its reason names,
+        // and the headline names that one. Once that one's failure is known, it is not news.
+        const std::string culprit = why.substr(9, why.find('\'', 9) - 9);
+        if (failures_.empty()) {
+          std::string rest = why.substr(9 + culprit.size() + 1);  // after "process 'X'"
+          if (rest.rfind(" failed: ", 0) == 0)
+            rest = ": " + rest.substr(9);
+          else if (rest.rfind(" failed", 0) == 0)
+            rest = rest.substr(7);
+          else
+            rest = ": it" + rest;  // " was not heard from for 60 ms ..."
+          failures_.push_back("process '" + culprit + "' failed" + rest + " (found by process '" + c->name +
+                              "', which then stopped: " + describeExit(c->process.waitStatus()) + ")");
+          culprits_.push_back(culprit);
+        }
+      } else if (!failures_.empty() && culprits_.size() == 1 && culprits_.front() == c->name &&
+                 failures_.size() == 1) {
+        // The culprit's own account, after a follower's: it replaces the follower's words.
+        failures_.front() = own;
+        culprits_.front().clear();
+      } else {
+        failures_.push_back(own);
+      }
       stopAll(Clock::now());
     }
     if (!anyRunning()) return WaitResult::kEnded;
@@ -277,6 +309,7 @@ SupervisorResult Supervisor::result() {
         ProcessReport p = readProcessReport(file);
         o.has_report = true;
         o.reason = p.reason;
+        o.refused = std::move(p.refused);
         for (ComponentReport& cr : p.components) r.components.push_back(std::move(cr));
       } catch (const std::exception& e) {
         o.reason = std::string("unreadable report (") + e.what() + ")";

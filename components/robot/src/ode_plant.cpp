@@ -23,18 +23,32 @@
 // The optional `audit` output (CommandAudit) carries, per step, the applied command's source,
 // cycle and torque, the count of its cycle and the running totals (what the metrics component
 // turns into the run's switch figures).
+//
+// The safety monitor (plant/safety.hpp, docs/plant.md): with the deployment's <safety> limits, it
+// watches every command the plant applies (a joint saturated in most of a window, a torque far
+// beyond its effort limit) and, when the optional `ref` input is bound (TaskReference: the reference of
+// the controlled point), the position error of the controlled point (the true one). On a trip
+// (monitor="on", the default) the plant ignores every later command and holds the arm (the hold
+// torque g(q) - D q̇, as for a missing command) for <safety hold_time>, then ends with an error
+// naming the finding (update() returns kError: the run ends non-zero, the report and the headline
+// say why). monitor="report" only says what it found, at the end; "off" has no monitor.
 #include "conversions.hpp"
 #include "robot_component.hpp"
 
 #include "singularis/control/scenario.hpp"
 #include "singularis/model/sensors.hpp"
 #include "singularis/plant/plant.hpp"
+#include "singularis/plant/safety.hpp"
+#include "singularis/model/dynamics.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <memory>
+#include <limits>
 #include <optional>
 
 namespace singularis::robot {
@@ -48,6 +62,10 @@ class OdePlant final : public RobotComponent {
     PortOptions cmd_options;
     cmd_options.depth = 16;  // every command between two steps is counted (two writers, late ones)
     declareInput(cmd_in_, "cmd", "joint torque command, N m", cmd_options);
+    PortOptions ref_options;
+    ref_options.optional = true;
+    declareInput(ref_in_, "ref", "the controlled point's reference (TaskReference), for the safety monitor's "
+                 "tracking-error check (unbound: no such check)", ref_options);
     declareOutput(audit_out_, "audit", "per step: the applied command's source, cycle and torque, and the count of "
                   "commands per cycle (CommandAudit)");
     declareOutput(state_out_, "state", "measured joint state (encoder q, estimated q̇, applied torque)");
@@ -118,6 +136,27 @@ class OdePlant final : public RobotComponent {
     cycles_ = duration > 0.0 ? static_cast<std::uint64_t>(std::lround(duration / cfg.dt)) : 0;
     tau_ = VectorX::Zero(n);
     bad_size_.resize(0);
+    // The safety monitor, with the deployment's limits; the tracking check needs the controlled
+    // point (the scenario's) and a bound `ref`.
+    const framework::SafetyLimits& lim = context().safety;
+    monitor_.reset();
+    if (lim.monitor != framework::SafetyLimits::Monitor::kOff) {
+      SafetyConfig sc_cfg;
+      sc_cfg.saturation_time = lim.saturation_time;
+      sc_cfg.share = lim.share;
+      sc_cfg.torque_ratio = lim.torque_ratio;
+      sc_cfg.torque_time = lim.torque_time;
+      sc_cfg.tracking_error = lim.tracking_error;
+      sc_cfg.tracking_time = lim.tracking_time;
+      monitor_.emplace(sc_cfg, model.effortLimits(), cfg.dt);
+      hold_steps_ = static_cast<std::uint64_t>(std::ceil(lim.hold_time / cfg.dt - 1e-9));
+    }
+    track_ = sc.has_value() && ref_in_.bound();
+    if (track_) {
+      frame_ = model.frameIndex(sc->frame);
+      offset_ = sc->offset;
+    }
+    data_.emplace(model);
   }
 
   void onActivate() override {
@@ -127,6 +166,9 @@ class OdePlant final : public RobotComponent {
     tag_.fill(kNoCycle);
     count_.fill(0);
     last_source_[0] = '\0';
+    if (monitor_) monitor_->reset();
+    safety_held_ = 0;
+    error_text_[0] = '\0';
     plant_->reset(q0_value_, qd0_value_);
     sensors_->reset(plant_->output().q, plant_->output().qd);
     publish();
@@ -137,20 +179,34 @@ class OdePlant final : public RobotComponent {
     cmd_in_.forEachNew([this](const msg::JointTorqueCommand& c) { countArrival(c.stamp().cycle()); });
     StepCode code;
     const msg::JointTorqueCommand* applied = nullptr;
+    // After the safety monitor tripped (monitor="on"): every step holds, whatever comes.
+    const bool holding = monitor_ && monitor_->tripped() && acting();
+    bool judged = false;  // a command was applied this step (tau_ holds it)
     if (context().time_mode == TimeMode::kLockstep) {
       if (cycle.cycle != step) return UpdateCode::kSkipped;  // not the command of the current step
       applied = &cmd_in_.get();
-      code = stepWith(*applied);
+      code = holding ? plant_->stepHold() : stepWith(*applied, judged);
     } else {
       // The command for this step is the one computed from the state of the previous cycle.
       if (!cmd_in_.fresh()) {
         ++missing_;
-        code = plant_->stepNoCommand();
+        code = holding ? plant_->stepHold() : plant_->stepNoCommand();
+        judged = code == StepCode::kRepeated && last_judged_;  // the last command again
       } else {
         if (cmd_in_.get().stamp().cycle() < step) ++late_;  // computed from an older state
         applied = &cmd_in_.get();
-        code = stepWith(*applied);
+        code = holding ? plant_->stepHold() : stepWith(*applied, judged);
       }
+    }
+    if (holding) {
+      applied = nullptr;
+      ++safety_held_;
+    } else if (judged || code == StepCode::kOk) {
+      last_judged_ = judged;
+    }
+    if (monitor_ && !monitor_->tripped()) {
+      monitor_->observe(judged ? tau_ : nan_, plant_->output().t, trackingError());
+      if (monitor_->tripped()) monitor_->describe(error_text_, sizeof error_text_);
     }
     // The longest run of consecutive steps that held the arm (hold_steps counts them all).
     if (code != StepCode::kOk && code != StepCode::kRepeated && code != StepCode::kFault)  // Plant::advance's hold
@@ -166,7 +222,18 @@ class OdePlant final : public RobotComponent {
     if (audit_out_.bound() && !writeAudit(step, applied)) return UpdateCode::kError;
     if (!publish()) return UpdateCode::kError;
     if (code == StepCode::kFault) return UpdateCode::kError;
+    // The arm has been held for hold_time since the trip (or the run is over): the run ends here.
+    if (holding && (safety_held_ >= hold_steps_ || last)) return UpdateCode::kError;
     return last ? UpdateCode::kFinished : UpdateCode::kOk;
+  }
+
+  const char* errorText() const noexcept override { return error_text_; }
+
+  void onDeactivate() override {
+    // monitor="report": what it found, said once the run is over (not in a cycle).
+    if (monitor_ && monitor_->tripped() && !acting())
+      std::cerr << "singularis: warning: component '" << name() << "': " << error_text_
+                << " (<safety monitor=\"report\">: nothing was done)\n";
   }
 
  private:
@@ -249,10 +316,27 @@ class OdePlant final : public RobotComponent {
     return audit_out_.write(step, static_cast<double>(step) * plant_->config().dt);
   }
 
-  StepCode stepWith(const msg::JointTorqueCommand& c) noexcept {
+  // Applies the command (the plant holds for a wrong size or a non-finite value); `judged`: it was
+  // of the right size (tau_ holds it, for the safety monitor).
+  StepCode stepWith(const msg::JointTorqueCommand& c, bool& judged) noexcept {
+    judged = false;
     if (c.dof() != tau_.size()) return plant_->step(bad_size_);
     fromArray(c.tau(), tau_);
+    judged = true;
     return plant_->step(tau_);
+  }
+
+  bool acting() const noexcept { return context().safety.monitor == framework::SafetyLimits::Monitor::kOn; }
+
+  // The position error of the controlled point (the true one) from the newest reference, m; NaN
+  // without a reference. FK on preallocated data: no allocation.
+  double trackingError() noexcept {
+    if (!track_ || !ref_in_.valid()) return std::numeric_limits<double>::quiet_NaN();
+    const msg::TaskReference& r = ref_in_.get();
+    const Pose X = framePose(plant_->model(), *data_, plant_->output().q, frame_);
+    const Vector3d p = X * offset_;
+    const Vector3d d(r.p()[0] - p.x(), r.p()[1] - p.y(), r.p()[2] - p.z());
+    return d.norm();
   }
 
   bool publish() noexcept {
@@ -276,6 +360,16 @@ class OdePlant final : public RobotComponent {
   }
 
   Input<msg::JointTorqueCommand> cmd_in_;
+  Input<msg::TaskReference> ref_in_;
+  std::optional<SafetyMonitor> monitor_;
+  std::optional<Data> data_;  // forward kinematics of the tracking check
+  bool track_ = false;
+  int frame_ = 0;
+  Vector3d offset_ = Vector3d::Zero();
+  std::uint64_t hold_steps_ = 0, safety_held_ = 0;
+  bool last_judged_ = false;
+  const VectorX nan_ = VectorX::Constant(1, std::numeric_limits<double>::quiet_NaN());
+  char error_text_[512] = {};
   Output<msg::JointState> state_out_, truth_out_;
   Output<msg::CommandAudit> audit_out_;
   std::array<std::uint64_t, kWindow> tag_{};
@@ -309,7 +403,15 @@ class OdePlant final : public RobotComponent {
             {"saturated_steps", static_cast<double>(c.saturated_steps)},
             {"cycles_without_command", static_cast<double>(without_)},
             {"cycles_with_two_commands", static_cast<double>(two_)},
-            {"source_changes", static_cast<double>(source_changes_)}};
+            {"source_changes", static_cast<double>(source_changes_)},
+            // The safety monitor: whether it tripped (1) and when (s; -1: never), the steps it held
+            // the arm since, and the longest runs it saw (s), to tell how close a run came.
+            {"safety_trips", monitor_ && monitor_->tripped() ? 1.0 : 0.0},
+            {"safety_trip_t", monitor_ && monitor_->tripped() ? monitor_->finding().t : -1.0},
+            {"safety_hold_steps", static_cast<double>(safety_held_)},
+            {"peak_saturation_share", monitor_ ? monitor_->peakSaturationShare() : 0.0},
+            {"peak_torque_share", monitor_ ? monitor_->peakTorqueShare() : 0.0},
+            {"longest_tracking_excess_s", monitor_ ? monitor_->longestTracking() : 0.0}};
   }
 };
 

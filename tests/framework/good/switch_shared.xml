@@ -7,6 +7,8 @@
   <topic name="state" type="JointState"/>
   <topic name="ref" type="TaskReference"/>
   <topic name="cmd" type="JointTorqueCommand" command="true"/>
+  <!-- The switch and load clients of test_switch.cpp (the framework's ServiceClient). -->
+  <operator participant="singularis/operator" load="true"/>
   <process name="main" participant_profile="singularis_participant" executor="shared">
     <component type="test_plant" name="plant">
       <trigger inputs="cmd"/>

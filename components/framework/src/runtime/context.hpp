@@ -8,6 +8,7 @@
 //   discovery     what the participant's listener heard: remote participants, endpoints, incompatible QoS
 //   instance      one component: its DDS endpoints, ports, statistics, lifecycle state
 //   dds_entities  the participant, publisher, subscriber, topics; every component's endpoints
+//   operators     who may ask the switch and load services; the requests refused
 //   switch_groups the switch coordinator: the groups' words, switch requests, the switch log
 //   executor      the threads that run the components (periodic, data-triggered, shared)
 //   barrier       the start barrier and supervision of the deployment's other processes

@@ -6,6 +6,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include <algorithm>
@@ -64,6 +65,19 @@ void DdsEntities::open() {
     participant_.reset();
     throw RuntimeError(e.what());
   }
+  std::vector<std::string> own;
+  for (const ProcessSpec& q : ctx_.d.processes)
+    own.push_back("singularis/" + (ctx_.d.name.empty() ? std::string("deployment") : ctx_.d.name) + "/" + q.name);
+  filters_.setOwnNames(std::move(own));
+  data_sharing_domain_ = dataSharingDomain(ctx_.d.name);
+  if (participant_->get()->register_content_filter_factory(TrustFilterFactory::kClassName, &filters_) !=
+      ReturnCode_t::RETCODE_OK)
+    throw RuntimeError(o.context + ": Fast DDS could not register the content filter of the deployment's writers");
+}
+
+void DdsEntities::restrictDataSharing(fdds::DataSharingQosPolicy& q) const {
+  if (q.kind() == fdds::OFF || !q.domain_ids().empty()) return;  // off, or the profile names its own domains
+  q.add_domain_id(data_sharing_domain_);
 }
 
 fdds::Publisher* DdsEntities::publisher() { return participant_->publisher(); }
@@ -95,7 +109,11 @@ std::unique_ptr<DdsWriter> DdsEntities::makeWriter(Instance& in, const PortBindi
   auto w = std::make_unique<DdsWriter>();
   w->port = static_cast<OutputBase*>(p);
   w->binding = &b;
-  w->writer = publisher()->create_datawriter_with_profile(t, b.qos, nullptr, fdds::StatusMask::none());
+  fdds::DataWriterQos wq;
+  if (publisher()->get_datawriter_qos_from_profile(b.qos, wq) != ReturnCode_t::RETCODE_OK)
+    throw RuntimeError(where + who(ctx_, in, b.port) + ": no data_writer profile '" + b.qos + "'");
+  restrictDataSharing(wq.data_sharing());
+  w->writer = publisher()->create_datawriter(t, wq, nullptr, fdds::StatusMask::none());
   if (w->writer == nullptr)
     throw RuntimeError(where + who(ctx_, in, b.port) + ": Fast DDS could not create a writer on topic '" + b.topic +
                        "' with profile '" + b.qos + "'");
@@ -112,11 +130,28 @@ DdsReader DdsEntities::makeReader(Instance& in, const PortBinding& b, const Depl
   DdsReader r;
   r.port = static_cast<InputBase*>(p);
   r.binding = &b;
-  r.reader = subscriber()->create_datareader_with_profile(t, b.qos, nullptr, fdds::StatusMask::none());
+  const int own = static_cast<int>(dep.endpoints(b.topic, PortDirection::kOutput).size());
+  // A topic the deployment writes: the reader reads it through the filter that keeps foreign
+  // writers' samples out of its history (trust_filter.hpp).
+  fdds::TopicDescription* read_from = t;
+  if (own > 0) {
+    const std::string key = filters_.add(r.port);
+    read_from = participant_->get()->create_contentfilteredtopic(
+        b.topic + "/singularis_trusted_" + std::to_string(filtered_topics_++), t, TrustFilterFactory::kExpression,
+        {key}, TrustFilterFactory::kClassName);
+    if (read_from == nullptr)
+      throw RuntimeError(where + who(ctx_, in, b.port) + ": Fast DDS could not create the filtered topic of '" +
+                         b.topic + "' (the deployment's writers only)");
+    r.filter = filters_.find(key);
+  }
+  fdds::DataReaderQos rq;
+  if (subscriber()->get_datareader_qos_from_profile(b.qos, rq) != ReturnCode_t::RETCODE_OK)
+    throw RuntimeError(where + who(ctx_, in, b.port) + ": no data_reader profile '" + b.qos + "'");
+  restrictDataSharing(rq.data_sharing());
+  r.reader = subscriber()->create_datareader(read_from, rq, nullptr, fdds::StatusMask::none());
   if (r.reader == nullptr)
     throw RuntimeError(where + who(ctx_, in, b.port) + ": Fast DDS could not create a reader on topic '" + b.topic +
                        "' with profile '" + b.qos + "'");
-  const int own = static_cast<int>(dep.endpoints(b.topic, PortDirection::kOutput).size());
   r.expected_writers = own + dep.externalCount(b.topic, PortDirection::kOutput);
   r.waits_for = waitsFor(b, dep, 0);
   // A topic the deployment writes: only the deployment's participants may write it. One that no
@@ -319,11 +354,14 @@ void DdsEntities::noticeForeign(InstanceList& instances) const {
       std::atomic_thread_fence(std::memory_order_acquire);
       if (n == 0) continue;
       r.foreign_logged = n;
+      // The first refused by the reader's filter, or else by the take.
+      std::array<std::uint8_t, 16> first = r.first_foreign;
+      if (r.filter != nullptr) r.filter->firstRefused(first);
       // One write: the processes of a deployment share a stderr, and an unbuffered stream writes each piece.
       std::ostringstream line;
       line << "singularis: warning: " << who(ctx_, *in, r.binding->port) << ": refused " << n
            << (n == 1 ? " sample" : " samples") << " of topic '" << r.binding->topic << "' from writer GUID "
-           << guidText(r.first_foreign.data(), r.first_foreign.size()) << ", not of deployment '" << ctx_.d.name
+           << guidText(first.data(), first.size()) << ", not of deployment '" << ctx_.d.name
            << "' (only the deployment's participants may write a topic it writes; more are counted, not logged)\n";
       ctx_.log << line.str() << std::flush;
     }

@@ -13,6 +13,7 @@
 
 #include "discovery.hpp"
 #include "instance.hpp"
+#include "trust_filter.hpp"
 #include "singularis/framework/participant.hpp"
 
 #include <functional>
@@ -67,6 +68,8 @@ class DdsEntities {
   // (what the other processes announced at the start barrier). Before the first cycle.
   void trustParticipants(const std::vector<GuidPrefix>& others);
   const TrustedWriters& trusted() const { return trusted_; }
+  // What the participant's listener knows of the domain (remote participants' names).
+  const Discovery& discovery() const { return discovery_; }
   // Logs, once per input, that it refused samples of writers outside the deployment (and with how
   // many so far, and the first such writer's GUID). Not a real-time thread: Runtime::wait, stop.
   void noticeForeign(InstanceList& instances) const;
@@ -110,6 +113,12 @@ class DdsEntities {
   void settleExternalReaders(InstanceList& instances) const;
   static constexpr double kExternalReaderSettle = 1.0;  // s
 
+  // The data-sharing domain of the deployment's endpoints (participant.hpp, dataSharingDomain): a
+  // writer or reader outside the deployment (the default domain of its host) never shares memory
+  // with them and reaches them through a transport instead.
+  void restrictDataSharing(fdds::DataSharingQosPolicy& q) const;
+  std::uint16_t data_sharing_domain_ = 0;
+
   EndpointQos qosOf(const DdsWriter& w) const;
   EndpointQos qosOf(const DdsReader& r) const;
 
@@ -117,10 +126,14 @@ class DdsEntities {
 
   const ProcessContext& ctx_;
   Discovery discovery_;  // the participant's listener: declared before it, so it outlives it
+  TrustedWriters trusted_;
+  // The content filters of the trusted inputs (trust_filter.hpp): registered with the participant,
+  // so declared before it and outliving it.
+  TrustFilterFactory filters_{trusted_, discovery_};
+  std::uint64_t filtered_topics_ = 0;  // for unique ContentFilteredTopic names
   std::uint64_t incompatible_seen_ = 0;
   std::int64_t incompatible_logged_ns_ = 0;
   std::unique_ptr<DdsParticipant> participant_;
-  TrustedWriters trusted_;
 };
 
 }  // namespace singularis::framework::rt

@@ -135,4 +135,14 @@ std::string Discovery::participant(const std::uint8_t* prefix) const {
   return "participant " + guid + " (not discovered)";
 }
 
+bool Discovery::nameOf(const std::uint8_t* prefix, std::string& name) const {
+  std::lock_guard<std::mutex> lock(m_);
+  for (const Participant& p : participants_)
+    if (std::memcmp(p.prefix.data(), prefix, p.prefix.size()) == 0) {
+      name = p.name;
+      return true;
+    }
+  return false;
+}
+
 }  // namespace singularis::framework::rt

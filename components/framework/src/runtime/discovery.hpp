@@ -48,6 +48,8 @@ class Discovery final : public eprosima::fastdds::dds::DomainParticipantListener
   // "participant 'name' (guid 01.0f.…)" of the participant with this GUID prefix ("participant
   // (guid …), not discovered" if unknown).
   std::string participant(const std::uint8_t* prefix) const;
+  // The name the participant with this GUID prefix announced (false if not discovered).
+  bool nameOf(const std::uint8_t* prefix, std::string& name) const;
   // Every remote endpoint of `topic` of the other kind whose QoS would not match `mine` (this
   // participant's writer when `mine_writes`), one line each: "writer of participant 'rig' (guid
   // 01.0f.…) offers BEST_EFFORT, VOLATILE, …: reliability: the reader requests RELIABLE but the

@@ -121,6 +121,7 @@ std::int64_t Executor::runCycle(Instance& in, std::uint64_t cycle, double time, 
     if (code == UpdateCode::kError) {
       ComponentStats::bump(in.stats.update_errors);
       std::string e = "update() returned an error at cycle " + std::to_string(cycle);
+      if (const char* why = in.comp->errorText(); why != nullptr && why[0] != '\0') e += ": " + std::string(why);
       for (const auto& w : in.writers)
         if (w->lastFailure()[0] != '\0') e += "; port '" + (w->binding != nullptr ? w->binding->port : std::string("?")) + "': " + w->lastFailure();
       enterError(in, e);

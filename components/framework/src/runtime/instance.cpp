@@ -153,6 +153,7 @@ std::unique_ptr<Instance> makeInstance(const ProcessContext& ctx, const Componen
   cc.time_mode = ctx.d.time_mode;
   cc.period = spec.trigger.kind == TriggerSpec::Kind::kPeriodic ? spec.trigger.period : 0.0;
   cc.base_dir = ctx.d.base_dir;
+  cc.safety = ctx.d.safety;
   for (const ParamSetting& s : spec.params) {
     ParameterBase* p = in->comp->findParameter(s.name);
     std::string why;

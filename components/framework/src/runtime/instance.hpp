@@ -108,6 +108,8 @@ struct DdsReader {
   // The deployment's participants, when the deployment writes the topic: only their samples are
   // accepted (trust.hpp). Null: an external input, which accepts any writer.
   const TrustedWriters* trusted = nullptr;
+  // Its content filter (trust_filter.hpp), when trusted: refuses foreign samples on reception.
+  const class TrustFilter* filter = nullptr;
   // The GUID of the first writer refused: written by the component's thread before the refusal
   // count (InputBase::foreignSamples) first becomes non-zero, read by others only after that.
   std::array<std::uint8_t, 16> first_foreign{};

@@ -63,4 +63,16 @@ std::string formatReport(const std::vector<ComponentReport>& report) {
   return o.str();
 }
 
+std::string formatRefusedRequests(const std::string& process, const std::vector<RefusedRequest>& refused) {
+  std::uint64_t total = 0;
+  for (const RefusedRequest& r : refused) total += r.count;
+  if (total == 0) return "";
+  std::ostringstream o;
+  o << "process '" << process << "' refused " << total << " switch or load request" << (total == 1 ? "" : "s")
+    << " from outside the deployment:";
+  for (const RefusedRequest& r : refused)
+    o << "\n  " << r.count << " x " << r.who << ": " << r.what << (r.why.empty() ? "" : " (" + r.why + ")");
+  return o.str();
+}
+
 }  // namespace singularis::framework

@@ -78,7 +78,40 @@ void ControlService::release() {
   load_reply_reader_ = nullptr;
 }
 
-void ControlService::serveSwitch(const msg::SwitchRequest& r, std::int64_t arrival_ns) {
+bool ControlService::mayAnswerRefusal() {
+  const std::int64_t now = monotonicNs();
+  if (now - refusal_window_ns_ > 1000000000LL) {
+    refusal_window_ns_ = now;
+    refusal_replies_ = 0;
+  }
+  return refusal_replies_++ < kRefusalRepliesPerSecond;
+}
+
+namespace {
+
+std::string nameList(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& n : v) s += (s.empty() ? "'" : ", '") + printable(n, 63) + "'";
+  return s.empty() ? "(none)" : s;
+}
+
+// The value of attribute `name` of the first <component ...> tag of a fragment, found by text
+// search (the fragment comes from a sender not yet admitted: it is not parsed), "?" if absent.
+std::string fragmentAttribute(const std::string& fragment, const char* name) {
+  const std::size_t tag = fragment.find("<component");
+  if (tag == std::string::npos) return "?";
+  const std::size_t end = fragment.find('>', tag);
+  const std::string head = fragment.substr(tag, end == std::string::npos ? std::string::npos : end - tag);
+  const std::string key = std::string(" ") + name + "=\"";
+  const std::size_t at = head.find(key);
+  if (at == std::string::npos) return "?";
+  const std::size_t from = at + key.size(), to = head.find('"', from);
+  return to == std::string::npos ? "?" : printable(head.substr(from, to - from), 63);
+}
+
+}  // namespace
+
+void ControlService::serveSwitch(const msg::SwitchRequest& r, const fdds::SampleInfo& info, std::int64_t arrival_ns) {
   if (!r.deployment().to_string().empty() && r.deployment().to_string() != ctx_.d.name) return;
   std::vector<std::string> names;
   for (const auto* list : {&r.activate(), &r.deactivate()})
@@ -96,7 +129,15 @@ void ControlService::serveSwitch(const msg::SwitchRequest& r, std::int64_t arriv
   spec.strict = r.strictness() != msg::SWITCH_BEST_EFFORT;
   spec.timeout = r.timeout() > 0.0 ? r.timeout() : 2.0;
   SwitchOutcome o;
-  if (r.strictness() != msg::SWITCH_STRICT && r.strictness() != msg::SWITCH_BEST_EFFORT)
+  std::string refusal;
+  const bool admitted = guard_.admit(info.publication_handle, false,
+                                     "switch request (activate " + nameList(spec.activate) + ", deactivate " +
+                                         nameList(spec.deactivate) + ")",
+                                     refusal);
+  if (!admitted) {
+    if (!mayAnswerRefusal()) return;
+    o.reason = "refused: " + refusal;
+  } else if (r.strictness() != msg::SWITCH_STRICT && r.strictness() != msg::SWITCH_BEST_EFFORT)
     o.reason = "unknown strictness " + std::to_string(r.strictness()) + " (SWITCH_STRICT = 0, SWITCH_BEST_EFFORT = 1)";
   else
     o = switches_.request(spec, arrival_ns);
@@ -129,6 +170,9 @@ void ControlService::learnLoads() {
   fdds::SampleInfo info;
   while (load_reply_reader_->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data || !r.done() || r.deployment().to_string() != ctx_.d.name) continue;
+    // Only the deployment's own processes say what they loaded (an outsider's claim would send
+    // switch requests naming that component to the wrong process).
+    if (!dds_.trusted().trustsGuid(info.publication_handle.value)) continue;
     if (r.process().to_string() == ctx_.process->name) continue;
     switches_.learnLoad(r.component_name().to_string(), r.process().to_string());
   }
@@ -137,7 +181,7 @@ void ControlService::learnLoads() {
 
 // A load request: answered by the process it names (the first process when it names none the
 // deployment has, so that an unknown process is answered too).
-void ControlService::serveLoad(const msg::LoadRequest& r) {
+void ControlService::serveLoad(const msg::LoadRequest& r, const fdds::SampleInfo& info) {
   if (!r.deployment().to_string().empty() && r.deployment().to_string() != ctx_.d.name) return;
   const ProcessSpec* target = ctx_.d.findProcess(r.process().to_string());
   if ((target != nullptr ? target : (ctx_.d.processes.empty() ? nullptr : &ctx_.d.processes.front())) != ctx_.process) return;
@@ -148,12 +192,23 @@ void ControlService::serveLoad(const msg::LoadRequest& r) {
       return;
     }
   LoadOutcome o;
-  if (target == nullptr) {
+  std::string refusal;
+  const std::string fragment = r.fragment().to_string();
+  const std::string library = r.library().to_string();
+  if (!guard_.admit(info.publication_handle, true,
+                    "load request of component '" + fragmentAttribute(fragment, "name") + "' (type '" +
+                        fragmentAttribute(fragment, "type") + "') into process '" + printable(r.process().to_string(), 63) +
+                        "'" + (library.empty() ? std::string() : " from library '" + printable(library, 200) + "'"),
+                    refusal)) {
+    if (!mayAnswerRefusal()) return;
+    o.component = fragmentAttribute(fragment, "name");
+    o.reason = "refused: " + refusal;
+  } else if (target == nullptr) {
     std::string names;
     for (const ProcessSpec& p : ctx_.d.processes) names += (names.empty() ? "" : ", ") + p.name;
     o.reason = "no process '" + r.process().to_string() + "' in deployment '" + ctx_.d.name + "'; its processes: " + names;
   } else {
-    o = loader_.load(r.fragment().to_string(), r.library().to_string(), r.timeout());
+    o = loader_.load(fragment, library, r.timeout());
   }
   msg::LoadReply reply;
   reply.request_id(r.request_id());
@@ -178,10 +233,10 @@ void ControlService::run() {
   while (!stop_.load()) {
     learnLoads();
     while (!stop_.load() && load_reader_->take_next_sample(&lr, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) serveLoad(lr);
+      if (info.valid_data) serveLoad(lr, info);
     learnLoads();
     while (!stop_.load() && switch_reader_->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) serveSwitch(r, monotonicNs());
+      if (info.valid_data) serveSwitch(r, info, monotonicNs());
     if (stop_.load()) break;
     waitset_.wait(active, timeout);
   }

@@ -13,11 +13,13 @@
 
 #include "dds_entities.hpp"
 #include "loader.hpp"
+#include "operators.hpp"
 #include "singularis/msg/ControllerSwitch.h"
 #include "switch_groups.hpp"
 
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <atomic>
 #include <deque>
@@ -27,8 +29,9 @@ namespace singularis::framework::rt {
 
 class ControlService {
  public:
-  ControlService(const ProcessContext& ctx, DdsEntities& dds, SwitchCoordinator& switches, Loader& loader)
-      : ctx_(ctx), dds_(dds), switches_(switches), loader_(loader) {}
+  ControlService(const ProcessContext& ctx, DdsEntities& dds, SwitchCoordinator& switches, Loader& loader,
+                 RequestGuard& guard)
+      : ctx_(ctx), dds_(dds), switches_(switches), loader_(loader), guard_(guard) {}
 
   // The service's readers and writers (nothing without switch groups). Throws RuntimeError.
   void create();
@@ -39,14 +42,21 @@ class ControlService {
 
  private:
   void run();
-  void serveSwitch(const msg::SwitchRequest& r, std::int64_t arrival_ns);
-  void serveLoad(const msg::LoadRequest& r);
+  void serveSwitch(const msg::SwitchRequest& r, const fdds::SampleInfo& info, std::int64_t arrival_ns);
+  void serveLoad(const msg::LoadRequest& r, const fdds::SampleInfo& info);
+  // A reply to a refused request, at most kRefusalRepliesPerSecond of them (a flood of requests
+  // is counted, not answered one by one).
+  bool mayAnswerRefusal();
+  static constexpr int kRefusalRepliesPerSecond = 20;
   void learnLoads();
 
   const ProcessContext& ctx_;
   DdsEntities& dds_;
   SwitchCoordinator& switches_;
   Loader& loader_;
+  RequestGuard& guard_;  // who may ask (operators.hpp)
+  std::int64_t refusal_window_ns_ = 0;
+  int refusal_replies_ = 0;
   fdds::DataReader* switch_reader_ = nullptr;     // SwitchRequest
   fdds::DataWriter* switch_writer_ = nullptr;     // SwitchReply
   fdds::DataReader* load_reader_ = nullptr;       // LoadRequest

@@ -32,6 +32,9 @@ void StatusPublisher::stop() {
 void StatusPublisher::publish() {
   if (writer_ == nullptr) return;
   msg::ComponentStatus s;
+  // The process's switch and load requests refused (the same in every component's sample).
+  s.refused_requests(guard_.count());
+  s.refused_request(printable(guard_.latest(), msg::REASON_LENGTH).substr(0, msg::REASON_LENGTH).c_str());
   for (const auto& in : instances_) {
     const ComponentReport r = reportOf(ctx_, *in);
     s.stamp().cycle(r.last_cycle);

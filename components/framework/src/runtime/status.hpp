@@ -8,6 +8,7 @@
 #pragma once
 
 #include "dds_entities.hpp"
+#include "operators.hpp"
 
 #include <condition_variable>
 #include <mutex>
@@ -17,8 +18,9 @@ namespace singularis::framework::rt {
 
 class StatusPublisher {
  public:
-  StatusPublisher(const ProcessContext& ctx, DdsEntities& dds, const InstanceList& instances)
-      : ctx_(ctx), dds_(dds), instances_(instances) {}
+  StatusPublisher(const ProcessContext& ctx, DdsEntities& dds, const InstanceList& instances,
+                  const RequestGuard& guard)
+      : ctx_(ctx), dds_(dds), instances_(instances), guard_(guard) {}
 
   // The status writer (nothing without <status>). Throws RuntimeError.
   void create();
@@ -33,6 +35,7 @@ class StatusPublisher {
   const ProcessContext& ctx_;
   DdsEntities& dds_;
   const InstanceList& instances_;
+  const RequestGuard& guard_;  // the process's refused requests, in every sample
   fdds::DataWriter* writer_ = nullptr;
   std::thread thread_;
   std::mutex mutex_;

@@ -7,11 +7,12 @@
 namespace singularis::framework::rt {
 
 void TrustedWriters::fix(const std::vector<GuidPrefix>& prefixes) {
+  if (fixed()) return;  // once: the content filters read the set without a lock
   prefixes_.clear();
   const GuidPrefix zero{};
   for (const GuidPrefix& p : prefixes)
     if (p != zero && std::find(prefixes_.begin(), prefixes_.end(), p) == prefixes_.end()) prefixes_.push_back(p);
-  fixed_ = true;
+  fixed_.store(true, std::memory_order_release);
 }
 
 bool TrustedWriters::trusts(const eprosima::fastdds::dds::InstanceHandle_t& writer) const noexcept {

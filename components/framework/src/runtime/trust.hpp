@@ -13,12 +13,14 @@
 // authentication: a hostile RTPS sender can put any GUID prefix in its messages.
 //
 // Threads: fix() runs once on the thread calling Runtime::start(), before any component thread
-// exists; trusts() is then called by the component threads, read-only, without a lock.
+// exists; trusts() is then called by the component threads, read-only, without a lock (and by
+// Fast DDS's receiving threads through the readers' content filter, once fixed() says so).
 #pragma once
 
 #include <fastdds/dds/common/InstanceHandle.hpp>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,7 +33,8 @@ class TrustedWriters {
  public:
   // Fixes the set (duplicates and all-zero prefixes are dropped). Not real-time.
   void fix(const std::vector<GuidPrefix>& prefixes);
-  bool fixed() const noexcept { return fixed_; }
+  // (Acquire: a thread that sees it fixed sees the set; Fast DDS's threads ask, trust_filter.hpp.)
+  bool fixed() const noexcept { return fixed_.load(std::memory_order_acquire); }
   // Whether the writer with this handle belongs to a trusted participant. Real-time safe.
   bool trusts(const eprosima::fastdds::dds::InstanceHandle_t& writer) const noexcept;
   // Whether the endpoint with this 16-byte GUID belongs to a trusted participant (a reader too).
@@ -40,7 +43,7 @@ class TrustedWriters {
 
  private:
   std::vector<GuidPrefix> prefixes_;
-  bool fixed_ = false;
+  std::atomic<bool> fixed_{false};
 };
 
 // "01.0f.4b.2a.…" : `n` bytes in hexadecimal, dot-separated (the way Fast DDS prints a GUID).

@@ -70,6 +70,22 @@ enum class TimeMode {
 };
 const char* toString(TimeMode mode);  // "lockstep", "realtime"
 
+// The limits of the deployment's safety monitor (<safety> of the deployment file; the defaults
+// are the schema's). The framework only carries them: a component that drives actuators (the
+// robot's plant, docs/plant.md) applies them. Times in s.
+struct SafetyLimits {
+  enum class Monitor { kOn, kReport, kOff };
+  Monitor monitor = Monitor::kOn;  // kReport: say what it finds, act on nothing
+  double saturation_time = 1.0;    // a joint saturated in more than `share` of this window ...
+  double share = 0.5;
+  double torque_ratio = 10.0;      // ... or commanded beyond this multiple of its effort limit ...
+  double torque_time = 0.2;        // ... in more than `share` of this window
+  double tracking_error = 0.2;     // m: the controlled point this far from its reference ...
+  double tracking_time = 0.05;     // ... for longer than this
+  double hold_time = 0.5;          // then the arm is held this long and the run ends with an error
+};
+const char* toString(SafetyLimits::Monitor m);  // "on", "report", "off"
+
 // What the deployment tells a component about its place in it (set before onConfigure()).
 struct ComponentContext {
   std::string name;     // instance name, unique in the deployment
@@ -78,6 +94,7 @@ struct ComponentContext {
   TimeMode time_mode = TimeMode::kLockstep;
   double period = 0.0;   // trigger period, s; 0 for a data trigger
   std::string base_dir;  // directory of the deployment file
+  SafetyLimits safety;   // the deployment's <safety>
   // `path` if absolute, else relative to base_dir (for file parameters such as a URDF).
   std::string resolvePath(const std::string& path) const;
 };
@@ -120,6 +137,10 @@ class Component {
 
   // One cycle. Real-time: never throws, never allocates.
   virtual UpdateCode update(const CycleInfo& cycle) noexcept = 0;
+  // Why the last update() returned kError, in the component's words ("" or null: it does not say):
+  // appended to the runtime's "update() returned an error at cycle N" (the report, the headline).
+  // A fixed buffer of the component's, filled in update() (no allocation there).
+  virtual const char* errorText() const noexcept { return nullptr; }
 
   // The component's own counters (name, value) for the end-of-run report, e.g. a plant's late and
   // missing commands. Called only while update() cannot run (after the component's thread stopped).

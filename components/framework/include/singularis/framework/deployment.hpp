@@ -8,7 +8,9 @@
 #include "singularis/framework/diagnostics.hpp"
 #include "singularis/framework/qos.hpp"
 
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -128,6 +130,21 @@ struct ExternalSpec {
   std::string describe() const;
 };
 
+// <operator participant="NAME"/> or <operator guid_prefix="01.0f.…"/>: a participant outside the
+// deployment whose switch requests (and, with load="true", load requests) the deployment's
+// services answer; every other request from outside the deployment is refused and counted
+// (runtime/operators.hpp). Names and prefixes are what the participant announces: without
+// <security> they can be forged (docs/security.md).
+struct OperatorSpec {
+  std::string participant;                // the DDS participant name ("" if by prefix)
+  std::array<std::uint8_t, 12> prefix{};  // the GUID prefix (when has_prefix)
+  bool has_prefix = false;
+  bool load = false;  // may load components too
+  SourceLocation where;
+  // "participant 'singularis/operator' (deploy.xml:12:3)", or "GUID prefix 01.0f.… (…)".
+  std::string describe() const;
+};
+
 struct PluginSpec {
   std::string library;  // as written
   std::string path;     // resolved (empty if not found)
@@ -207,6 +224,9 @@ struct Deployment {
   double livelinessLease() const { return liveliness.leaseFor(time_mode); }
   std::vector<BudgetSpec> budgets;
   SecuritySpec security;
+  std::vector<OperatorSpec> operators;
+  SafetyLimits safety;           // <safety>, or its defaults
+  SourceLocation safety_where;   // the <safety> element (file only if none)
 
   const TopicSpec* findTopic(const std::string& name) const;
   const ProcessSpec* findProcess(const std::string& name) const;

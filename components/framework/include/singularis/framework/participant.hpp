@@ -14,6 +14,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -94,6 +95,17 @@ class DdsParticipant {
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
 };
+
+// The data-sharing domain of a deployment's writers and readers (Fast DDS's DataSharingQosPolicy
+// domain id): a hash of the deployment's name and of this host's network interfaces (their MAC
+// addresses, as Fast DDS's own default id: processes of one host and network namespace share it,
+// hosts and namespaces do not). A writer or reader outside the deployment keeps its default domain
+// and so never shares memory with the deployment's endpoints: it reaches them through a transport.
+// (A foreign data-sharing writer flooding a reader's pool at 10 kHz crashed the reading process in
+// Fast DDS 2.9.1's DataSharingListener::process_new_data, and one that disappears has made that
+// listener spin: docs/security.md, "Floods".) A tool that reads a deployment's topics by its file
+// (the recorder) may use it too.
+std::uint16_t dataSharingDomain(const std::string& deployment_name);
 
 // The request/reply services' QoS (see the header comment), from the defaults of `participant`'s
 // publisher or subscriber.

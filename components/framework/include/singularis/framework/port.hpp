@@ -130,8 +130,11 @@ class InputBase : public PortBase {
   std::uint64_t overwritten() const noexcept { return overwritten_.load(std::memory_order_relaxed); }
   // Samples refused: written by a DDS participant outside the deployment on a topic that the
   // deployment writes itself (components/framework/README.md, "Who may write"). They never reach
-  // the ring.
-  std::uint64_t foreignSamples() const noexcept { return foreign_.load(std::memory_order_relaxed); }
+  // the ring (most are kept out of the reader's history by its content filter, the rest are
+  // refused when taken: trust.hpp).
+  std::uint64_t foreignSamples() const noexcept {
+    return foreign_.load(std::memory_order_relaxed) + foreign_filtered_.load(std::memory_order_relaxed);
+  }
 
  protected:
   struct Slot {
@@ -151,6 +154,7 @@ class InputBase : public PortBase {
   std::atomic<std::uint64_t> arrivals_{0};  // written by the owner's thread only
   std::atomic<std::uint64_t> overwritten_{0};
   std::atomic<std::uint64_t> foreign_{0};  // written by the owner's thread only
+  std::atomic<std::uint64_t> foreign_filtered_{0};  // by DDS's threads (the reader's content filter)
   std::uint64_t seen_ = 0;  // arrivals_ when the previous update ended
 
  private:

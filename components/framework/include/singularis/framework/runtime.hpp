@@ -120,6 +120,16 @@ struct SwitchGroupReport {
   std::uint64_t switches = 0;
 };
 
+// Switch and load requests the process's services refused because their sender is neither one of
+// the deployment's participants nor a declared <operator> (or an operator without load="true"
+// asked to load): who sent them and what they asked, with how many of each.
+struct RefusedRequest {
+  std::string who;   // "participant 'intruder' (guid 01.0f.…)"
+  std::string what;  // "load of component 'evil' (type 'osc_controller') into process 'control'"
+  std::string why;   // "not an operator of deployment 'controller-swap'", "load is off"
+  std::uint64_t count = 0;
+};
+
 // What a component did, for the end-of-run report and the status topic. Times in s.
 struct ComponentReport {
   std::string name, type, process;
@@ -224,6 +234,10 @@ class Runtime {
   // The component instance (for tests and tools; do not call into it while it runs).
   Component* find(const std::string& component) const;
   std::vector<ComponentReport> report() const;
+  // The switch and load requests refused so far (RefusedRequest; one entry per sender and request,
+  // at most 32, the rest counted in the last), and their total. Thread-safe.
+  std::vector<RefusedRequest> refusedRequests() const;
+  std::uint64_t refusedRequestCount() const;
   const std::string& process() const;
   int domain() const;
 
@@ -235,6 +249,11 @@ class Runtime {
 // The report as an aligned text table (one row per component), followed by one line per switch
 // group: its active member, since which cycle, and how many switches were made.
 std::string formatReport(const std::vector<ComponentReport>& report);
+
+// The requests a process refused, one line each, for a warning: "refused 3 switch or load requests
+// from outside the deployment: 2 x participant 'x' (guid …): load request of … (not an operator
+// …); …" ("" if none).
+std::string formatRefusedRequests(const std::string& process, const std::vector<RefusedRequest>& refused);
 
 // The CLOCK_MONOTONIC time, ns (the clock of RuntimeOptions::epoch_ns and requestSwitch).
 std::int64_t monotonicNowNs() noexcept;

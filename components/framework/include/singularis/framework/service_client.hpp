@@ -27,6 +27,10 @@
 
 namespace singularis::framework {
 
+// The DDS participant name of every client here (singularis switch, the tests, the benchmark): the
+// name a deployment declares to let it operate, <operator participant="singularis/operator"/>.
+inline constexpr const char* kOperatorParticipantName = "singularis/operator";
+
 namespace service_client_detail {
 namespace fdds = eprosima::fastdds::dds;
 using Clock = std::chrono::steady_clock;
@@ -38,10 +42,12 @@ template <class Request, class RequestType, class Reply, class ReplyType>
 class ServiceClient {
 
  public:
-  // `properties`: DDS Security for the client's participant (securityProperties()), or none.
+  // `properties`: DDS Security for the client's participant (securityProperties()), or none;
+  // `name`: the participant's name (what a deployment's <operator participant> declares).
   ServiceClient(int domain, const char* request_topic, const char* reply_topic,
-                std::vector<std::pair<std::string, std::string>> properties = {})
-      : participant_(domain, clientOptions(std::move(properties))) {
+                std::vector<std::pair<std::string, std::string>> properties = {},
+                std::string name = kOperatorParticipantName)
+      : participant_(domain, clientOptions(std::move(properties), std::move(name))) {
     fdds::Topic* req = participant_.topic(request_topic, TopicTraits<Request>::type());
     fdds::Topic* rep = participant_.topic(reply_topic, TopicTraits<Reply>::type());
     writer_ = participant_.publisher()->create_datawriter(req, serviceWriterQos(participant_));
@@ -117,9 +123,10 @@ class ServiceClient {
   }
 
  private:
-  static ParticipantOptions clientOptions(std::vector<std::pair<std::string, std::string>> properties) {
+  static ParticipantOptions clientOptions(std::vector<std::pair<std::string, std::string>> properties,
+                                          std::string name) {
     ParticipantOptions o;
-    o.name = "singularis/switch-client";
+    o.name = std::move(name);
     o.context = "switch client";
     o.properties = std::move(properties);
     return o;

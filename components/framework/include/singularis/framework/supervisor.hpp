@@ -12,8 +12,10 @@
 //   * a process that ends with a non-zero status or by a signal is a failure ("process 'x' failed
 //     (killed by signal 9 (Killed))", followed by the reason its report gives, if any) and every
 //     other process is sent SIGTERM (and SIGCONT, so that a stopped one receives it); a process
-//     that ends non-zero after a failure is known, because of another process (its report's
-//     reason starts "process 'y'"), follows that failure and is not another one;
+//     that ends non-zero because of another process (its report's reason starts "process 'y'")
+//     is not a failure of its own: if it is the first news, the failure is y's, in its words
+//     ("process 'y' failed: it was not heard from for 60 ms (...) (found by process 'x', which
+//     then stopped: exit status 1)"), replaced by y's own account if y then ends with one;
 //   * fail(process, why) records a failure found otherwise (a monitor of liveliness or deadlines)
 //     and stops the others the same way;
 //   * requestStop() (or options.cancelled returning true, e.g. after SIGINT) sends SIGTERM to every
@@ -61,6 +63,8 @@ struct ProcessOutcome {
   std::string reason;
   // The shared-memory files it left, removed after it ended (shm_cleanup.hpp).
   std::vector<std::string> shm_removed;
+  // The switch and load requests it refused (Runtime::refusedRequests), from its report.
+  std::vector<RefusedRequest> refused;
 };
 
 struct SupervisorResult {
@@ -123,6 +127,9 @@ class Supervisor {
   TemporaryDirectory dir_;
   std::vector<Child> children_;
   std::vector<std::string> failures_;
+  // The process the headline (failures_.front()) names when it came from another process's report
+  // (a follower found it first); "" once the process's own account replaced it.
+  std::vector<std::string> culprits_;
   bool stopping_ = false, stop_requested_ = false, any_ended_ = false, killed_ = false;
   std::chrono::steady_clock::time_point stop_sent_{}, first_end_{};
 };
@@ -131,11 +138,12 @@ class Supervisor {
 // temporary file then renamed, so that a reader never sees half of it). Throws std::runtime_error
 // if the file cannot be written.
 void writeProcessReport(const std::string& path, const std::vector<ComponentReport>& report,
-                        const std::string& reason);
+                        const std::string& reason, const std::vector<RefusedRequest>& refused = {});
 
 struct ProcessReport {
   std::string reason;
   std::vector<ComponentReport> components;
+  std::vector<RefusedRequest> refused;
 };
 // Reads what writeProcessReport wrote. Throws std::runtime_error: the file cannot be read, or
 // what is wrong with its content.
