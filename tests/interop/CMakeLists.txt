@@ -13,6 +13,8 @@ if(NOT CycloneDDS_FOUND OR NOT INTEROP_IDLC)
   # this test rather than skipping it.
   add_test(NAME interop.cyclone
            COMMAND sh -c "echo 'Cyclone DDS (ddsc, idlc) not found: run tools/setup.sh' >&2; exit 1")
+  add_test(NAME deploy.floods
+           COMMAND sh -c "echo 'Cyclone DDS (ddsc, idlc) not found: run tools/setup.sh' >&2; exit 1")
   return()
 endif()
 
@@ -37,3 +39,11 @@ add_test(NAME interop.cyclone
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_cyclone.py $<TARGET_FILE:singularis>
                  $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/deploy ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_hold.xml 63)
 set_tests_properties(interop.cyclone PROPERTIES TIMEOUT 600)
+
+# A foreign writer cannot displace the deployment's command (tests/robot/test_floods.py): floods of
+# `torque` from intruder (Fast DDS, tests/robot), cyclone_peer and a second deployment beside the
+# realtime split. Domain 116.
+add_test(NAME deploy.floods
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/robot/test_floods.py $<TARGET_FILE:singularis> $<TARGET_FILE:intruder>
+                 $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/deploy 116)
+set_tests_properties(deploy.floods PROPERTIES TIMEOUT 400)

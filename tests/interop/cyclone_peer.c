@@ -12,7 +12,14 @@
  *       profile), or BEST_EFFORT with `best_effort` (a writer the plant's reader must refuse).
  *       Prints "answered N", "max_deviation RAD" (largest |q - q0| seen) at the end.
  *
- * Both first wait (at most 60 s) for the deployment's endpoints to match, naming what is missing.
+ *   cyclone_peer flood DOMAIN RATE_HZ
+ *       an intruder (test_floods.py): writes `torque` at RATE_HZ (absolute deadlines) whether or not
+ *       a reader is matched, BEST_EFFORT, XCDR1, deadline 2 ms and AUTOMATIC liveliness with a
+ *       100 ms lease (what the realtime plant's reader, profile rt_command, requests), 40 N m on
+ *       every joint, source "controller"; until SIGTERM or SIGINT, then prints "written N".
+ *
+ * read and control first wait (at most 60 s) for the deployment's endpoints to match, naming what
+ * is missing.
  * Exit 0, 1 on a DDS failure or a timeout, 2 on bad arguments. The participant is named
  * "cyclone peer" (QoS entity name) so that the deployment's diagnostics can name it.
  */
@@ -23,6 +30,8 @@
 #include <dds/dds.h>
 
 #include <math.h>
+#include <signal.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -164,13 +173,63 @@ static int control(dds_entity_t pp, double idle_s, double kp, double kd, double 
   return 0;
 }
 
+static volatile sig_atomic_t quit = 0;
+static void onSignal(int sig) {
+  (void)sig;
+  quit = 1;
+}
+
+static int flood(dds_entity_t pp, double rate) {
+  dds_entity_t tt = dds_create_topic(pp, &singularis_msg_JointTorqueCommand_desc, "torque", NULL, NULL);
+  if (tt < 0) return fail("create_topic torque", tt);
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_deadline(q, DDS_MSECS(2));
+  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(100));
+  dds_data_representation_id_t xcdr1[1] = {DDS_DATA_REPRESENTATION_XCDR1};
+  dds_qset_data_representation(q, 1, xcdr1);
+  dds_entity_t wr = dds_create_writer(pp, tt, q, NULL);
+  dds_delete_qos(q);
+  if (wr < 0) return fail("create_writer torque", wr);
+  static singularis_msg_JointTorqueCommand cmd;
+  memset(&cmd, 0, sizeof cmd);
+  strcpy(cmd.source, "controller");
+  cmd.dof = 6;
+  for (int j = 0; j < 6; ++j) cmd.tau[j] = 40.0;
+  signal(SIGTERM, onSignal);
+  signal(SIGINT, onSignal);
+  printf("ready\n");
+  fflush(stdout);
+  const long period = (long)(1e9 / rate);
+  struct timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  unsigned long long written = 0;
+  while (!quit) {
+    cmd.stamp.cycle = written;
+    cmd.stamp.time = 1e-3 * (double)written;
+    if (dds_write(wr, &cmd) >= 0) ++written;
+    next.tv_nsec += period;
+    while (next.tv_nsec >= 1000000000L) {
+      next.tv_nsec -= 1000000000L;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+  }
+  printf("written %llu\n", written);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   const int read = argc == 4 && strcmp(argv[1], "read") == 0;
+  const int fl = argc == 4 && strcmp(argv[1], "flood") == 0 && atof(argv[3]) >= 1.0;
   const int ctl =
       (argc == 7 || (argc == 8 && strcmp(argv[7], "best_effort") == 0)) && strcmp(argv[1], "control") == 0;
-  if (!read && !ctl) {
+  if (!read && !ctl && !fl) {
     fprintf(stderr,
-            "usage: cyclone_peer read DOMAIN IDLE_S | cyclone_peer control DOMAIN IDLE_S KP KD G [best_effort]\n");
+            "usage: cyclone_peer read DOMAIN IDLE_S | cyclone_peer control DOMAIN IDLE_S KP KD G [best_effort] | "
+            "cyclone_peer flood DOMAIN RATE_HZ\n");
     return 2;
   }
   dds_qos_t* pq = dds_create_qos();
@@ -179,6 +238,7 @@ int main(int argc, char** argv) {
   dds_delete_qos(pq);
   if (pp < 0) return fail("create_participant", pp);
   const int rc = read ? readStates(pp, atof(argv[3]))
+                 : fl ? flood(pp, atof(argv[3]))
                       : control(pp, atof(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6]), argc == 8);
   dds_delete(pp);
   return rc;
