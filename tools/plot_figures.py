@@ -288,8 +288,21 @@ def style(controller):
 # Drawing helpers
 
 
+def check_output(path):
+    """An output is written only to a regular file (as the singularis verbs do,
+    components/framework/include/singularis/framework/atomic_file.hpp): a device node, a FIFO, a
+    directory or a symlink to one is refused, unchanged."""
+    if os.path.lexists(path) and not os.path.isfile(path):
+        kind = ("a directory" if os.path.isdir(path) else
+                "a device, a FIFO or a socket" if os.path.exists(path) else None)
+        if kind is not None:
+            raise PlotError("%s: is %s%s (an output is written only to a regular file)"
+                            % (path, "a symlink to " if os.path.islink(path) else "", kind), 2)
+
+
 def save(fig, path):
     """Write the PNG atomically (a temporary file renamed), so no partial figure is left."""
+    check_output(path)
     directory = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=directory)
     os.close(fd)
@@ -858,7 +871,10 @@ def draw_all(csv_dir, out_dir, figures, threshold, half_width, measured=False, o
         rt = {c: get(scenario, c) for c in by_scenario[scenario]}
         jobs.append((TORQUE_FILE % scenario, lambda p, s=scenario, r=rt: torque_at_exit(s, r, p, half_width)))
 
+    check_out_dir(out_dir, [])
     os.makedirs(out_dir, exist_ok=True)
+    for name, _ in jobs:
+        check_output(os.path.join(out_dir, name))
     written = []
     for name, draw in jobs:
         path = os.path.join(out_dir, name)
@@ -903,9 +919,23 @@ def parse_args(argv):
     return args
 
 
+def check_out_dir(out_dir, figures):
+    """--out and the figures' names in it, before anything runs."""
+    if os.path.lexists(out_dir) and not os.path.isdir(out_dir):
+        raise PlotError("--out %s: not a directory" % out_dir, 2)
+    names = {"figure5": FIGURE5_FILE, "figure6": FIGURE6_FILE, "sideways": SIDEWAYS_FILE}
+    for f in figures:
+        if f in names:
+            check_output(os.path.join(out_dir, names[f]))
+    for scenario in (WRIST_SCENARIO, ELBOW_SCENARIO, SIDEWAYS_SCENARIO):
+        if "torque" in figures:
+            check_output(os.path.join(out_dir, TORQUE_FILE % scenario))
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     try:
+        check_out_dir(args.out, args.figures)
         if args.recording:
             csv_dir = args.keep_csv or tempfile.mkdtemp(prefix="singularis-figures-")
             os.makedirs(csv_dir, exist_ok=True)

@@ -77,7 +77,8 @@ for args, needle in [
 r = run("--q0", q0s, "--duration", "1")
 check(r.returncode == 2 and "--csv is required" in r.stderr, "missing --csv")
 r = run("--q0", q0s, "--duration", "1", "--csv", os.path.join(tmp, "no", "such", "dir.csv"))
-check(r.returncode == 2 and r.stderr.count("\n") == 1 and "--csv: cannot create" in r.stderr, "unwritable --csv: %r" % r.stderr)
+check(r.returncode == 2 and r.stderr.count("\n") == 1 and "does not exist" in r.stderr and "--csv" in r.stderr,
+      "unwritable --csv: %r" % r.stderr)
 check([f for f in os.listdir(tmp) if "partial" in f] == [], "temporary files left behind")
 
 # Stopped by SIGTERM (or Ctrl-C) in the middle of a long run: no CSV, no temporary file.

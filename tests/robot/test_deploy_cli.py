@@ -153,11 +153,11 @@ elif mode == "failures":
         os.mkdir(adir)
         for option in ("--metrics", "--record"):
             r = run(good, "--domain", str(domain), option, adir)
-            check(r.returncode == 2 and "%s %s: is a directory; expected the name of a file to write" % (option, adir)
+            check(r.returncode == 2 and "%s '%s': is a directory (an output is written only to a regular file)" % (option, adir)
                   in r.stderr and "ended" not in r.stderr and os.path.isdir(adir),
                   "%s DIR: exit %d, %r" % (option, r.returncode, r.stderr[-800:]))
         r = run(good, "--domain", str(domain), "--metrics", "/no/such/dir/m.json")
-        check(r.returncode == 2 and "--metrics /no/such/dir/m.json: the directory /no/such/dir does not exist" in r.stderr
+        check(r.returncode == 2 and "--metrics '/no/such/dir/m.json': the directory /no/such/dir does not exist" in r.stderr
               and "ended" not in r.stderr, "--metrics in a missing directory: exit %d, %r" % (r.returncode, r.stderr[-800:]))
 
         # --duration: the lockstep run stops at 1 s of simulated time.
@@ -260,9 +260,9 @@ elif mode == "failures":
               "killed recorder: left %r" % os.listdir(rec_dir))
         r = subprocess.run([exe, "record", "--recover", os.path.join(tmp, "bad-configure.xml")], capture_output=True,
                            text=True)
-        check(r.returncode == 2 and not os.path.exists(os.path.join(tmp, "bad-configure.xml.recovering")),
+        check(r.returncode == 2 and not [f for f in os.listdir(tmp) if ".partial-" in f],
               "record --recover of a file that is not MCAP: exit %d, %r, left %r"
-              % (r.returncode, r.stderr, [f for f in os.listdir(tmp) if "recovering" in f]))
+              % (r.returncode, r.stderr, [f for f in os.listdir(tmp) if ".partial-" in f]))
     cli.finish()
 else:
     sys.exit("unknown mode " + mode)

@@ -101,7 +101,7 @@ with tempfile.TemporaryDirectory() as tmp:
     os.makedirs(junk)
     open(os.path.join(junk, "notes.txt"), "w").write("mine\n")
     rc, out, err = run("security", "init", split, "--keystore", junk)
-    check(rc == 1 and "not a Singularis keystore" in err and os.listdir(junk) == ["notes.txt"],
+    check(rc == 2 and "not a Singularis keystore" in err and os.listdir(junk) == ["notes.txt"],
           "init into a foreign directory: %d %s %s %s" % (rc, out, err, os.listdir(junk)))
 
     # ---- the secure lockstep run, undisturbed and attacked ----

@@ -12,3 +12,8 @@ set_tests_properties(cli.help PROPERTIES TIMEOUT 300)
 # --quiet (domains 131, 132).
 add_test(NAME cli.progress COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_progress.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR}/deploy)
 set_tests_properties(cli.progress PROPERTIES TIMEOUT 600)
+
+# Outputs never replace anything but a regular file: every verb that writes a file, given a scratch
+# device node (mknod in a temporary directory), a FIFO, a directory, a symlink to the device (domain 107).
+add_test(NAME cli.output_files COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.output_files PROPERTIES TIMEOUT 300)

@@ -20,6 +20,7 @@
 #include "singularis/sim/simulation.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -61,6 +62,11 @@ int runAnalyzeCommand(int argc, char** argv) {
   if (args.positional().size() != 1)
     throw UsageError("expected one recording: singularis analyze FILE.mcap [--json OUT] [--csv OUT]");
   const std::string path = args.positional().front();
+  checkOutputOptions(args, {"json", "csv"});
+  std::error_code ec;
+  for (const char* o : {"json", "csv"})
+    if (args.has(o) && std::filesystem::equivalent(args.get(o), path, ec))
+      throw UsageError(std::string("--") + o + " '" + args.get(o) + "' is the recording itself");
   mcap::Reader reader(path);
   if (!reader.status().stop_reason.empty())
     std::cerr << "singularis analyze: " << path << ": " << reader.status().stop_reason

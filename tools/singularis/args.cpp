@@ -1,5 +1,6 @@
 #include "args.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/framework/deployment.hpp"
 
 #include <CLI/CLI.hpp>
@@ -108,6 +109,19 @@ std::vector<std::string> Args::getAll(const std::string& name) const {
 std::string Args::getOr(const std::string& name, const std::string& fallback) const {
   auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second;
+}
+
+void checkOutputOptions(const Args& args, const std::vector<std::string>& options) {
+  std::vector<std::pair<std::string, std::filesystem::path>> seen;
+  for (const std::string& o : options) {
+    if (!args.has(o)) continue;
+    const std::string target = framework::checkOutputFile(args.get(o), "--" + o);
+    std::error_code ec;
+    const std::filesystem::path p = std::filesystem::weakly_canonical(target, ec);
+    for (const auto& [other, q] : seen)
+      if (p == q) throw UsageError("--" + o + " and --" + other + " name the same file '" + args.get(o) + "'");
+    seen.emplace_back(o, p);
+  }
 }
 
 double parseNumber(const std::string& text, const std::string& option) {

@@ -55,6 +55,11 @@ class Args {
   std::vector<std::string> positional_;
 };
 
+// The output files named by `options` (those given): each may be written (framework::
+// checkOutputFile: a device, a FIFO, a directory or a missing directory is refused), and no two
+// name the same file. Throws framework::OutputFileError or UsageError; nothing is created.
+void checkOutputOptions(const Args& args, const std::vector<std::string>& options);
+
 // A finite number; throws UsageError naming the option.
 double parseNumber(const std::string& text, const std::string& option);
 // A comma-separated list of exactly `count` finite numbers (count < 0: any count).

@@ -26,6 +26,7 @@
 #include "middleware_fault.hpp"
 #include "report.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/framework/budget.hpp"
 #include "singularis/framework/child_process.hpp"
 #include "singularis/framework/deployment.hpp"
@@ -337,22 +338,10 @@ int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& reg
   return checkBudgets(deployment, result.components, status, o.quiet);
 }
 
-// An output file named on the command line (--metrics, --record): checked before anything starts,
-// so that a run is not made for a file it cannot write, and an existing directory or device is
-// never removed or overwritten.
-void checkOutputPath(const std::string& option, const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::symlink_status(path, ec);
-  if (fs::exists(st) && !fs::is_regular_file(st))
-    throw UsageError(option + " " + path + ": " + (fs::is_directory(st) ? "is a directory" : "is not a regular file") +
-                     "; expected the name of a file to write");
-  const fs::path dir = fs::absolute(path, ec).parent_path();
-  if (!fs::is_directory(dir, ec))
-    throw UsageError(option + " " + path + ": the directory " + dir.string() + " does not exist");
-  if (access(dir.c_str(), W_OK) != 0)
-    throw UsageError(option + " " + path + ": cannot write in " + dir.string() + " (" + std::strerror(errno) + ")");
-}
+// An output file named on the command line (--metrics, --record): checked before anything starts
+// (framework::checkOutputFile), so that a run is not made for a file it cannot write, and a
+// directory or a device is never removed, replaced or written.
+void checkOutputPath(const std::string& option, const std::string& path) { fw::checkOutputFile(path, option); }
 
 void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options& o) {
   const std::string where = o.file + (o.process ? " process '" + *o.process + "'" : std::string());
@@ -410,6 +399,8 @@ int runDeployCommand(int argc, char** argv) {
     if (n < 0 || n > 16 || n != static_cast<int>(n)) throw UsageError("--extra-readers: expected a count in [0, 16]");
     o.extra_readers = static_cast<int>(n);
   }
+
+  checkOutputOptions(args, {"metrics", "record", "report-out"});
 
   fw::ComponentRegistry registry;
   fw::ValidateOptions vo;

@@ -6,23 +6,22 @@
 // The CSV has the header t,q1..qn,qd1..qdn and one row per step, the initial state at t = 0 first
 // (rows = ceil(duration / dt) + 1). --torque gravity commands the model's g(q) at every step.
 // The file is written to a temporary file next to FILE and renamed at the end, so a failed run
-// leaves no partial output. A one-line summary goes to stdout. The CSV's largest possible size
-// (every number at its longest) is checked against kMaxCsvBytes before the run starts.
+// leaves no partial output; a FILE that is not a regular file (a device, a directory) is refused
+// before the run (framework/atomic_file.hpp). A one-line summary goes to stdout. The CSV's
+// largest possible size (every number at its longest) is checked against kMaxCsvBytes before the
+// run starts.
 #include <signal.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 
 #include "args.hpp"
 #include "stop_signals.hpp"
 #include "commands.hpp"
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/model/dynamics.hpp"
 #include "singularis/plant/plant.hpp"
 
@@ -43,49 +42,6 @@ bool parseSwitch(const Args& args, const std::string& name, bool fallback) {
   if (!args.has(name)) return fallback;
   return parseChoice(args.get(name), {"on", "off"}, name) == "on";
 }
-
-// A temporary file in FILE's directory, removed unless committed by rename.
-class TempOutput {
- public:
-  explicit TempOutput(const std::string& final_path) : final_(final_path) {
-    std::string pattern = final_path + ".partial-XXXXXX";
-    const int fd = mkstemp(pattern.data());
-    if (fd < 0) throw UsageError("--csv: cannot create '" + final_path + "': " + std::strerror(errno));
-    path_ = pattern;
-    const mode_t mask = ::umask(0);  // mkstemp makes the file 0600; give it the usual permissions
-    ::umask(mask);
-    ::fchmod(fd, 0666 & ~mask);
-    file_ = fdopen(fd, "w");
-    if (!file_) {
-      ::close(fd);
-      std::remove(path_.c_str());
-      throw UsageError("--csv: cannot write '" + final_path + "'");
-    }
-  }
-  ~TempOutput() {
-    if (file_) std::fclose(file_);
-    if (!committed_) std::remove(path_.c_str());
-  }
-  TempOutput(const TempOutput&) = delete;
-  TempOutput& operator=(const TempOutput&) = delete;
-
-  std::FILE* get() { return file_; }
-
-  void commit() {
-    const bool write_ok = std::ferror(file_) == 0;
-    const bool close_ok = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!write_ok || !close_ok) throw std::runtime_error("writing '" + final_ + "' failed");
-    if (std::rename(path_.c_str(), final_.c_str()) != 0)
-      throw std::runtime_error("cannot rename the output to '" + final_ + "': " + std::strerror(errno));
-    committed_ = true;
-  }
-
- private:
-  std::string final_, path_;
-  std::FILE* file_ = nullptr;
-  bool committed_ = false;
-};
 
 void writeRow(std::FILE* f, double t, const VectorX& q, const VectorX& qd) {
   std::fprintf(f, "%.17g", t);
@@ -120,7 +76,7 @@ int runPlantCommand(int argc, char** argv) {
   config.friction = parseSwitch(args, "friction", true);
   config.limits = parseSwitch(args, "limits", true);
   const std::string csv = args.get("csv");
-  if (csv.empty()) throw UsageError("--csv: expected a file name");
+  framework::checkOutputFile(csv, "--csv");  // before anything runs: a device or a directory is refused
 
   // A model the plant cannot load or simulate is an error of --urdf.
   const std::string urdf = args.getOr("urdf", defaultUrdfPath());
@@ -164,8 +120,8 @@ int runPlantCommand(int argc, char** argv) {
   VectorX tau = VectorX::Zero(n);
 
   installStopSignals();
-  TempOutput out(csv);
-  std::FILE* f = out.get();
+  framework::AtomicOutputFile out(csv, "--csv");
+  std::FILE* f = out.stream();
   std::fprintf(f, "t");
   for (int i = 1; i <= n; ++i) std::fprintf(f, ",q%d", i);
   for (int i = 1; i <= n; ++i) std::fprintf(f, ",qd%d", i);

@@ -16,6 +16,7 @@
 #include "recording.hpp"
 #include "robot_channels.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/mcap/reader.hpp"
 #include "singularis/mcap/recover.hpp"
 #include "singularis/mcap/types.hpp"
@@ -26,7 +27,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -59,19 +60,19 @@ int runRecordCommand(int argc, char** argv) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
 
   if (args.has("recover")) {
+    // The file is rewritten in place: every option of a recording conflicts with it.
+    for (const OptionSpec& opt : verbSpec("record").options)
+      if (opt.name != "recover" && args.has(opt.name))
+        throw UsageError("--recover FILE rewrites FILE in place and takes no other option (got --" + opt.name + ")");
     const std::string path = args.get("recover");
-    const std::string tmp = path + ".recovering";
-    mcap::RecoverResult r;
-    try {
-      r = mcap::recover(path, tmp);
-    } catch (...) {
-      std::remove(tmp.c_str());  // what was written of the rewrite
-      throw;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw UsageError("cannot replace '" + path + "'");
-    }
+    // A recording is a regular file: a device, a FIFO or a directory is neither read nor replaced.
+    if (const std::string kind = framework::nonRegularKind(path); !kind.empty())
+      throw UsageError("--recover '" + path + "': is " + kind + ", not a recording");
+    if (!std::filesystem::exists(path)) throw UsageError("--recover '" + path + "': no such file");
+    // The rewrite goes to a temporary file beside it (committed by rename only when complete).
+    framework::AtomicOutputFile out(path, "--recover");
+    const mcap::RecoverResult r = mcap::recover(path, out.temporaryPath());
+    out.commit();
     std::cout << path << ": " << (r.input_complete ? "was complete; " : "cut at byte " + std::to_string(r.cut_offset) +
                                                                             " (" + r.stop_reason + "); ")
               << "rewritten with a summary: " << r.messages << " messages in " << r.chunks_written << " chunks, "
@@ -82,6 +83,7 @@ int runRecordCommand(int argc, char** argv) {
 
   record::RecorderOptions o;
   o.output = args.get("output");
+  checkOutputOptions(args, {"output", "ready-file"});
   if (args.has("domain")) o.domain = parseDomain(args.get("domain"));
   if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
@@ -138,7 +140,7 @@ int runRecordCommand(int argc, char** argv) {
   record::Recorder recorder(o);
   recorder.start();
   if (args.has("ready-file")) {
-    std::ofstream(args.get("ready-file")) << "ready\n";
+    framework::writeFileAtomically(args.get("ready-file"), "ready\n");
   }
   if (!args.has("quiet"))
     std::cerr << "singularis record: recording " << o.filter.describe() << " on domain " << o.domain << " to "

@@ -83,8 +83,14 @@ ControllerConfig configFor(const Args& args, const std::string& law, const Scena
 int runSimCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("sim"));
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
+  // Every output is checked before anything runs (a device, a directory or a file named twice is
+  // refused).
+  checkOutputOptions(args, {"csv", "json", "markdown"});
   if (args.has("compare")) {
     if (args.has("csv")) throw UsageError("--csv is for one run; --compare writes --json and --markdown");
+    for (const char* one : {"scenario", "controller"})
+      if (args.has(one))
+        throw UsageError(std::string("--") + one + " is for one run; --compare takes --scenarios and --controllers");
     std::vector<std::string> scenarios = scenarioNames(), controllers = controlLawNames();
     // A comma-separated list of names: at least one, none empty ("a,,b", "," and "" are refused).
     auto split = [&args](const char* option, const char* what) {
@@ -125,6 +131,8 @@ int runSimCommand(int argc, char** argv) {
     if (args.has("json")) writeFileAtomically(args.get("json"), j.dump(2) + "\n");
     return 0;
   }
+  for (const char* many : {"scenarios", "controllers", "markdown"})
+    if (args.has(many)) throw UsageError(std::string("--") + many + " goes with --compare");
   Scenario sc = loadScenario(args.get("scenario"));
   applyConditions(args, sc);
   const std::string controller = args.get("controller");

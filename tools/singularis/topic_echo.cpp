@@ -22,6 +22,7 @@
 #include "topic_discovery.hpp"
 
 #include "singularis/cdr/omgidl.hpp"
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/framework/participant.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/record/raw_reader.hpp"
@@ -219,14 +220,15 @@ int runTopicHz(int argc, char** argv) {
     duration = parseNumber(args.get("duration"), "duration");
     if (!(duration > 0.0) || duration > 86400.0) throw UsageError("--duration: expected seconds in (0, 86400]");
   }
+  checkOutputOptions(args, {"times"});
   installStopSignals();
   RawTopicReader r(args, "hz");
   if (!r.waitForWriter()) return 1;
-  std::ofstream times;  // opened once there is something to write (no file left by a failed wait)
+  // Written beside the target and renamed at the end (no file left by a failed wait).
+  std::optional<framework::AtomicOutputFile> times;
   if (args.has("times")) {
-    times.open(args.get("times"));
-    if (!times) throw UsageError("--times: cannot write '" + args.get("times") + "'");
-    times << "reception_ns,source_ns\n";
+    times.emplace(args.get("times"), "--times");
+    std::fputs("reception_ns,source_ns\n", times->stream());
   }
   r.subscribe(64 * 1024);
   std::deque<double> reception, source;  // periods, s (the last `window`)
@@ -240,7 +242,7 @@ int runTopicHz(int argc, char** argv) {
   };
   r.forEachSample(until, [&](const std::vector<std::uint8_t>&, const fdds::SampleInfo& info) {
     const std::int64_t rx = toNs(info.reception_timestamp), src = toNs(info.source_timestamp);
-    if (times.is_open()) times << rx << "," << src << "\n";
+    if (times) std::fprintf(times->stream(), "%lld,%lld\n", static_cast<long long>(rx), static_cast<long long>(src));
     if (last_rx >= 0) push(reception, static_cast<double>(rx - last_rx) * 1e-9);
     if (last_src >= 0) push(source, static_cast<double>(src - last_src) * 1e-9);
     last_rx = rx;
@@ -269,6 +271,7 @@ int runTopicHz(int argc, char** argv) {
     j["window"] = d.size();
     return j;
   };
+  if (times) times->commit();
   nlohmann::ordered_json out = {{"topic", r.topic()}, {"type", r.ddsType()}, {"samples", samples},
                                 {"reception", stats(reception)}, {"source", stats(source)}};
   if (args.has("json")) {

@@ -1,6 +1,7 @@
 // The Checker, for each component against its type: its parameters (and the deployment-wide
 // ones), its port bindings (topic, type, QoS profile, data-sharing) and its trigger.
 #include "access.hpp"
+#include "singularis/framework/atomic_file.hpp"
 #include "deployment_internal.hpp"
 #include "singularis/framework/registry.hpp"
 
@@ -49,6 +50,7 @@ void Checker::checkComponent(const ProcessSpec& p, ComponentSpec& c) {
   const std::size_t errors = diag_.errorCount();
   checkParameters(c, *comp);
   if (diag_.errorCount() == errors) checkParameterSet(p, c, *comp);
+  checkResultFiles(c, *comp);
   checkBindings(c, *comp);
   checkTrigger(c, *comp);
   if (c.scheduling) checkScheduling(*c.scheduling, c.name, "");
@@ -176,6 +178,25 @@ void Checker::checkParameterSet(const ProcessSpec& p, const ComponentSpec& c, Co
     }
   } catch (const std::exception& e) {
     diag_.error(c.where, c.name, "", e.what());
+  }
+}
+
+// A result file (ParameterRole::kResultFile) is an output: it may not be a device, a directory or
+// in a directory that does not exist (atomic_file.hpp), found before the run, not at its end.
+void Checker::checkResultFiles(const ComponentSpec& c, const Component& comp) {
+  for (const ParameterBase* p : comp.parameters()) {
+    if (p->role() != ParameterRole::kResultFile || p->valueText().empty()) continue;
+    const std::string& v = p->valueText();
+    const std::string path = v[0] == '/' || d_.base_dir.empty() ? v : d_.base_dir + "/" + v;
+    try {
+      checkOutputFile(path);
+    } catch (const OutputFileError& e) {
+      const ParamSetting* own = nullptr;
+      for (const ParamSetting& s : c.params)
+        if (s.name == p->name()) own = &s;
+      diag_.parameterError(own != nullptr ? own->value_where : c.where, c.name, p->name(),
+                           std::string("result file: ") + e.what());
+    }
   }
 }
 

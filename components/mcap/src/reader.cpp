@@ -43,13 +43,18 @@ std::string hex_bytes(const std::uint8_t* p, std::size_t n) {
 
 Reader::Reader(const std::string& path, const ReadOptions& options)
     : path_(path), options_(options), decompressor_(std::make_unique<detail::Decompressor>()) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // Without blocking on a FIFO or becoming a terminal: only a regular file is read.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd_ < 0) throw Error(path_, 0, std::string("cannot open the file: ") + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd_, &st) != 0) {
     const int err = errno;
     ::close(fd_);
     throw Error(path_, 0, std::string("cannot stat the file: ") + std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    throw Error(path_, 0, S_ISDIR(st.st_mode) ? "a directory, not a recording" : "not a regular file (a device, a FIFO or a socket), not a recording");
   }
   size_ = std::uint64_t(st.st_size);
   if (size_ > 0) {

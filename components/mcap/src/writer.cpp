@@ -1,5 +1,9 @@
 #include "singularis/mcap/writer.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -11,6 +15,36 @@
 namespace singularis::mcap {
 
 using detail::Out;
+
+namespace {
+
+// The file at `path` opened for writing, truncated only once fstat says it is a regular file: a
+// device node, a FIFO or a directory given as the output is refused unchanged (opened without
+// O_TRUNC, without blocking, never as a controlling terminal).
+std::FILE* openRegularFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | O_NOCTTY | O_NONBLOCK, 0666);
+  if (fd < 0) throw Error(path, 0, std::string("cannot create the file: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    const char* kind = S_ISDIR(st.st_mode)   ? "a directory"
+                       : S_ISCHR(st.st_mode) ? "a character device"
+                       : S_ISBLK(st.st_mode) ? "a block device"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                              : "not a regular file";
+    throw Error(path, 0, std::string("is ") + kind + " (a recording is written only to a regular file)");
+  }
+  std::FILE* f = nullptr;
+  if (::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK) != 0 || ::ftruncate(fd, 0) != 0 ||
+      (f = ::fdopen(fd, "wb")) == nullptr) {
+    const int err = errno;
+    ::close(fd);
+    throw Error(path, 0, std::string("cannot write the file: ") + std::strerror(err));
+  }
+  return f;
+}
+
+}  // namespace
 
 Writer::Writer() = default;
 
@@ -63,8 +97,7 @@ void Writer::open(const std::string& path, const WriterOptions& options) {
   if (options_.chunk_size == 0) options_.chunk_size = 1;
   compressor_ = std::make_unique<detail::Compressor>(
       options_.use_chunks ? options_.compression : Compression::None, options_.compression_level);
-  file_ = std::fopen(path.c_str(), "wb");
-  if (file_ == nullptr) fail(std::string("cannot create the file: ") + std::strerror(errno));
+  file_ = openRegularFile(path);
   if (options_.file_buffer_size > 0) {
     file_buffer_.resize(options_.file_buffer_size);
     std::setvbuf(file_, file_buffer_.data(), _IOFBF, file_buffer_.size());

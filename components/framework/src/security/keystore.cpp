@@ -7,6 +7,7 @@
 #include "xml_document.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 
 namespace singularis::framework {
@@ -160,17 +162,61 @@ void checkKeystore(const std::string& dir, const SecurityIdentity& identity, con
     throw SecurityError(who + ": " + perm_path + ": the permissions expired on " + m.validity.not_after + " UTC");
 }
 
+namespace {
+
+// The files and directories `security init` makes for these identities, relative to the
+// keystore's directory (directories after the files they hold). Empty when an identity is not
+// "process/NAME" or "tool/NAME" with a plain name: a manifest that names anything else was not
+// made here, and nothing is removed on its word.
+bool keystoreEntries(const std::vector<std::string>& identities, std::vector<std::string>& files,
+                     std::vector<std::string>& dirs) {
+  static const std::regex plain("^(process|tool)/[A-Za-z0-9_][A-Za-z0-9_.-]*$");
+  files = {kManifest, "ca.cert.pem", "private/ca.key.pem", "governance.xml", "governance.p7s"};
+  dirs = {};
+  for (const std::string& id : identities) {
+    if (!std::regex_match(id, plain) || id.find("..") != std::string::npos) return false;
+    for (const char* f : {"cert.pem", "key.pem", "permissions.xml", "permissions.p7s"}) files.push_back(id + "/" + f);
+    dirs.push_back(id);
+  }
+  dirs.insert(dirs.end(), {"process", "tool", "private"});
+  return true;
+}
+
+// Removes what `security init` made in `dir` (the entries of its manifest's identities) and
+// nothing else: a file not named there, a directory that still holds one, stay.
+void removeKeystoreFiles(const fs::path& dir, const std::vector<std::string>& files,
+                         const std::vector<std::string>& dirs) {
+  std::error_code ec;
+  for (const std::string& f : files) {
+    const fs::file_status st = fs::symlink_status(dir / f, ec);
+    if (fs::is_regular_file(st) || fs::is_symlink(st)) fs::remove(dir / f, ec);
+  }
+  for (const std::string& d : dirs) ::rmdir((dir / d).c_str());  // only when empty
+}
+
+}  // namespace
+
 KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, const KeystoreInitOptions& o) {
   const std::vector<SecurityGrant> grants = securityGrants(d);
   std::error_code ec;
-  const bool exists = fs::exists(dir, ec);
-  if (exists && !fs::is_directory(dir, ec)) throw SecurityError(dir + ": exists and is not a directory");
+  const bool exists = fs::exists(fs::symlink_status(dir, ec));
+  if (exists && !fs::is_directory(dir, ec)) {
+    const std::string kind = nonRegularKind(dir);
+    throw OutputFileError("keystore '" + dir + "': is " + (kind.empty() ? std::string("a file") : kind) +
+                          ", not a directory (nothing changed)");
+  }
+  std::vector<std::string> old_files, old_dirs;  // what --force removes
   if (exists) {
     Manifest m;
     std::string why;
-    if (o.force) {
-      // Remade whatever it holds.
-    } else if (readManifest(dir, m, why)) {
+    const bool keystore = readManifest(dir, m, why);
+    if (!keystore && !fs::is_empty(dir, ec))
+      throw OutputFileError(why + " and is not empty: security init writes only into an empty directory or a keystore it "
+                            "made (--force replaces only such a keystore; nothing changed)");
+    if (keystore && !keystoreEntries(m.identities, old_files, old_dirs))
+      throw OutputFileError("keystore '" + dir + "': its " + kManifest +
+                            " names an identity that security init does not make: not replaced (nothing changed)");
+    if (keystore && !o.force) {
       std::string mismatch;
       std::vector<std::string> ids;
       for (const SecurityGrant& g : grants) ids.push_back(g.identity.path());
@@ -185,8 +231,6 @@ KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, con
       if (mismatch.empty()) return KeystoreInitResult::kUpToDate;
       throw SecurityError("keystore " + dir + " does not match deployment " + d.file + ": " + mismatch +
                           "; --force remakes it");
-    } else if (!fs::is_empty(dir, ec)) {
-      throw SecurityError(why + " and is not empty; --force replaces it");
     }
   }
   if (o.days < 1) throw SecurityError("--days: expected at least 1");
@@ -226,8 +270,23 @@ KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, con
       writeFileAtomically(base + "/permissions.p7s", ssl::smimeSign(perm, ca.get(), ca_key.get()));
     }
     writeFileAtomically(tmp + "/" + kManifest, manifestText(d, v, grants));
-    if (exists) fs::remove_all(target);
-    fs::rename(tmp, target);
+    // The old keystore's own files go; anything else in the directory stays. An empty directory is
+    // replaced by the new one whole (rename); otherwise the new files are moved in one by one.
+    if (exists) removeKeystoreFiles(target, old_files, old_dirs);
+    if (!exists || fs::is_empty(target, ec)) {
+      fs::rename(tmp, target);
+    } else {
+      std::vector<std::string> files, dirs;
+      std::vector<std::string> ids;
+      for (const SecurityGrant& g : grants) ids.push_back(g.identity.path());
+      keystoreEntries(ids, files, dirs);
+      for (const std::string& f : files) {
+        fs::create_directories((target / f).parent_path());
+        fs::rename(fs::path(tmp) / f, target / f);
+      }
+      ::chmod((target / "private").c_str(), 0700);
+      fs::remove_all(tmp, ec);
+    }
   } catch (const SecurityError&) {
     fs::remove_all(tmp, ec);
     throw;

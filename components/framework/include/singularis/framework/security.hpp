@@ -74,7 +74,7 @@ std::string governanceXml();
 std::string permissionsXml(const SecurityGrant& g, const SecurityValidity& v);
 
 struct KeystoreInitOptions {
-  bool force = false;  // remake the keystore, whatever `dir` holds (a directory)
+  bool force = false;  // remake a keystore that does not match (one that security init made)
   int days = 3650;     // validity of the certificates and permissions from now
 };
 
@@ -83,9 +83,12 @@ enum class KeystoreInitResult { kCreated, kUpToDate, kRemade };
 
 // Creates the keystore `dir` for deployment `d` (openssl, no network). A keystore that exists and
 // matches the deployment (every file present and valid, the same grants) is left as it is
-// (kUpToDate); one that does not match, or a non-empty directory that is not a keystore, is
-// refused with a SecurityError; `force` remakes it in every case. The keystore is written beside `dir` and renamed
-// into place: a failure leaves nothing half made.
+// (kUpToDate); one that does not match is refused with a SecurityError unless `force`, which
+// remakes it: it removes the files the keystore's manifest says init made (and the directories
+// they leave empty), nothing else. `dir` must be an empty directory, a keystore, or not exist: a
+// file, a device or a directory that holds anything but a keystore is refused with
+// OutputFileError (atomic_file.hpp), `force` or not, and nothing is changed. The keystore is
+// written beside `dir` and renamed into place: a failure leaves nothing half made.
 KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, const KeystoreInitOptions& o);
 
 // Checks, before anything starts, everything Fast DDS will read for `identity` of keystore `dir`:
