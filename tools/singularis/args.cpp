@@ -10,6 +10,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <regex>
+#include <sstream>
 
 namespace singularis::cli {
 
@@ -124,12 +126,48 @@ void checkOutputOptions(const Args& args, const std::vector<std::string>& option
   }
 }
 
+namespace {
+
+// A decimal number as a person writes it: [+-]digits[.digits][e[+-]digits]. strtod alone would
+// also take hexadecimal ("0x50"), "inf", "nan" and leading blanks.
+bool isDecimal(const std::string& s) {
+  static const std::regex re("^[+-]?([0-9]+(\\.[0-9]*)?|\\.[0-9]+)([eE][+-]?[0-9]+)?$");
+  return std::regex_match(s, re);
+}
+
+std::string optionName(const std::string& option) { return option.rfind("--", 0) == 0 ? option : "--" + option; }
+
+}  // namespace
+
 double parseNumber(const std::string& text, const std::string& option) {
   errno = 0;
   char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v))
-    throw UsageError("--" + option + ": expected a finite number, got '" + text + "'");
+  const double v = isDecimal(text) ? std::strtod(text.c_str(), &end) : std::nan("");
+  if (errno != 0 || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw UsageError(optionName(option) + ": expected a finite number, got '" + text + "'");
+  return v;
+}
+
+double parseNumberIn(const std::string& text, const std::string& option, double lo, double hi, const std::string& what,
+                     bool lo_open) {
+  const double v = parseNumber(text, option);
+  const bool above = lo_open ? v > lo : v >= lo;
+  if (!above || !(v <= hi)) {
+    std::ostringstream range;
+    range << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+    throw UsageError(optionName(option) + ": expected " + what + " in " + range.str() + ", got '" + text + "'");
+  }
+  return v;
+}
+
+long long parseInteger(const std::string& text, const std::string& option, long long lo, long long hi,
+                       const std::string& what) {
+  static const std::regex digits("^[+-]?[0-9]{1,18}$");
+  const std::string expected = optionName(option) + ": expected " + what + ", an integer in [" + std::to_string(lo) +
+                               ", " + std::to_string(hi) + "], got '" + text + "'";
+  if (!std::regex_match(text, digits)) throw UsageError(expected);
+  const long long v = std::stoll(text);
+  if (v < lo || v > hi) throw UsageError(expected);
   return v;
 }
 
@@ -152,8 +190,8 @@ VectorX parseVector(const std::string& text, int count, const std::string& optio
     errno = 0;
     char* end = nullptr;
     const std::string& s = parts[i];
-    const double x = std::strtod(s.c_str(), &end);
-    if (s.empty() || errno != 0 || end != s.c_str() + s.size() || !std::isfinite(x))
+    const double x = isDecimal(s) ? std::strtod(s.c_str(), &end) : std::nan("");
+    if (errno != 0 || end != s.c_str() + s.size() || !std::isfinite(x))
       throw UsageError("--" + option + ": value " + std::to_string(i + 1) + " is not a finite number: '" + s + "'");
     v[static_cast<Eigen::Index>(i)] = x;
   }
@@ -171,9 +209,7 @@ std::string parseChoice(const std::string& text, const std::vector<std::string>&
 
 namespace singularis::cli {
 int parseDomain(const std::string& text) {
-  const double d = parseNumber(text, "domain");
-  if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-  return static_cast<int>(d);
+  return static_cast<int>(parseInteger(text, "domain", 0, 232, "a DDS domain id"));
 }
 }  // namespace singularis::cli
 

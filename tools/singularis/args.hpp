@@ -60,8 +60,16 @@ class Args {
 // name the same file. Throws framework::OutputFileError or UsageError; nothing is created.
 void checkOutputOptions(const Args& args, const std::vector<std::string>& options);
 
-// A finite number; throws UsageError naming the option.
+// A finite decimal number ([+-]digits[.digits][e[+-]digits]: no hexadecimal, inf, nan, blanks or
+// overflow); throws UsageError naming the option ("port" or "--port").
 double parseNumber(const std::string& text, const std::string& option);
+// The same, in [lo, hi] (or (lo, hi] with lo_open); `what` says what it is ("seconds").
+double parseNumberIn(const std::string& text, const std::string& option, double lo, double hi, const std::string& what,
+                     bool lo_open = false);
+// A decimal integer (digits only: not "1.5", "1e3" or "0x50") in [lo, hi]; `what` says what it
+// is ("a TCP port").
+long long parseInteger(const std::string& text, const std::string& option, long long lo, long long hi,
+                       const std::string& what);
 // A comma-separated list of exactly `count` finite numbers (count < 0: any count).
 VectorX parseVector(const std::string& text, int count, const std::string& option);
 // One of the listed words.

@@ -35,10 +35,7 @@ int runBridgeCommand(int argc, char** argv) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
   bridge::BridgeOptions o;
   if (args.has("port")) {
-    const double p = parseNumber(args.get("port"), "port");
-    if (!(p >= 0 && p <= 65535) || p != static_cast<int>(p))
-      throw UsageError("--port: expected a TCP port in [0, 65535] (0: any free port), got '" + args.get("port") + "'");
-    o.port = static_cast<int>(p);
+    o.port = static_cast<int>(parseInteger(args.get("port"), "port", 0, 65535, "a TCP port (0: any free port)"));
   }
   if (args.has("address")) o.address = args.get("address");
   o.reliable = args.has("reliable");
@@ -46,11 +43,7 @@ int runBridgeCommand(int argc, char** argv) {
   if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("queue")) {
-    const double q = parseNumber(args.get("queue"), "queue");
-    if (!(q >= 1 && q <= 1e6) || q != static_cast<int>(q))
-      throw UsageError("--queue: expected messages per client, an integer in [1, 1000000], got '" + args.get("queue") +
-                       "'");
-    o.queue_depth = static_cast<std::size_t>(q);
+    o.queue_depth = static_cast<std::size_t>(parseInteger(args.get("queue"), "queue", 1, 1000000, "messages per client"));
   }
   framework::ComponentRegistry registry;
   loadPlugins(registry, args.getAll("plugin"));

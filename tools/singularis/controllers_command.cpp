@@ -69,8 +69,7 @@ int runListControllers(int argc, char** argv, int first_option) {
   if (args.has("domain")) domain = parseDomain(args.get("domain"));
   double wait = 5.0;
   if (args.has("wait")) {
-    wait = parseNumber(args.get("wait"), "wait");
-    if (!(wait >= 0.0) || wait > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
+    wait = parseNumberIn(args.get("wait"), "wait", 0.0, 3600.0, "seconds");
   }
   framework::ComponentRegistry registry;
   const DeploymentTopics dt = deploymentTopics(args.get("deployment"), domain, registry);

@@ -370,14 +370,11 @@ int runDeployCommand(int argc, char** argv) {
   o.file = args.positional().front();
   if (args.has("process")) o.process = args.get("process");
   if (args.has("domain")) {
-    const double d = parseNumber(args.get("domain"), "domain");
-    if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-    o.domain = static_cast<int>(d);
+    o.domain = parseDomain(args.get("domain"));
   }
   if (args.has("duration")) {
-    const double s = parseNumber(args.get("duration"), "duration");
-    if (!(s > 0.0)) throw UsageError("--duration: expected a positive number of seconds");
-    o.duration = s;
+    // At most a year of run: a mistyped value must not make a run that never ends.
+    o.duration = parseNumberIn(args.get("duration"), "duration", 0.0, 365.0 * 86400.0, "seconds", true);
   }
   if (args.has("metrics")) o.metrics = args.get("metrics");
   o.sets = args.getAll("set");
@@ -395,9 +392,7 @@ int runDeployCommand(int argc, char** argv) {
     o.record_log_time = parseChoice(args.get("log-time"), {"receive", "sim"}, "log-time");
   }
   if (args.has("extra-readers")) {
-    const double n = parseNumber(args.get("extra-readers"), "extra-readers");
-    if (n < 0 || n > 16 || n != static_cast<int>(n)) throw UsageError("--extra-readers: expected a count in [0, 16]");
-    o.extra_readers = static_cast<int>(n);
+    o.extra_readers = static_cast<int>(parseInteger(args.get("extra-readers"), "extra-readers", 0, 16, "a count"));
   }
 
   checkOutputOptions(args, {"metrics", "record", "report-out"});

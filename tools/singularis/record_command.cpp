@@ -102,9 +102,7 @@ int runRecordCommand(int argc, char** argv) {
                        1000000000ULL;
   }
   if (args.has("chunk-size")) {
-    const double kib = parseNumber(args.get("chunk-size"), "chunk-size");
-    if (!(kib >= 1 && kib <= 1024 * 1024)) throw UsageError("--chunk-size: expected KiB in [1, 1048576]");
-    o.chunk_size = static_cast<std::size_t>(kib * 1024);
+    o.chunk_size = static_cast<std::size_t>(parseInteger(args.get("chunk-size"), "chunk-size", 1, 1024 * 1024, "KiB")) * 1024;
   }
   // The type catalog: the framework's types, the --plugin libraries', the deployment's plugins'.
   framework::ComponentRegistry registry;

@@ -29,16 +29,14 @@ int runReplayCommand(int argc, char** argv) {
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("rate") && args.has("fast")) throw UsageError("--rate and --fast exclude each other");
   if (args.has("rate")) {
-    o.rate = parseNumber(args.get("rate"), "rate");
-    if (!(o.rate > 0.0)) throw UsageError("--rate: expected a positive factor (2: twice as fast)");
+    o.rate = parseNumberIn(args.get("rate"), "rate", 0.0, 1000.0, "a speed factor (2: twice as fast)", true);
   }
   if (args.has("fast")) o.rate = 0.0;
   if (args.has("wait-readers")) {
-    const double n = parseNumber(args.get("wait-readers"), "wait-readers");
-    if (n < 0 || n != static_cast<int>(n)) throw UsageError("--wait-readers: expected a count >= 0");
-    o.wait_readers = static_cast<int>(n);
+    o.wait_readers = static_cast<int>(parseInteger(args.get("wait-readers"), "wait-readers", 0, 1000, "a count"));
   }
-  if (args.has("wait-timeout")) o.wait_timeout = parseNumber(args.get("wait-timeout"), "wait-timeout");
+  if (args.has("wait-timeout"))
+    o.wait_timeout = parseNumberIn(args.get("wait-timeout"), "wait-timeout", 0.0, 3600.0, "seconds", true);
   installStopSignals();
   std::atomic<std::uint64_t> sent{0};
   o.sent = &sent;

@@ -61,9 +61,7 @@ int runSecurityCommand(int argc, char** argv) {
     framework::KeystoreInitOptions o;
     o.force = args.has("force");
     if (args.has("days")) {
-      const double n = parseNumber(args.get("days"), "days");
-      if (n < 1 || n > 36500 || n != static_cast<int>(n)) throw UsageError("--days: expected an integer in [1, 36500]");
-      o.days = static_cast<int>(n);
+      o.days = static_cast<int>(parseInteger(args.get("days"), "days", 1, 36500, "days"));
     }
     const framework::KeystoreInitResult r = framework::initKeystore(d, dir, o);
     const char* what = r == framework::KeystoreInitResult::kUpToDate ? "up to date, nothing changed"

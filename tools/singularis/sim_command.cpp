@@ -43,25 +43,22 @@ void applyConditions(const Args& args, Scenario& sc) {
     parseVelocity(v.c_str(), sc.sensors.velocity);
   }
   if (args.has("encoder-counts")) {
-    sc.sensors.encoder_counts = parseNumber(args.get("encoder-counts"), "--encoder-counts");
-    if (sc.sensors.encoder_counts < 0.0) throw UsageError("--encoder-counts: expected a number >= 0");
+    // Whole counts per revolution; 2^30 is far beyond any encoder (the best absolute ones give 2^27).
+    sc.sensors.encoder_counts = static_cast<double>(
+        parseInteger(args.get("encoder-counts"), "encoder-counts", 0, 1LL << 30, "counts per revolution"));
   }
   if (args.has("noise")) {
-    sc.sensors.noise_counts = parseNumber(args.get("noise"), "--noise");
-    if (sc.sensors.noise_counts < 0.0) throw UsageError("--noise: expected a number of counts >= 0");
+    sc.sensors.noise_counts = parseNumberIn(args.get("noise"), "noise", 0.0, 1000.0, "counts (standard deviation)");
   }
   if (args.has("seed")) {
-    const double seed = parseNumber(args.get("seed"), "--seed");
-    if (seed < 0.0 || seed != std::floor(seed)) throw UsageError("--seed: expected a whole number >= 0");
-    sc.sensors.seed = static_cast<std::uint64_t>(seed);
+    sc.sensors.seed = static_cast<std::uint64_t>(parseInteger(args.get("seed"), "seed", 0, 999999999999999999LL, "a seed"));
   }
   if (args.has("payload")) {
-    sc.payload_mass = parseNumber(args.get("payload"), "--payload");
-    if (sc.payload_mass < 0.0) throw UsageError("--payload: expected a mass >= 0 kg");
+    // A payload at the flange: an arm of this class carries kilograms, 1000 kg is beyond every arm.
+    sc.payload_mass = parseNumberIn(args.get("payload"), "payload", 0.0, 1000.0, "a mass, kg");
   }
   if (args.has("s0-scale")) {
-    const double f = parseNumber(args.get("s0-scale"), "--s0-scale");
-    if (!(f > 0.0)) throw UsageError("--s0-scale: expected a factor > 0");
+    const double f = parseNumberIn(args.get("s0-scale"), "s0-scale", 0.0, 100.0, "a factor", true);
     sc.regions.wrist *= f;
     sc.regions.elbow *= f;
     sc.regions.shoulder *= f;

@@ -66,16 +66,12 @@ using framework::SwitchClient;
 
 int parseDomainOption(const Args& args) {
   if (!args.has("domain")) return 0;
-  const double d = parseNumber(args.get("domain"), "domain");
-  if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-  return static_cast<int>(d);
+  return parseDomain(args.get("domain"));
 }
 
 double parseTimeoutOption(const Args& args, double fallback) {
   if (!args.has("timeout")) return fallback;
-  const double timeout = parseNumber(args.get("timeout"), "timeout");
-  if (!(timeout > 0.0) || timeout > 3600.0) throw UsageError("--timeout: expected seconds in (0, 3600]");
-  return timeout;
+  return parseNumberIn(args.get("timeout"), "timeout", 0.0, 3600.0, "seconds", true);
 }
 
 // The part of a switch and a load request that is the same: --timeout (default `fallback_timeout`),

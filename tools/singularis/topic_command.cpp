@@ -23,9 +23,7 @@ namespace {
 
 double parseWait(const Args& args, double fallback) {
   if (!args.has("wait")) return fallback;
-  const double s = parseNumber(args.get("wait"), "wait");
-  if (!(s >= 0.0) || s > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
-  return s;
+  return parseNumberIn(args.get("wait"), "wait", 0.0, 3600.0, "seconds");
 }
 
 void sleepFor(double seconds) { std::this_thread::sleep_for(std::chrono::duration<double>(seconds)); }

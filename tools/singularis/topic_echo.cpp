@@ -81,8 +81,7 @@ class RawTopicReader {
     }
     wait_ = 5.0;
     if (args.has("wait")) {
-      wait_ = parseNumber(args.get("wait"), "wait");
-      if (!(wait_ >= 0.0) || wait_ > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
+      wait_ = parseNumberIn(args.get("wait"), "wait", 0.0, 3600.0, "seconds");
     }
     discovery_ = std::make_unique<TopicDiscovery>(domain_, security);
   }
@@ -169,9 +168,7 @@ int runTopicEcho(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic echo"));
   std::uint64_t count = 0;
   if (args.has("count")) {
-    const double c = parseNumber(args.get("count"), "count");
-    if (!(c >= 1) || c != std::floor(c) || c > 1e12) throw UsageError("--count: expected a positive integer");
-    count = static_cast<std::uint64_t>(c);
+    count = static_cast<std::uint64_t>(parseInteger(args.get("count"), "count", 1, 1000000000000LL, "a sample count"));
   }
   installStopSignals();
   RawTopicReader r(args, "echo");
@@ -211,14 +208,11 @@ int runTopicHz(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic hz"));
   std::size_t window = 10000;
   if (args.has("window")) {
-    const double w = parseNumber(args.get("window"), "window");
-    if (!(w >= 1) || w != std::floor(w) || w > 1e8) throw UsageError("--window: expected a positive integer");
-    window = static_cast<std::size_t>(w);
+    window = static_cast<std::size_t>(parseInteger(args.get("window"), "window", 1, 100000000, "periods"));
   }
   double duration = 0.0;
   if (args.has("duration")) {
-    duration = parseNumber(args.get("duration"), "duration");
-    if (!(duration > 0.0) || duration > 86400.0) throw UsageError("--duration: expected seconds in (0, 86400]");
+    duration = parseNumberIn(args.get("duration"), "duration", 0.0, 86400.0, "seconds", true);
   }
   checkOutputOptions(args, {"times"});
   installStopSignals();

@@ -14,9 +14,7 @@ int runValidateCommand(int argc, char** argv) {
   if (args.positional().size() != 1) throw UsageError("expected one deployment file: singularis validate FILE.xml");
   framework::ValidateOptions options;
   if (args.has("domain")) {
-    const double d = parseNumber(args.get("domain"), "domain");
-    if (d < 0 || d > 232 || d != static_cast<int>(d)) throw UsageError("--domain: expected an integer in [0, 232]");
-    options.domain = static_cast<int>(d);
+    options.domain = parseDomain(args.get("domain"));
   }
   framework::ComponentRegistry registry;
   const std::string& path = args.positional().front();
