@@ -65,9 +65,13 @@ Args::Args(int argc, char** argv, int first, const VerbSpec& verb) {
   for (const std::string& w : words) {
     if (w.rfind("--", 0) != 0 || w.size() == 2) continue;
     const std::string name = w.substr(2, w.find('=') == std::string::npos ? std::string::npos : w.find('=') - 2);
-    for (const OptionSpec& o : verb.options)
-      if (o.name == name && o.kind != OptionSpec::Kind::kRepeated && ++given[name] == 2)
-        throw UsageError("option --" + name + " given twice");
+    for (const OptionSpec& o : verb.options) {
+      if (o.name != name) continue;
+      if (o.kind != OptionSpec::Kind::kRepeated && ++given[name] == 2) throw UsageError("option --" + name + " given twice");
+      // CLI11 would read --flag=no as false and --flag=yes as true: a flag is given or not.
+      if (o.kind == OptionSpec::Kind::kFlag && w.find('=') != std::string::npos)
+        throw UsageError("option --" + name + " is a flag and takes no value (got '" + w + "')");
+    }
   }
   try {
     app.parse(words);
@@ -88,6 +92,10 @@ Args::Args(int argc, char** argv, int first, const VerbSpec& verb) {
   for (const OptionSpec& o : verb.options) {
     const CLI::Option* opt = app.get_option("--" + o.name);
     if (opt->count() == 0) continue;
+    // No option takes an empty value: it would silently mean "the default" or an empty name.
+    for (const std::string& r : opt->results())
+      if (o.kind != OptionSpec::Kind::kFlag && r.empty())
+        throw UsageError("--" + o.name + ": expected " + o.value + ", got an empty value");
     if (o.kind == OptionSpec::Kind::kFlag)
       values_[o.name] = "";
     else if (o.kind == OptionSpec::Kind::kRepeated)

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 namespace singularis::cli {
 
@@ -22,11 +23,12 @@ namespace {
 constexpr const char* kUsage =
     "singularis security init FILE.xml [--keystore DIR] [--force] [--days N] | security check FILE.xml [--keystore DIR]";
 
-framework::Deployment readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
+// The deployment, or nothing when it is not valid (its problems are printed, one line each).
+std::optional<framework::Deployment> readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
   const framework::ValidationResult v = framework::validateDeployment(path, registry, {});
   if (!v.ok()) {
     std::cerr << v.diagnostics.format();
-    throw UsageError(path + ": the deployment is not valid (above)");
+    return std::nullopt;
   }
   return v.deployment;
 }
@@ -48,7 +50,9 @@ int runSecurityCommand(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("security"));
   if (args.positional().size() != 1) throw UsageError(std::string("expected one deployment file: ") + kUsage);
   framework::ComponentRegistry registry;
-  const framework::Deployment d = readDeployment(args.positional().front(), registry);
+  const std::optional<framework::Deployment> valid = readDeployment(args.positional().front(), registry);
+  if (!valid) return kUsageExit;
+  const framework::Deployment& d = *valid;
   const std::string dir = keystoreOf(args, d);
   try {
     if (sub == "check") {

@@ -34,6 +34,7 @@
 #include <chrono>
 #include <climits>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <iostream>
@@ -109,6 +110,17 @@ int runLoad(const Args& args) {
     if (args.has(o)) throw UsageError(std::string("--load cannot be combined with --") + o + " (load, then switch)");
   if (!args.has("process")) throw UsageError("--load needs --process NAME (the process to load the component into)");
   const std::string file = args.get("load");
+  // Checked before it is opened: a device (/dev/zero), a FIFO or a directory is refused, and a
+  // file larger than a fragment can be is not read (the request carries at most
+  // MAX_FRAGMENT_LENGTH characters; its file may add an XML declaration).
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw UsageError("--load: no such file '" + file + "'");
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw UsageError("--load: '" + file + "' is not a regular file (a fragment file was expected)");
+  const std::uintmax_t size = std::filesystem::file_size(file, ec);
+  if (ec || size > std::uintmax_t{msg::MAX_FRAGMENT_LENGTH} + 4096)
+    throw UsageError("--load: '" + file + "' has " + std::to_string(size) + " bytes, more than a fragment may have (" +
+                     std::to_string(msg::MAX_FRAGMENT_LENGTH) + " characters)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw UsageError("--load: cannot read '" + file + "'");
   std::stringstream ss;
