@@ -21,6 +21,7 @@
 #include "recording.hpp"
 #include "robot_channels.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/mcap/reader.hpp"
 #include "singularis/mcap/recover.hpp"
 #include "singularis/mcap/types.hpp"
@@ -31,7 +32,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -64,19 +65,19 @@ int runRecordCommand(int argc, char** argv) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
 
   if (args.has("recover")) {
+    // The file is rewritten in place: every option of a recording conflicts with it.
+    for (const OptionSpec& opt : verbSpec("record").options)
+      if (opt.name != "recover" && args.has(opt.name))
+        throw UsageError("--recover FILE rewrites FILE in place and takes no other option (got --" + opt.name + ")");
     const std::string path = args.get("recover");
-    const std::string tmp = path + ".recovering";
-    mcap::RecoverResult r;
-    try {
-      r = mcap::recover(path, tmp);
-    } catch (...) {
-      std::remove(tmp.c_str());  // what was written of the rewrite
-      throw;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-      std::remove(tmp.c_str());
-      throw UsageError("cannot replace '" + path + "'");
-    }
+    // A recording is a regular file: a device, a FIFO or a directory is neither read nor replaced.
+    if (const std::string kind = framework::nonRegularKind(path); !kind.empty())
+      throw UsageError("--recover '" + path + "': is " + kind + ", not a recording");
+    if (!std::filesystem::exists(path)) throw UsageError("--recover '" + path + "': no such file");
+    // The rewrite goes to a temporary file beside it (committed by rename only when complete).
+    framework::AtomicOutputFile out(path, "--recover");
+    const mcap::RecoverResult r = mcap::recover(path, out.temporaryPath());
+    out.commit();
     std::cout << path << ": " << (r.input_complete ? "was complete; " : "cut at byte " + std::to_string(r.cut_offset) +
                                                                             " (" + r.stop_reason + "); ")
               << "rewritten with a summary: " << r.messages << " messages in " << r.chunks_written << " chunks, "
@@ -89,6 +90,7 @@ int runRecordCommand(int argc, char** argv) {
   if (!args.has("output")) throw UsageError("expected -o FILE (the MCAP file to write)");
   o.output = args.get("output");
   checkOutputPath("-o", o.output, args.has("overwrite"));
+  checkOutputOptions(args, {"output", "ready-file"});
   const std::optional<int> domain = domainOption(args);
   if (domain) o.domain = *domain;
   if (args.has("topics") && args.has("all")) throw UsageError("--topics and --all exclude each other");
@@ -108,9 +110,7 @@ int runRecordCommand(int argc, char** argv) {
                        1000000000ULL;
   }
   if (args.has("chunk-size")) {
-    const double kib = parseNumber(args.get("chunk-size"), "chunk-size");
-    if (!(kib >= 1 && kib <= 1024 * 1024)) throw UsageError("--chunk-size: expected KiB in [1, 1048576]");
-    o.chunk_size = static_cast<std::size_t>(kib * 1024);
+    o.chunk_size = static_cast<std::size_t>(parseInteger(args.get("chunk-size"), "chunk-size", 1, 1024 * 1024, "KiB")) * 1024;
   }
   // The type catalog: the framework's types, the --plugin libraries', the deployment's plugins'.
   framework::ComponentRegistry registry;
@@ -146,7 +146,7 @@ int runRecordCommand(int argc, char** argv) {
   record::Recorder recorder(o);
   recorder.start();
   if (args.has("ready-file")) {
-    std::ofstream(args.get("ready-file")) << "ready\n";
+    framework::writeFileAtomically(args.get("ready-file"), "ready\n");
   }
   if (!args.has("quiet"))
     std::cerr << "singularis record: recording " << o.filter.describe() << " on domain " << o.domain << " to "

@@ -31,20 +31,14 @@ int runReplayCommand(int argc, char** argv) {
   if (args.has("topics")) o.filter = parseTopicFilter(args.get("topics"));
   if (args.has("rate") && args.has("fast")) throw UsageError("--rate and --fast exclude each other");
   if (args.has("rate")) {
-    o.rate = parseNumber(args.get("rate"), "rate");
-    if (!(o.rate > 0.0)) throw UsageError("--rate: expected a positive factor (2: twice as fast)");
+    o.rate = parseNumberIn(args.get("rate"), "rate", 0.0, 1000.0, "a speed factor (2: twice as fast)", true);
   }
   if (args.has("fast")) o.rate = 0.0;
-  if (args.has("wait-for-readers")) {
-    const double n = parseNumber(args.get("wait-for-readers"), "wait-for-readers");
-    if (n < 0 || n > 1000 || n != static_cast<int>(n))
-      throw UsageError("--wait-for-readers: expected a count of readers in [0, 1000]");
-    o.wait_readers = static_cast<int>(n);
-  }
+  if (args.has("wait-for-readers"))
+    o.wait_readers = static_cast<int>(parseInteger(args.get("wait-for-readers"), "wait-for-readers", 0, 1000, "a count of readers"));
   if (args.has("wait-timeout")) {
     if (!args.has("wait-for-readers")) throw UsageError("--wait-timeout is an option of --wait-for-readers N");
-    o.wait_timeout = parseNumber(args.get("wait-timeout"), "wait-timeout");
-    if (!(o.wait_timeout > 0.0) || o.wait_timeout > 3600.0) throw UsageError("--wait-timeout: expected seconds in (0, 3600]");
+    o.wait_timeout = parseNumberIn(args.get("wait-timeout"), "wait-timeout", 0.0, 3600.0, "seconds", true);
   }
   o.loop = args.has("loop");
   installStopSignals();

@@ -15,6 +15,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 namespace singularis::cli {
 
@@ -23,11 +24,12 @@ namespace {
 constexpr const char* kUsage =
     "singularis security init FILE.xml [--keystore DIR] [--force] [--days N] | security check FILE.xml [--keystore DIR]";
 
-framework::Deployment readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
+// The deployment, or nothing when it is not valid (its problems are printed, one line each).
+std::optional<framework::Deployment> readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
   const framework::ValidationResult v = framework::validateDeployment(path, registry, {});
   if (!v.ok()) {
     std::cerr << v.diagnostics.format();
-    throw UsageError(path + ": the deployment is not valid (above)");
+    return std::nullopt;
   }
   return v.deployment;
 }
@@ -49,7 +51,9 @@ int runSecurityCommand(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("security"));
   if (args.positional().size() != 1) throw UsageError(std::string("expected one deployment file: ") + kUsage);
   framework::ComponentRegistry registry;
-  const framework::Deployment d = readDeployment(deploymentFile(args.positional().front()), registry);
+  const std::optional<framework::Deployment> valid = readDeployment(deploymentFile(args.positional().front()), registry);
+  if (!valid) return kUsageExit;
+  const framework::Deployment& d = *valid;
   const std::string dir = keystoreOf(args, d);
   try {
     if (sub == "check") {
@@ -62,9 +66,7 @@ int runSecurityCommand(int argc, char** argv) {
     framework::KeystoreInitOptions o;
     o.force = args.has("force");
     if (args.has("days")) {
-      const double n = parseNumber(args.get("days"), "days");
-      if (n < 1 || n > 36500 || n != static_cast<int>(n)) throw UsageError("--days: expected an integer in [1, 36500]");
-      o.days = static_cast<int>(n);
+      o.days = static_cast<int>(parseInteger(args.get("days"), "days", 1, 36500, "days"));
     }
     const framework::KeystoreInitResult r = framework::initKeystore(d, dir, o);
     const char* what = r == framework::KeystoreInitResult::kUpToDate ? "up to date, nothing changed"

@@ -47,25 +47,22 @@ void applyConditions(const Args& args, Scenario& sc) {
     parseVelocity(v.c_str(), sc.sensors.velocity);
   }
   if (args.has("encoder-counts")) {
-    sc.sensors.encoder_counts = parseNumber(args.get("encoder-counts"), "--encoder-counts");
-    if (sc.sensors.encoder_counts < 0.0) throw UsageError("--encoder-counts: expected a number >= 0");
+    // Whole counts per revolution; 2^30 is far beyond any encoder (the best absolute ones give 2^27).
+    sc.sensors.encoder_counts = static_cast<double>(
+        parseInteger(args.get("encoder-counts"), "encoder-counts", 0, 1LL << 30, "counts per revolution"));
   }
   if (args.has("noise")) {
-    sc.sensors.noise_counts = parseNumber(args.get("noise"), "--noise");
-    if (sc.sensors.noise_counts < 0.0) throw UsageError("--noise: expected a number of counts >= 0");
+    sc.sensors.noise_counts = parseNumberIn(args.get("noise"), "noise", 0.0, 1000.0, "counts (standard deviation)");
   }
   if (args.has("seed")) {
-    const double seed = parseNumber(args.get("seed"), "--seed");
-    if (seed < 0.0 || seed != std::floor(seed)) throw UsageError("--seed: expected a whole number >= 0");
-    sc.sensors.seed = static_cast<std::uint64_t>(seed);
+    sc.sensors.seed = static_cast<std::uint64_t>(parseInteger(args.get("seed"), "seed", 0, 999999999999999999LL, "a seed"));
   }
   if (args.has("payload")) {
-    sc.payload_mass = parseNumber(args.get("payload"), "--payload");
-    if (sc.payload_mass < 0.0) throw UsageError("--payload: expected a mass >= 0 kg");
+    // A payload at the flange: an arm of this class carries kilograms, 1000 kg is beyond every arm.
+    sc.payload_mass = parseNumberIn(args.get("payload"), "payload", 0.0, 1000.0, "a mass, kg");
   }
   if (args.has("s0-scale")) {
-    const double f = parseNumber(args.get("s0-scale"), "--s0-scale");
-    if (!(f > 0.0)) throw UsageError("--s0-scale: expected a factor > 0");
+    const double f = parseNumberIn(args.get("s0-scale"), "s0-scale", 0.0, 100.0, "a factor", true);
     sc.regions.wrist *= f;
     sc.regions.elbow *= f;
     sc.regions.shoulder *= f;
@@ -188,11 +185,17 @@ int runSimCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("sim"));
   checkOutputPaths(args, {"csv", "json", "markdown", "write-scenario"});  // before anything runs: an existing file needs --overwrite
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional().front() + "'");
+  // Every output is checked before anything runs (a device, a directory or a file named twice is
+  // refused).
+  checkOutputOptions(args, {"csv", "json", "markdown", "write-scenario"});
   if (args.has("family")) return runFamilies(args, argc, argv);
   for (const char* o : {"set", "paths", "first", "jobs", "write-scenario"})
     if (args.has(o)) throw UsageError(std::string("--") + o + " is an option of --family");
   if (args.has("compare")) {
     if (args.has("csv")) throw UsageError("--csv is for one run; --compare writes --json and --markdown");
+    for (const char* one : {"scenario", "controller"})
+      if (args.has(one))
+        throw UsageError(std::string("--") + one + " is for one run; --compare takes --scenarios and --controllers");
     std::vector<std::string> scenarios = scenarioNames(), controllers = controlLawNames();
     if (args.has("scenarios")) scenarios = splitNames(args, "scenarios", "scenario");
     if (args.has("controllers")) controllers = splitNames(args, "controllers", "controller");
@@ -220,6 +223,8 @@ int runSimCommand(int argc, char** argv) {
     if (args.has("json")) writeFileAtomically(args.get("json"), j.dump(2) + "\n");
     return 0;
   }
+  for (const char* many : {"scenarios", "controllers", "markdown"})
+    if (args.has(many)) throw UsageError(std::string("--") + many + " goes with --compare");
   Scenario sc = loadScenario(args.get("scenario"));
   applyConditions(args, sc);
   const std::string controller = args.get("controller");

@@ -24,6 +24,7 @@
 #include "topic_discovery.hpp"
 
 #include "singularis/cdr/omgidl.hpp"
+#include "singularis/framework/atomic_file.hpp"
 #include "singularis/framework/participant.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/record/raw_reader.hpp"
@@ -82,8 +83,7 @@ class RawTopicReader {
     }
     wait_ = 5.0;
     if (args.has("wait")) {
-      wait_ = parseNumber(args.get("wait"), "wait");
-      if (!(wait_ >= 0.0) || wait_ > 3600.0) throw UsageError("--wait: expected seconds in [0, 3600]");
+      wait_ = parseNumberIn(args.get("wait"), "wait", 0.0, 3600.0, "seconds");
     }
     discovery_ = std::make_unique<TopicDiscovery>(domain_, security);
     started_ = std::chrono::steady_clock::now();
@@ -193,9 +193,7 @@ int runTopicEcho(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic echo"));
   std::uint64_t count = 0;
   if (args.has("count")) {
-    const double c = parseNumber(args.get("count"), "count");
-    if (!(c >= 1) || c != std::floor(c) || c > 1e12) throw UsageError("--count: expected a positive integer");
-    count = static_cast<std::uint64_t>(c);
+    count = static_cast<std::uint64_t>(parseInteger(args.get("count"), "count", 1, 1000000000000LL, "a sample count"));
   }
   installStopSignals();
   RawTopicReader r(args, "echo");
@@ -234,24 +232,22 @@ int runTopicHz(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic hz"));
   std::size_t window = 10000;
   if (args.has("window")) {
-    const double w = parseNumber(args.get("window"), "window");
-    if (!(w >= 1) || w != std::floor(w) || w > 1e8) throw UsageError("--window: expected a positive integer");
-    window = static_cast<std::size_t>(w);
+    window = static_cast<std::size_t>(parseInteger(args.get("window"), "window", 1, 100000000, "periods"));
   }
   double duration = 0.0;
   if (args.has("duration")) {
-    duration = parseNumber(args.get("duration"), "duration");
-    if (!(duration > 0.0) || duration > 86400.0) throw UsageError("--duration: expected seconds in (0, 86400]");
+    duration = parseNumberIn(args.get("duration"), "duration", 0.0, 86400.0, "seconds", true);
   }
   if (args.has("times")) checkNoOverwrite("--times", args.get("times"), args.has("overwrite"));
+  checkOutputOptions(args, {"times"});
   installStopSignals();
   RawTopicReader r(args, "hz");
   if (!r.waitForWriter()) return 1;
-  std::ofstream times;  // opened once there is something to write (no file left by a failed wait)
+  // Written beside the target and renamed at the end (no file left by a failed wait).
+  std::optional<framework::AtomicOutputFile> times;
   if (args.has("times")) {
-    times.open(args.get("times"));
-    if (!times) throw UsageError("--times: cannot write '" + args.get("times") + "'");
-    times << "reception_ns,source_ns\n";
+    times.emplace(args.get("times"), "--times");
+    std::fputs("reception_ns,source_ns\n", times->stream());
   }
   r.subscribe(64 * 1024);
   std::deque<double> reception, source;  // periods, s (the last `window`)
@@ -265,7 +261,7 @@ int runTopicHz(int argc, char** argv) {
   };
   r.forEachSample(until, [&](const std::vector<std::uint8_t>&, const fdds::SampleInfo& info) {
     const std::int64_t rx = toNs(info.reception_timestamp), src = toNs(info.source_timestamp);
-    if (times.is_open()) times << rx << "," << src << "\n";
+    if (times) std::fprintf(times->stream(), "%lld,%lld\n", static_cast<long long>(rx), static_cast<long long>(src));
     if (last_rx >= 0) push(reception, static_cast<double>(rx - last_rx) * 1e-9);
     if (last_src >= 0) push(source, static_cast<double>(src - last_src) * 1e-9);
     last_rx = rx;
@@ -294,6 +290,7 @@ int runTopicHz(int argc, char** argv) {
     j["window"] = d.size();
     return j;
   };
+  if (times) times->commit();
   nlohmann::ordered_json out = {{"topic", r.topic()}, {"type", r.ddsType()}, {"samples", samples},
                                 {"reception", stats(reception)}, {"source", stats(source)}};
   if (args.has("json")) {
