@@ -61,12 +61,12 @@ set_tests_properties(deploy.foreign_writers PROPERTIES TIMEOUT 300)
 # Nobody takes the arm, and nobody displaces its command (issue 22): `intruder`, a plain Fast DDS
 # program with none of the framework's code, asks the shipped controller swap's switch and load
 # services (refused, counted, named) and floods the realtime split's command topic; with
-# cyclone_peer's flood and a second deployment. Domains 114, 115 (takeover) and 116 (floods).
+# cyclone_peer's flood and a second deployment. Domains 134, 135 (takeover) and 136 (floods).
 # (101-106, which issue 22 suggested, are deploy.equivalence's: 100-111.)
 add_executable(intruder intruder.cpp)
 target_link_libraries(intruder PRIVATE singularis::robot_msgs singularis::idl fastrtps)
 add_test(NAME deploy.takeover
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_takeover.py $<TARGET_FILE:singularis> $<TARGET_FILE:intruder>
-                 ${PROJECT_SOURCE_DIR}/deploy 114)
+                 ${PROJECT_SOURCE_DIR}/deploy 134)
 set_tests_properties(deploy.takeover PROPERTIES TIMEOUT 300)
 # deploy.floods is in tests/interop/CMakeLists.txt, beside cyclone_peer.
