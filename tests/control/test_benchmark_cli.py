@@ -175,7 +175,7 @@ with tempfile.TemporaryDirectory() as tmp:
                          (["--family", "puma-wrist", "--jobs", "0"], "--jobs: expected a whole number >= 1"),
                          (["--family", "puma-wrist", "--seed", "3"], "--seed does not apply"),
                          (["--family", "puma-wrist", "--controllers", "pid"], "unknown controller 'pid'"),
-                         (["--family", "puma-wrist,ur5e-wrist", "--write-scenario", bad], "--write-scenario: give one --family"),
+                         (["--family", "puma-wrist,ur5e-wrist", "--write-scenario", os.path.join(tmp, "one.xml")], "--write-scenario: give one --family"),
                          (["--scenario", "wrist-crossing", "--controller", "paper", "--paths", "3"], "--paths is an option of --family")]:
         r = run(*args, "--json", bad)
         check(r.returncode == 2, "%s: exit %d, expected 2" % (args, r.returncode))

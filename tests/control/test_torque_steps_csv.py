@@ -116,7 +116,7 @@ with tempfile.TemporaryDirectory() as tmp:
     for scenario, law in [("elbow-retraction", "paper"), ("wrist-crossing-sideways", "blend"),
                           ("boundary-graze", "paper"), ("ur5e-wrist-crossing", "reduced")]:
         c, j = os.path.join(tmp, "run.csv"), os.path.join(tmp, "run.json")
-        r = subprocess.run([exe, "sim", "--scenario", scenario, "--controller", law, "--csv", c, "--json", j],
+        r = subprocess.run([exe, "sim", "--scenario", scenario, "--controller", law, "--csv", c, "--json", j, "--overwrite"],
                            capture_output=True, text=True)
         check(r.returncode == 0, "%s/%s: sim failed: %s" % (scenario, law, r.stderr))
         if r.returncode != 0:

@@ -188,7 +188,7 @@ with tempfile.TemporaryDirectory(prefix="singularis-outputs-") as tmp:
         f.write("old\n")
     to_target = os.path.join(tmp, "to-target.csv")
     os.symlink(target, to_target)
-    r = run(*plant, "--csv", to_target)
+    r = run(*plant, "--csv", to_target, "--overwrite")
     with open(target) as f:
         check(r.returncode == 0 and os.path.islink(to_target) and f.read().startswith("t,q1"),
               "plant --csv through a symlink: exit %d, %r" % (r.returncode, r.stderr))

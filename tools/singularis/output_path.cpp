@@ -1,5 +1,7 @@
 #include "output_path.hpp"
 
+#include "singularis/framework/atomic_file.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -9,15 +11,13 @@
 namespace singularis::cli {
 
 void checkNoOverwrite(const std::string& option, const std::string& path, bool overwrite) {
-  namespace fs = std::filesystem;
   if (path.empty()) throw UsageError(option + ": expected the name of a file to write");
+  // The one rule of outputs (framework/atomic_file.hpp): only a regular file, or a symlink to one.
+  if (const std::string kind = framework::nonRegularKind(path); !kind.empty())
+    throw UsageError(option + " '" + path + "': is " + kind + " (an output is written only to a regular file)");
   std::error_code ec;
-  const fs::file_status st = fs::symlink_status(path, ec);
-  if (fs::exists(st) && !fs::is_regular_file(st))
-    throw UsageError(option + " " + path + ": " + (fs::is_directory(st) ? "is a directory" : "is not a regular file") +
-                     "; expected the name of a file to write");
-  if (fs::exists(st) && !overwrite)
-    throw UsageError(option + " " + path + ": the file exists; give --overwrite to replace it");
+  if (std::filesystem::exists(path, ec) && !overwrite)
+    throw UsageError(option + " '" + path + "': the file exists; give --overwrite to replace it");
 }
 
 void checkOutputPath(const std::string& option, const std::string& path, bool overwrite) {
