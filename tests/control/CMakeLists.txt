@@ -9,7 +9,7 @@ gtest_discover_tests(singularis_control_realtime_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli.sim COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_cli.py $<TARGET_FILE:singularis>)
 
-# The method's claims (docs/method.md, README) on the realistic scenarios.
+# The method's claims (docs/method.md, docs/results.md, README) on the realistic scenarios.
 add_executable(singularis_claims_tests test_claims.cpp)
 target_link_libraries(singularis_claims_tests PRIVATE singularis::sim GTest::gtest GTest::gtest_main)
 gtest_discover_tests(singularis_claims_tests DISCOVERY_TIMEOUT 60)

@@ -1,7 +1,7 @@
-// Every claim docs/method.md and the README make about the method, as an assertion on the
-// realistic scenarios (friction on, 4000-count encoders, estimated joint rates), run against the
-// ODE plant through runSimulation. A claim that fails here is removed from the docs, not softened
-// here. Deterministic: the same build gives the same numbers.
+// Every claim docs/method.md, docs/results.md and the README make about the method, as an assertion
+// on the realistic scenarios (friction on, 4000-count encoders, estimated joint rates), run against
+// the ODE plant through runSimulation. A claim that fails here is removed from the docs, not
+// softened here. Deterministic: the same build gives the same numbers.
 #include "singularis/sim/simulation.hpp"
 
 #include <gtest/gtest.h>
