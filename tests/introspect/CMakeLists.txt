@@ -1,6 +1,7 @@
 # Introspection (singularis describe, topic list|echo|hz): the omgidl CDR decoder against the
 # fastddsgen-generated types and @foxglove/omgidl-serialization; the verbs end to end against
-# running deployments (DDS domains 133..137 only); README's generated component tables.
+# running deployments (DDS domains 133..137 only); the generated component tables of
+# components/robot/README.md.
 add_executable(test_omgidl test_omgidl.cpp test_cdr_encode.cpp)
 target_link_libraries(test_omgidl PRIVATE singularis::cdr singularis::framework singularis::robot_msgs GTest::gtest_main)
 gtest_discover_tests(test_omgidl DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

@@ -32,10 +32,10 @@ struct PortBinding {
 };
 
 // The shortest trigger period a deployment may ask for, s (100 kHz). A periodic component's thread
-// is woken by clock_nanosleep; the wake-up latency is about 10 us at best on a PREEMPT_RT kernel and
-// 50-100 us on a standard one (measured on the project's VM: README, realtime benchmark), so a
-// shorter period can never be kept: every cycle would be a deadline miss and the executor would
-// only skip periods (period="1e-9" ran, a 1 kHz plant stepping as fast as it could).
+// is woken by clock_nanosleep; the wake-up latency is about 10 us at best on a PREEMPT_RT kernel
+// and 50-100 us on a standard one (measured on the project's VM: docs/framework.md, "Framework
+// benchmarks"), so a shorter period can never be kept: every cycle would be a deadline miss and the
+// executor would only skip periods (period="1e-9" ran, a 1 kHz plant stepping as fast as it could).
 inline constexpr double kMinTriggerPeriod = 1e-5;
 
 struct TriggerSpec {
