@@ -772,7 +772,7 @@ def run_simulations(binary, runs, directory):
         raise PlotError("--sim %s: not an executable file (build it: cmake --build build --target singularis)" % binary, 2)
     for scenario, controller in runs:
         path = run_path(directory, scenario, controller)
-        cmd = [binary, "sim", "--scenario", scenario, "--controller", controller, "--csv", path]
+        cmd = [binary, "sim", "--scenario", scenario, "--controller", controller, "--csv", path, "--overwrite"]
         sys.stderr.write("plot_figures: %s\n" % " ".join(cmd))
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
         if proc.returncode != 0 or not os.path.exists(path):
@@ -791,7 +791,7 @@ def analyze_recordings(binary, recordings, directory):
         if not os.path.isfile(rec):
             raise PlotError("--recording %s: no such file" % rec, 2)
         tmp_csv, tmp_json = os.path.join(directory, "run.csv"), os.path.join(directory, "run.json")
-        cmd = [binary, "analyze", rec, "--csv", tmp_csv, "--json", tmp_json]
+        cmd = [binary, "analyze", rec, "--csv", tmp_csv, "--json", tmp_json, "--overwrite"]
         sys.stderr.write("plot_figures: %s\n" % " ".join(cmd))
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
         if proc.returncode != 0:

@@ -6,13 +6,14 @@
 # torque around each region exit from the recording (via singularis analyze).
 # Outputs in build/: wrist-crossing.mcap (open it in Foxglove or PlotJuggler),
 # wrist-crossing.metrics.json, figures/torque-at-exit-wrist-crossing.png.
-# SINGULARIS_DOMAIN picks the DDS domain (default 0).
+# SINGULARIS_DOMAIN_ID picks the DDS domain (default 0), as for every singularis verb. A second
+# run replaces the outputs of the first (--overwrite).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/setup.sh
 bash tools/build.sh
 echo "== singularis deploy deploy/wrist-crossing.xml --record build/wrist-crossing.mcap"
-build/bin/singularis deploy deploy/wrist-crossing.xml --domain "${SINGULARIS_DOMAIN:-0}" \
+build/bin/singularis deploy deploy/wrist-crossing.xml --domain "${SINGULARIS_DOMAIN_ID:-0}" --overwrite \
   --metrics build/wrist-crossing.metrics.json --record build/wrist-crossing.mcap
 echo "== figures from the recording"
 /usr/bin/python3 tools/plot_figures.py --recording build/wrist-crossing.mcap --bin build/bin/singularis \

@@ -89,7 +89,7 @@ def run_compare(binary, scale, scenarios, controllers, directory):
     """One `sim --compare` at s0 scale `scale`; returns its list of metrics dicts, each with s0_scale."""
     out = os.path.join(directory, "compare-%g.json" % scale)
     cmd = [binary, "sim", "--compare", "--scenarios", ",".join(scenarios), "--controllers", ",".join(controllers),
-           "--s0-scale", repr(scale), "--json", out]
+           "--s0-scale", repr(scale), "--json", out, "--overwrite"]
     sys.stderr.write("s0_sweep: %s\n" % " ".join(cmd))
     try:
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)

@@ -116,7 +116,7 @@ with tempfile.TemporaryDirectory() as tmp:
             check(False, "the foreign reader did not end within 30 s of SIGTERM")
     check(reader.returncode == 0 and "matched " in rout, "the foreign reader exited %r: %s %s" % (reader.returncode, rout, rerr))
     check(rc == 1, "a reader that never acknowledges: deploy exited %d, expected 1: %s" % (rc, err))
-    check(re.search(r"singularis: warning: process 'control' component 'controller' port 'cmd': \d+ readers of topic "
+    check(re.search(r"singularis: warning: process 'control' component 'controller' port 'cmd': \d+ reliable readers of topic "
                     r"'torque' matched, the deployment declares \d+ .*; reader %s\.[0-9a-f.]+ of participant .*, not of "
                     r"deployment 'wrist-crossing-split'" % re.escape(prefix), err) is not None,
           "no warning naming the foreign reader %s: %s" % (prefix, err))

@@ -26,6 +26,7 @@ struct PortAccess {
     in.overwritten_.store(0, std::memory_order_relaxed);
     in.foreign_.store(0, std::memory_order_relaxed);
     in.foreign_filtered_.store(0, std::memory_order_relaxed);
+    in.foreign_final_.store(false, std::memory_order_relaxed);
     in.seen_ = 0;
   }
 
@@ -43,8 +44,11 @@ struct PortAccess {
   // A sample kept out of the reader's history by its content filter (a DDS thread; any number of
   // them at once). Returns the new count of such samples.
   static std::uint64_t refuseFiltered(InputBase& in) noexcept {
+    if (in.foreign_final_.load(std::memory_order_acquire)) return in.foreign_filtered_.load(std::memory_order_relaxed);
     return in.foreign_filtered_.fetch_add(1, std::memory_order_relaxed) + 1;
   }
+  // The run's counts are final (the last status is about to be published).
+  static void finalForeign(InputBase& in) noexcept { in.foreign_final_.store(true, std::memory_order_release); }
 
   // Where the next sample goes (the oldest slot).
   static void* nextSlot(InputBase& in) noexcept {

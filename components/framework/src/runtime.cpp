@@ -178,7 +178,12 @@ void Runtime::stop() {
   m.status.stop();
   m.dds.noticeForeign(m.instances);
   m.switches.finishDeactivations();  // an outgoing member whose onDeactivate was still due
-  for (auto& in : m.instances) in->end_state = in->state.load();
+  for (auto& in : m.instances) {
+    in->end_state = in->state.load();
+    if (in->comp)  // the last status and the report count the same foreign samples
+      for (PortBase* p : in->comp->ports())
+        if (p->direction() == PortDirection::kInput) detail::PortAccess::finalForeign(*static_cast<InputBase*>(p));
+  }
   if (m.failure.empty())
     m.barrier.publish(msg::PROCESS_STOPPING, m.executor.epoch(), "");
   else

@@ -384,14 +384,22 @@ void DdsEntities::noticeUndeclaredReaders(InstanceList& instances) const {
       if (w->ack_every == 0 || w->writer == nullptr) continue;  // it never waits for its readers
       fdds::PublicationMatchedStatus st;
       w->writer->get_publication_matched_status(st);
-      if (st.current_count <= std::max(w->expected_readers, w->undeclared_logged)) continue;
-      w->undeclared_logged = st.current_count;
+      // A best-effort reader outside the deployment (a live bridge, topic echo) never holds the
+      // writer back: it is not counted.
+      const std::vector<RemoteEndpoint> readers = discovery_.endpoints(w->binding->topic, false);
+      int best_effort_outside = 0;
+      for (const RemoteEndpoint& e : readers)
+        if (!trusted_.trustsGuid(e.guid.data()) && e.qos.reliability == EndpointQos::Reliability::kBestEffort)
+          ++best_effort_outside;
+      const int counted = st.current_count - best_effort_outside;
+      if (counted <= std::max(w->expected_readers, w->undeclared_logged)) continue;
+      w->undeclared_logged = counted;
       std::ostringstream line;  // one write, as noticeForeign's
-      line << "singularis: warning: " << who(ctx_, *in, w->binding->port) << ": " << st.current_count
-           << " readers of topic '" << w->binding->topic << "' matched, the deployment declares " << w->expected_readers
+      line << "singularis: warning: " << who(ctx_, *in, w->binding->port) << ": " << counted
+           << " reliable readers of topic '" << w->binding->topic << "' matched, the deployment declares " << w->expected_readers
            << " (" << w->waits_for << ")";
-      for (const RemoteEndpoint& e : discovery_.endpoints(w->binding->topic, false)) {
-        if (trusted_.trustsGuid(e.guid.data())) continue;
+      for (const RemoteEndpoint& e : readers) {
+        if (trusted_.trustsGuid(e.guid.data()) || e.qos.reliability == EndpointQos::Reliability::kBestEffort) continue;
         line << "; reader " << guidText(e.guid.data(), e.guid.size()) << " of " << discovery_.participant(e.guid.data())
              << ", not of deployment '" << ctx_.d.name << "'";
       }

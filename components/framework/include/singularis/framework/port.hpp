@@ -155,6 +155,9 @@ class InputBase : public PortBase {
   std::atomic<std::uint64_t> overwritten_{0};
   std::atomic<std::uint64_t> foreign_{0};  // written by the owner's thread only
   std::atomic<std::uint64_t> foreign_filtered_{0};  // by DDS's threads (the reader's content filter)
+  // Set when the run's counts are final (Runtime::stop, before the last status): a sample the
+  // filter refuses afterwards is still refused, not counted, so that the report equals the status.
+  std::atomic<bool> foreign_final_{false};
   std::uint64_t seen_ = 0;  // arrivals_ when the previous update ended
 
  private:
