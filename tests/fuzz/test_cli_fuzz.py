@@ -114,6 +114,8 @@ BASES = {
     "topic list": ["topic", "list", "--wait", "0", *D],
     "topic echo": ["topic", "echo", "joint_state", "--wait", "0", *D],
     "topic hz": ["topic", "hz", "joint_state", "--wait", "0", *D],
+    "topic info": ["topic", "info", "joint_state", "--wait", "0", *D],
+    "param get": ["param", "get", "plant", "--deployment", hold, "--wait", "0", *D],
     "describe": ["describe", "--plugin", "singularis_components"],
     "list-controllers": ["list-controllers", "--deployment", swap, "--wait", "0", *D],
     "bridge": ["bridge", "--port", "0", "--quiet", *D],
@@ -123,7 +125,7 @@ BASES = {
 SERVES = {"record", "bridge"}  # run until stopped
 INTEGER = {"N", "K", "KiB"}
 REAL = {"S", "KG", "F", "R", "COUNTS"}
-OUTPUTS = {"csv", "json", "markdown", "output", "metrics", "record", "times", "ready-file", "report-out"}
+OUTPUTS = {"csv", "json", "markdown", "output", "metrics", "record", "times", "ready-file", "report-out", "write-scenario"}
 # Options whose value is a list or a vector: not fuzzed with scalar numbers.
 VECTORS = {"q", "qd", "qdd", "q0", "qd0"}
 # The base of an option that belongs to another mode of its verb.
@@ -169,7 +171,7 @@ def add(name, argv, *needles, stop_after=None, timeout=40):
 verbs = [v for v in BASES]
 listed = subprocess.run([exe, "--help"], capture_output=True, text=True).stdout
 for word in re.findall(r"^  ([a-z][a-z-]+) ", listed, re.M):
-    if word not in BASES and word != "topic":
+    if word not in BASES and word not in ("topic", "param"):
         print("FAIL: verb '%s' has no base command line in test_cli_fuzz.py" % word)
         sys.exit(1)
 

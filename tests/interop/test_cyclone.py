@@ -69,7 +69,8 @@ with tempfile.TemporaryDirectory() as tmp:
             text[last_topic.end():])
     check("<external " in text, "could not declare the external reader in the copy of wrist-crossing.xml")
     open(crossing, "w").write(text)
-    r, prc, pout, perr = run_with_peer(["read", str(base), "3"], crossing, base)
+    # (the reader ends 10 s after the last sample: a pause of a loaded machine is not the run's end)
+    r, prc, pout, perr = run_with_peer(["read", str(base), "10"], crossing, base)
     check(r.returncode == 0, "wrist-crossing with a Cyclone reader: exit %d: %s" % (r.returncode, r.stderr))
     check(prc == 0, "cyclone_peer read: exit %r: %s" % (prc, perr))
     states = {}

@@ -50,12 +50,8 @@ double secondsOption(const Args& args, const char* name, double lo, double hi) {
   return v;
 }
 
-std::size_t countOption(const Args& args, const char* name, double hi) {
-  const double v = parseNumber(args.get(name), name);
-  if (!(v >= 1 && v <= hi) || v != static_cast<int>(v))
-    throw UsageError(std::string("--") + name + ": expected an integer in [1, " + std::to_string(static_cast<int>(hi)) +
-                     "], got '" + args.get(name) + "'");
-  return static_cast<std::size_t>(v);
+std::size_t countOption(const Args& args, const char* name, long long hi) {
+  return static_cast<std::size_t>(parseInteger(args.get(name), name, 1, hi, "a count"));
 }
 
 bridge::Parameter parameterOf(const std::string& name, const std::string& value) {

@@ -190,8 +190,9 @@ std::string versionText() {
 int runCompletionCommand(int argc, char** argv) {
   const Args args(argc, argv, 2, verbSpec("completion"));
   const auto& pos = args.positional();
+  const int domain = domainOption(args).value_or(0);  // checked whatever the sub-verb
   if (pos.size() == 2 && pos[0] == "names") {  // (for the script) one name per line
-    for (const std::string& n : completionNames(pos[1], domainOption(args).value_or(0))) std::cout << n << "\n";
+    for (const std::string& n : completionNames(pos[1], domain)) std::cout << n << "\n";
     return 0;
   }
   if (pos.size() != 1 || pos.front() != "bash") throw UsageError("expected the shell: singularis completion bash");

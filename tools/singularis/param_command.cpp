@@ -84,6 +84,7 @@ std::string runningState(const framework::Deployment& d, int domain, const frame
 
 int runGet(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("param get"));
+  if (args.positional().size() > 1) throw UsageError("unexpected argument '" + args.positional()[1] + "'");
   if (args.positional().size() != 1)
     throw UsageError("expected a component: singularis param get COMPONENT[.PARAM] --deployment FILE.xml|NAME");
   if (!args.has("deployment"))
@@ -134,11 +135,12 @@ int runGet(int argc, char** argv) {
   if (!only.empty() && params.empty())
     throw UsageError("component '" + component + "' (" + spec->type + ") has no parameter '" + only +
                      "' (its parameters: " + declared + ")");
+  const auto security = toolSecurity(args, "operator", &d);  // a bad --keystore is refused even with --wait 0
   std::string state;
   bool looked = false;
   if (d.status.enabled && wait > 0.0) {
     looked = true;
-    state = runningState(d, dt.domain, *spec, process, wait, toolSecurity(args, "operator", &d));
+    state = runningState(d, dt.domain, *spec, process, wait, security);
   }
   if (args.has("json")) {
     std::cout << nlohmann::ordered_json({{"deployment", d.name},

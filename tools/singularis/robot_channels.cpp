@@ -37,6 +37,10 @@ const double* JointStateDecoder::tauApplied() const { return impl_->sample.tau_a
 namespace {
 
 std::string readUrdf(const std::string& urdf_path) {
+  // A device (/dev/zero), a FIFO, a directory or a huge file is refused before it is read, as by
+  // buildModelFromUrdfFile.
+  if (const std::string no = fileRefusal(urdf_path, 32u << 20, "a URDF file"); !no.empty())
+    throw UsageError("--urdf " + no);
   std::ifstream in(urdf_path, std::ios::binary);
   if (!in) throw UsageError("cannot read the robot's URDF '" + urdf_path + "'");
   std::ostringstream text;

@@ -66,6 +66,7 @@ struct TopicDiscovery::Impl : public fdds::DomainParticipantListener {
   std::map<std::string, std::string> participant_names;  // by GUID prefix
   std::map<std::string, DiscoveredEndpoint> endpoints;   // by GUID
   std::unique_ptr<framework::DdsParticipant> dds;
+  std::string own_prefix;  // this program's participant: its own endpoints (a type catalog's reader) are not shown
 
   void on_participant_discovery(fdds::DomainParticipant*, rtps::ParticipantDiscoveryInfo&& info) override {
     const std::string prefix = text(info.info.m_guid.guidPrefix);
@@ -119,6 +120,8 @@ TopicDiscovery::TopicDiscovery(int domain, const std::vector<std::pair<std::stri
   po.listener = impl_.get();
   po.properties = properties;
   impl_->dds = std::make_unique<framework::DdsParticipant>(domain, po);
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->own_prefix = text(impl_->dds->get()->guid().guidPrefix);
 }
 
 TopicDiscovery::~TopicDiscovery() { impl_->dds.reset(); }
@@ -127,6 +130,7 @@ std::vector<DiscoveredTopic> TopicDiscovery::topics() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   std::map<std::string, DiscoveredTopic> by_name;
   for (const auto& [guid, e0] : impl_->endpoints) {
+    if (e0.participant_guid_prefix == impl_->own_prefix) continue;
     DiscoveredEndpoint e = e0;
     auto p = impl_->participant_names.find(e.participant_guid_prefix);
     if (p != impl_->participant_names.end()) e.participant = p->second;
@@ -146,7 +150,7 @@ std::string TopicDiscovery::writerType(const std::string& topic, bool* reliable)
   std::string type;
   if (reliable != nullptr) *reliable = true;
   for (const auto& [guid, e] : impl_->endpoints)
-    if (e.writer && e.topic == topic) {
+    if (e.writer && e.topic == topic && e.participant_guid_prefix != impl_->own_prefix) {
       type = e.dds_type;
       if (reliable != nullptr && e.reliability != "RELIABLE") *reliable = false;
     }

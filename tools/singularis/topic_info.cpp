@@ -30,6 +30,7 @@ nlohmann::json endpointJson(const DiscoveredEndpoint& e) {
 
 int runTopicInfo(int argc, char** argv) {
   const Args args(argc, argv, 3, verbSpec("topic info"));
+  if (args.positional().size() > 1) throw UsageError("unexpected argument '" + args.positional()[1] + "'");
   if (args.positional().size() != 1) throw UsageError("expected one topic: singularis topic info TOPIC [options]");
   const std::string topic = args.positional().front();
   const int domain = domainOption(args).value_or(0);
