@@ -9,15 +9,21 @@
 #include "runtime_test_support.hpp"
 #include "test_components.hpp"
 
+#include "singularis/framework/scheduling.hpp"
+
 #include <dirent.h>
 #include <sched.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -145,6 +151,43 @@ TEST(Scheduling, ProcessSchedulingReachesEveryThreadAndLocksMemory) {
   EXPECT_GE(locked, 16 * 1024);
   EXPECT_GE(locked, statusKib("VmRSS") * 9 / 10);
   rt.stop();
+}
+
+// The two steps of Runtime::start(): the start's work runs under the normal scheduler (the
+// policy only tried, and put back: a realtime start cannot starve the loops of other processes),
+// the affinity and the memory lock already hold; the raise reaches every thread the process has
+// then (those created in between too), except the ones that set their own.
+TEST(Scheduling, TheStartRunsUnderTheNormalSchedulerAndTheRaiseReachesEveryThread) {
+  SchedulingSpec s;
+  s.policy = "rr";
+  s.priority = 7;
+  s.cpus = {0};
+  bool refused = true;
+  const std::string problems = startProcessScheduling(s, &refused);
+  if (!problems.empty()) GTEST_SKIP() << "this machine refuses the scheduling: " << problems;
+  EXPECT_FALSE(refused);
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER) << "the start runs at the real-time policy";
+  std::atomic<bool> quit{false};
+  std::atomic<pid_t> ids[2] = {0, 0};
+  std::vector<std::thread> started;  // one created during the start, one that keeps its own policy
+  for (int i = 0; i < 2; ++i)
+    started.emplace_back([&, i] {
+      ids[i] = static_cast<pid_t>(syscall(SYS_gettid));
+      while (!quit) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    });
+  while (ids[0] == 0 || ids[1] == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (const ThreadSched& t : processThreads()) {
+    EXPECT_EQ(t.policy, SCHED_OTHER) << "thread " << t.tid << " (" << t.name << ") before the raise";
+    EXPECT_EQ(t.cpus, std::vector<int>{0}) << "thread " << t.tid << " (" << t.name << ")";
+  }
+  EXPECT_EQ(raiseProcessScheduling(s, {static_cast<long>(ids[1].load())}), "");
+  for (const ThreadSched& t : processThreads()) {
+    const bool own = t.tid == ids[1];
+    EXPECT_EQ(t.policy, own ? SCHED_OTHER : SCHED_RR) << "thread " << t.tid << " (" << t.name << ") after the raise";
+    EXPECT_EQ(t.priority, own ? 0 : 7) << "thread " << t.tid << " (" << t.name << ")";
+  }
+  quit = true;
+  for (std::thread& t : started) t.join();
 }
 
 // A component with a <scheduling> leaves the shared executor for a thread of its own with that

@@ -12,8 +12,8 @@ on separate hosts) or under the supervisor (`deploy FILE`): real processes, real
     blames no healthy peer;
   * lockstep with a 3 s lease, SIGSTOP of estimation for 0.5 s (shorter than the lease): the stall
     is survived, every process exits 0, and the metrics equal `singularis sim`'s (to 1e-9);
-  * supervised realtime, SIGSTOP of estimation: `deploy` exits 1 and its failures name
-    'estimation' first.
+  * supervised realtime, SIGSTOP of estimation: `deploy` exits 1 and its first failure is
+    "process 'estimation' failed" (whichever process found it).
 
 Timings are not asserted (they are figures, see bench/faults): only what is detected, who is
 named and what each process does; a generous limit (60 s) catches a hang.
@@ -169,8 +169,10 @@ except subprocess.TimeoutExpired:
     _, err = sup.communicate()
 check(sup.returncode == 1, "supervised: deploy exit %r, expected 1: %s" % (sup.returncode, err))
 fails = [l for l in err.splitlines() if l.startswith("singularis deploy: process '")]
-check(bool(fails) and "'estimation'" in fails[0],
-      "supervised: the first failure does not name 'estimation': %s" % "\n".join(fails or [err]))
+# The headline names the process that failed, not the one that reported it first.
+check(bool(fails) and fails[0].startswith("singularis deploy: process 'estimation' failed"),
+      "supervised: the first failure does not name 'estimation' as the process that failed: %s" %
+      "\n".join(fails or [err]))
 
 scratch.cleanup()
 cli.finish()

@@ -238,11 +238,18 @@ bool startStalled(const fw::SupervisorResult& r) {
   if (r.stop_requested || r.failures.empty() || stopSignal() != 0) return false;
   for (const fw::ComponentReport& c : r.components)
     if (c.cycles > 0) return false;
-  for (const fw::ProcessOutcome& p : r.processes)
+  // A process the supervisor stopped while it was still starting (after another one's stall) gave
+  // up its start: it followed the stall (1 in 3 bridge.secure runs ended so, not started again).
+  bool any = false;
+  for (const fw::ProcessOutcome& p : r.processes) {
+    if (p.reason.find("': start cancelled") != std::string::npos) continue;
     if (p.reason.find("matched within") == std::string::npos &&
-        p.reason.find("did not become ready within") == std::string::npos)
+        p.reason.find("did not become ready within") == std::string::npos &&
+        p.reason.find("did not see every process ready within") == std::string::npos)
       return false;
-  return true;
+    any = true;
+  }
+  return any;
 }
 
 int supervise(const fw::Deployment& deployment, const fw::ComponentRegistry& registry, const Options& o,

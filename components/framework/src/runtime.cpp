@@ -72,15 +72,32 @@ struct Runtime::Impl {
     }
   }
 
-  // The process's <scheduling>, before any DDS entity exists: every thread created afterwards (the
-  // middleware's, the executor's, the components') inherits it.
+  // The process's <scheduling>, in two steps (scheduling.hpp). Before any DDS entity exists: the
+  // affinity, the policy tried (a refusal is reported now), memory locked, under the normal
+  // scheduler. Once every endpoint has matched, right before the start barrier: the policy on
+  // every thread the process has (the middleware's among them); the threads created afterwards
+  // (the executor's, the components', the services') inherit it. So the start's CPU-bound work
+  // (configuring, creating and matching the DDS entities, touching the locked memory) never runs
+  // at a real-time priority, where it starved the loops of the other realtime processes of the
+  // host, and from the barrier on nothing waits for the normal scheduler.
+  bool policy_refused = false;
   void scheduleProcess() {
     if (!ctx.process->scheduling) return;
     const SchedulingSpec& s = *ctx.process->scheduling;
-    const std::string problems = applyProcessScheduling(s);
+    const std::string problems = startProcessScheduling(s, &policy_refused);
     if (problems.empty()) return;
     const std::string what = s.where.str() + ": " + ctx.name() + ": the machine refused the scheduling '" +
                              describeScheduling(s) + "': " + problems;
+    if (ctx.opt.strict_scheduling) throw RuntimeError(what);
+    ctx.log << "singularis: warning: " << what << " (running without it)\n";
+  }
+  void raiseProcess() {
+    if (!ctx.process->scheduling || policy_refused) return;
+    const SchedulingSpec& s = *ctx.process->scheduling;
+    const std::string problems = raiseProcessScheduling(s, barrier.ownScheduledThreads());
+    if (problems.empty()) return;
+    const std::string what = s.where.str() + ": " + ctx.name() + ": the machine refused the scheduling '" +
+                             describeScheduling(s) + "' of a thread: " + problems;
     if (ctx.opt.strict_scheduling) throw RuntimeError(what);
     ctx.log << "singularis: warning: " << what << " (running without it)\n";
   }
@@ -152,6 +169,10 @@ void Runtime::start() {
     m.barrier.create(m.dds.prefix());
     m.dds.advertiseTypes();  // before the match wait: a tool joining now learns them at once
     m.dds.waitForMatches(m.instances, [&m] { m.barrier.pollStarting(); });
+    // The start's work is done: the real-time policy before the barrier, so that once the epoch
+    // is agreed nothing of this process waits for the normal scheduler (a start under load at
+    // nice 19 reached its first cycle 1.7 s after the epoch with the raise after the barrier).
+    m.raiseProcess();
     const std::int64_t shared_epoch = m.barrier.arrive(m.ctx.matchTimeout());
     // Who may write to the inputs: this process's participant and those the others announced.
     m.dds.trustParticipants(m.barrier.peerParticipants());

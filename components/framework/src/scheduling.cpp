@@ -3,6 +3,7 @@
 #include <alloca.h>
 #include <dirent.h>
 #include <malloc.h>
+#include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -142,6 +143,44 @@ std::string applyProcessScheduling(const SchedulingSpec& s) {
     }
   }
   if (s.lock_memory) append(problems, lockMemory(s));
+  return problems;
+}
+
+std::string startProcessScheduling(const SchedulingSpec& s, bool* policy_refused) {
+  std::string problems;
+  if (policy_refused != nullptr) *policy_refused = false;
+  if (wantsPolicy(s)) {
+    // Tried on this thread, then put back: the refusal is known now, the policy comes later.
+    int policy = SCHED_OTHER;
+    sched_param before{};
+    pthread_getschedparam(pthread_self(), &policy, &before);
+    if (const int err = setPolicy(0, s)) {
+      append(problems, policyProblem(s, err));
+      if (policy_refused != nullptr) *policy_refused = true;
+    } else
+      pthread_setschedparam(pthread_self(), policy, &before);
+  }
+  if (!s.cpus.empty()) {
+    const pid_t self = threadId();
+    if (const int err = setAffinity(0, s)) append(problems, affinityProblem(s, err));
+    for (pid_t tid : processThreads()) {
+      if (tid == self || !problems.empty()) continue;
+      const int err = setAffinity(tid, s);
+      if (err != 0 && err != ESRCH) append(problems, "thread " + std::to_string(tid) + ": " + std::strerror(err));
+    }
+  }
+  if (s.lock_memory) append(problems, lockMemory(s));
+  return problems;
+}
+
+std::string raiseProcessScheduling(const SchedulingSpec& s, const std::vector<long>& except) {
+  if (!wantsPolicy(s)) return {};
+  std::string problems;
+  for (pid_t tid : processThreads()) {
+    if (std::find(except.begin(), except.end(), static_cast<long>(tid)) != except.end()) continue;
+    const int err = setPolicy(tid, s);
+    if (err != 0 && err != ESRCH) append(problems, "thread " + std::to_string(tid) + ": " + policyProblem(s, err));
+  }
   return problems;
 }
 

@@ -91,6 +91,51 @@ ComponentReport fromJson(const nlohmann::json& c) {
   return r;
 }
 
+// Who a follower's reason blames. Reasons nest as processes hear of each other's failures:
+// "process 'control' failed: process 'plant' was not heard from for 50 ms (...)" is control's
+// finding about plant, relayed by a third process. The innermost clause names the culprit; the
+// process whose finding it was is the one that wrapped it last (or the reporter itself).
+struct Blame {
+  std::string culprit;  // the process the innermost clause names
+  std::string finder;   // the process that wrapped that clause ("": the reporter, or the culprit itself)
+  std::string tail;     // what follows "process 'culprit' failed" in the headline
+};
+
+Blame blame(const std::string& reason) {
+  Blame b;
+  std::string inner = reason;  // starts "process '"
+  for (int depth = 0; depth < 8; ++depth) {
+    const std::size_t end = inner.find('\'', 9);
+    if (inner.rfind("process '", 0) != 0 || end == std::string::npos) break;
+    const std::string name = inner.substr(9, end - 9);
+    const std::string rest = inner.substr(end + 1);
+    if (b.culprit.empty() || name != b.culprit) b.finder = b.culprit;
+    b.culprit = name;
+    const std::size_t starting = rest.find(" was starting: ");
+    if (rest.rfind(" failed: process '", 0) == 0) {
+      inner = rest.substr(9);
+      continue;
+    }
+    if (rest.rfind(" failed while process '", 0) == 0 && starting != std::string::npos &&
+        rest.compare(starting + 15, 9, "process '") == 0) {
+      inner = rest.substr(starting + 15);
+      continue;
+    }
+    if (rest.rfind(" failed: ", 0) == 0)
+      b.tail = ": " + rest.substr(9);
+    else if (rest.rfind(" failed", 0) == 0)
+      b.tail = rest.substr(7);  // " while process 'y' was starting: ..."
+    else if (rest.rfind(" was ", 0) == 0 || rest.rfind(" is ", 0) == 0)
+      b.tail = ": it" + rest;  // " was not heard from for 60 ms ..."
+    else
+      b.tail = ": " + inner;  // "process 'plant' component 'plant' is in error: ..."
+    break;
+  }
+  if (b.tail.empty()) b.tail = ": " + inner;
+  if (b.finder == b.culprit) b.finder.clear();
+  return b;
+}
+
 }  // namespace
 
 void writeProcessReport(const std::string& path, const std::vector<ComponentReport>& report,
@@ -246,18 +291,13 @@ Supervisor::WaitResult Supervisor::wait(double timeout_s) {
         // A process that stopped because another one failed (its supervision found it, and its
         // report says so) is not a failure of its own: the news is the process its reason names,
         // and the headline names that one. Once that one's failure is known, it is not news.
-        const std::string culprit = why.substr(9, why.find('\'', 9) - 9);
         if (failures_.empty()) {
-          std::string rest = why.substr(9 + culprit.size() + 1);  // after "process 'X'"
-          if (rest.rfind(" failed: ", 0) == 0)
-            rest = ": " + rest.substr(9);
-          else if (rest.rfind(" failed", 0) == 0)
-            rest = rest.substr(7);
-          else
-            rest = ": it" + rest;  // " was not heard from for 60 ms ..."
-          failures_.push_back("process '" + culprit + "' failed" + rest + " (found by process '" + c->name +
-                              "', which then stopped: " + describeExit(c->process.waitStatus()) + ")");
-          culprits_.push_back(culprit);
+          const Blame b = blame(why);
+          failures_.push_back("process '" + b.culprit + "' failed" + b.tail + " (" +
+                              (b.finder.empty() || b.finder == c->name ? "" : "found by process '" + b.finder + "', ") +
+                              "reported by process '" + c->name + "', which then stopped: " +
+                              describeExit(c->process.waitStatus()) + ")");
+          culprits_.push_back(b.culprit);
         }
       } else if (!failures_.empty() && culprits_.size() == 1 && culprits_.front() == c->name &&
                  failures_.size() == 1) {

@@ -10,6 +10,8 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -143,8 +145,32 @@ std::int64_t ProcessBarrier::arrive(double timeout) {
                          " s (started? on domain " + std::to_string(ctx_.domain) + "?)");
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+  // The second round: this process has seen every one ready; it goes on once every one has said
+  // the same (or runs already), with an epoch proposed now, so that cycle 0 is ahead of all of
+  // them however long the first round took for the slowest.
+  const std::int64_t second = monotonicNs() + 200000000LL;
+  synced_[ctx_.process->name] = second;
+  publish(msg::PROCESS_SYNCED, second, "");
+  republish = std::chrono::steady_clock::now();
+  while (true) {
+    if (std::chrono::steady_clock::now() - republish > std::chrono::milliseconds(100)) {
+      publish(msg::PROCESS_SYNCED, second, "");
+      republish = std::chrono::steady_clock::now();
+    }
+    pollStarting();
+    std::string missing;
+    for (const ProcessSpec& p : ctx_.d.processes)
+      if (synced_.count(p.name) == 0) missing += (missing.empty() ? "" : ", ") + p.name;
+    if (missing.empty()) break;
+    if (std::chrono::steady_clock::now() > deadline)
+      throw RuntimeError("process '" + ctx_.process->name + "': processes " + missing +
+                         " of the deployment did not see every process ready within " + std::to_string(timeout) +
+                         " s");
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   std::int64_t epoch = 0;
   for (const auto& r : ready_) epoch = std::max(epoch, r.second);
+  for (const auto& r : synced_) epoch = std::max(epoch, r.second);
   armed_.store(true);
   return epoch;
 }
@@ -163,7 +189,9 @@ void ProcessBarrier::pollStarting() {
     GuidPrefix claimed{};
     std::copy(s.participant().begin(), s.participant().end(), claimed.begin());
     if (claimed != GuidPrefix{} && s.state() == msg::PROCESS_RUNNING) running_claims_[name] = claimed;
-    if (claimed != GuidPrefix{} && s.state() == msg::PROCESS_READY) {
+    // (SYNCED says READY too: a process that joins late reads only the newest state of each.)
+    const bool ready = s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_SYNCED;
+    if (claimed != GuidPrefix{} && ready) {
       const auto [it, first] = ready_claims_.emplace(name, claimed);
       if (!first && it->second != claimed)
         throw RuntimeError("process '" + ctx_.process->name + "': two participants claim process '" + name +
@@ -172,8 +200,12 @@ void ProcessBarrier::pollStarting() {
                            "): is another copy of the deployment running on domain " + std::to_string(ctx_.domain) +
                            "?");
     }
-    if (s.state() == msg::PROCESS_READY || s.state() == msg::PROCESS_RUNNING) {
+    if (ready || s.state() == msg::PROCESS_RUNNING) {
       std::int64_t& e = ready_[name];
+      e = std::max(e, s.epoch_ns());
+    }
+    if (s.state() == msg::PROCESS_SYNCED || s.state() == msg::PROCESS_RUNNING) {
+      std::int64_t& e = synced_[name];
       e = std::max(e, s.epoch_ns());
     } else if (name != ctx_.process->name && s.state() == msg::PROCESS_FAILED) {
       // (It may have started and failed in its first cycle, before this process was ready: the
@@ -182,6 +214,11 @@ void ProcessBarrier::pollStarting() {
                          "' was starting: " + s.reason().to_string());
     }
   }
+}
+
+std::vector<long> ProcessBarrier::ownScheduledThreads() const {
+  const long id = thread_id_.load();
+  return id != 0 ? std::vector<long>{id} : std::vector<long>{};
 }
 
 std::optional<Runtime::WaitResult> ProcessBarrier::poll(std::string& reason) {
@@ -231,10 +268,14 @@ void ProcessBarrier::supervise() {
   // finding (best effort: without the privilege it keeps the inherited policy). Only this
   // thread: the supervision participant's own Fast DDS threads, created at the highest priority
   // too, spun there and starved the process at its start (two of them on two cores).
+  // (From the process's <scheduling>, not from the creating thread: a process runs its start under
+  // the normal scheduler and raises its policy once its endpoints have matched, scheduling.hpp;
+  // the id first, so that the raise leaves this thread alone whenever it comes.)
   {
-    int policy = SCHED_OTHER;
-    sched_param sp{};
-    if (pthread_getschedparam(pthread_self(), &policy, &sp) == 0 && (policy == SCHED_FIFO || policy == SCHED_RR)) {
+    thread_id_.store(static_cast<long>(syscall(SYS_gettid)));
+    const std::optional<SchedulingSpec>& ps = ctx_.process->scheduling;
+    if (ps && ps->priority > 0 && (ps->policy == "fifo" || ps->policy == "rr")) {
+      sched_param sp{};
       sp.sched_priority = sched_get_priority_max(SCHED_FIFO);
       pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
     }

@@ -3,7 +3,11 @@
 //
 // States, on topic singularis/processes (ProcessState, reliable, transient-local): each process says
 // when all its endpoints have matched (READY, with a proposal for the epoch of periodic triggers),
-// waits until every process has, says RUNNING, then STOPPING or FAILED. Every state also names the
+// waits until every process has, says so (SYNCED, with a new proposal) and waits until every
+// process has said that too, then says RUNNING, then STOPPING or FAILED. (One round is not a
+// barrier: a process that saw every READY went on while a peer whose discovery of a third one
+// waited for the next participant announcement, 2 s, had not; the first one's plant then ran
+// 1.8 s without a command, over its budget, and a short run's peers ran 0 cycles.) Every state also names the
 // process's data participant (its GUID prefix): when the barrier completes, arrive() has the set of
 // the deployment's participants, whose writers alone the process's inputs then accept (trust.hpp).
 // Two participants announcing one process READY are a start failure.
@@ -74,6 +78,9 @@ class ProcessBarrier {
   // (kPeerFailed), or this process was itself not running for longer than the lease (kError);
   // `reason` names the process and why. The first such finding is kept.
   std::optional<Runtime::WaitResult> poll(std::string& reason);
+  // The threads that set their own scheduling (the supervision thread's id, once it runs): the
+  // process's policy is not applied to them (Runtime's raise, scheduling.hpp).
+  std::vector<long> ownScheduledThreads() const;
   // Stops the supervision thread and deletes the supervision participant. Idempotent.
   void release();
   ~ProcessBarrier() { release(); }
@@ -93,6 +100,7 @@ class ProcessBarrier {
   fdds::DataWriter* beat_writer_ = nullptr;
   fdds::DataReader* beat_reader_ = nullptr;
   std::map<std::string, std::int64_t> ready_;  // processes ready, with their epoch proposal
+  std::map<std::string, std::int64_t> synced_;  // processes past the first round, with their second proposal
   // Process -> the data participant it announced when READY, and (only used for a process whose
   // READY this process did not see) when RUNNING. A process killed with SIGKILL leaves its last
   // state, RUNNING, on the domain until its participant's lease expires: a copy of it started
@@ -103,6 +111,7 @@ class ProcessBarrier {
   std::atomic<std::uint16_t> state_{0};        // this process's last published state, for the heartbeat
 
   std::thread thread_;
+  std::atomic<long> thread_id_{0};  // the supervision thread's kernel id (0: not running yet)
   std::atomic<bool> quit_{false};
   std::atomic<bool> armed_{false};  // arrive() has heard every peer: the lease holds
   std::mutex mutex_;                // guards heard_, beating_, outcome_ and outcome_reason_

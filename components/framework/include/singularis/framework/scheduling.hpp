@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace singularis::framework {
 
@@ -25,6 +26,20 @@ std::string applyThreadScheduling(const SchedulingSpec& s);
 // mlockall(MCL_CURRENT | MCL_FUTURE), malloc kept from trimming or mmap'ing, and the heap and the
 // calling thread's stack reserves touched once.
 std::string applyProcessScheduling(const SchedulingSpec& s);
+
+// The same in two steps, as Runtime::start() applies a deployment's process scheduling, so that
+// the start's CPU-bound work (configuring, creating DDS entities, populating locked memory) runs
+// under the normal scheduler and cannot starve the real-time threads of other processes of the
+// host (three realtime starts at once on 2 cores: 5 of 12 failed with a peer "not heard from" for
+// 50 ms):
+//  * startProcessScheduling: the CPU affinity of every thread; the policy tried on the calling
+//    thread and put back (the refusal is reported here, before anything starts); memory locked
+//    and the reserves touched, under the normal scheduler;
+//  * raiseProcessScheduling: the policy and priority of every thread the process has then, except
+//    those listed (threads that set their own: the supervision thread).
+// (`policy_refused`: set when the policy itself was refused: raiseProcessScheduling is pointless then.)
+std::string startProcessScheduling(const SchedulingSpec& s, bool* policy_refused = nullptr);
+std::string raiseProcessScheduling(const SchedulingSpec& s, const std::vector<long>& except = {});
 
 // For a program that reads a deployment's topics and must keep its pace without taking it from
 // the deployment (a recorder of a realtime run): the real-time policy of the deployment's

@@ -13,9 +13,11 @@
 //     (killed by signal 9 (Killed))", followed by the reason its report gives, if any) and every
 //     other process is sent SIGTERM (and SIGCONT, so that a stopped one receives it); a process
 //     that ends non-zero because of another process (its report's reason starts "process 'y'")
-//     is not a failure of its own: if it is the first news, the failure is y's, in its words
-//     ("process 'y' failed: it was not heard from for 60 ms (...) (found by process 'x', which
-//     then stopped: exit status 1)"), replaced by y's own account if y then ends with one;
+//     is not a failure of its own: if it is the first news, the failure is the one its reason
+//     blames (reasons nest as processes relay each other's findings: "process 'z' failed: process
+//     'y' was not heard from ..." blames y), in its words ("process 'y' failed: it was not heard
+//     from for 60 ms (...) (found by process 'z', reported by process 'x', which then stopped:
+//     exit status 1)"), replaced by y's own account if y then ends with one;
 //   * fail(process, why) records a failure found otherwise (a monitor of liveliness or deadlines)
 //     and stops the others the same way;
 //   * requestStop() (or options.cancelled returning true, e.g. after SIGINT) sends SIGTERM to every
