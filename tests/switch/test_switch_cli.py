@@ -41,7 +41,7 @@ for args, needle in [([], "--activate NAME is required"),
                      (["--load", "f.xml"], "--load needs --process NAME"),
                      (["--load", "f.xml", "--process", "p", "--activate", "a"], "cannot be combined"),
                      (["--activate", "a", "--process", "p"], "go with --load"),
-                     (["--load", "/nonexistent.xml", "--process", "p"], "cannot read")]:
+                     (["--load", "/nonexistent.xml", "--process", "p"], "no such file")]:
     r = run(*args)
     check(r.returncode == 2 and needle in r.stderr, "%s: exit %d, %r" % (args, r.returncode, r.stderr))
 

@@ -239,7 +239,8 @@ bool startStalled(const fw::SupervisorResult& r) {
   for (const fw::ComponentReport& c : r.components)
     if (c.cycles > 0) return false;
   // A process the supervisor stopped while it was still starting (after another one's stall) gave
-  // up its start: it followed the stall (1 in 3 bridge.secure runs ended so, not started again).
+  // up its start ("start cancelled"): it followed the stall, which is still one (before, such a
+  // follower kept the stalled start from being made again).
   bool any = false;
   for (const fw::ProcessOutcome& p : r.processes) {
     if (p.reason.find("': start cancelled") != std::string::npos) continue;

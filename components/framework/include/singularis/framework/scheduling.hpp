@@ -28,15 +28,15 @@ std::string applyThreadScheduling(const SchedulingSpec& s);
 std::string applyProcessScheduling(const SchedulingSpec& s);
 
 // The same in two steps, as Runtime::start() applies a deployment's process scheduling, so that
-// the start's CPU-bound work (configuring, creating DDS entities, populating locked memory) runs
-// under the normal scheduler and cannot starve the real-time threads of other processes of the
-// host (three realtime starts at once on 2 cores: 5 of 12 failed with a peer "not heard from" for
-// 50 ms):
+// the start's CPU-bound work (configuring, creating and matching DDS entities, populating locked
+// memory) runs under the normal scheduler and cannot starve the real-time threads of other
+// processes of the host (docs/realtime.md, "Starts"):
 //  * startProcessScheduling: the CPU affinity of every thread; the policy tried on the calling
 //    thread and put back (the refusal is reported here, before anything starts); memory locked
 //    and the reserves touched, under the normal scheduler;
-//  * raiseProcessScheduling: the policy and priority of every thread the process has then, except
-//    those listed (threads that set their own: the supervision thread).
+//  * raiseProcessScheduling: the policy and priority of every thread the process has then (the
+//    calling one too), except those listed (threads that set their own: the supervision thread);
+//    threads created afterwards inherit it from their creator.
 // (`policy_refused`: set when the policy itself was refused: raiseProcessScheduling is pointless then.)
 std::string startProcessScheduling(const SchedulingSpec& s, bool* policy_refused = nullptr);
 std::string raiseProcessScheduling(const SchedulingSpec& s, const std::vector<long>& except = {});
