@@ -1,11 +1,14 @@
 #include "singularis/plant/plant.hpp"
 
+#include "singularis/model/physical_limits.hpp"
+
 #include <ode/ode.h>
 
 #include <Eigen/Eigenvalues>
 #include <atomic>
 #include <cmath>
 #include <cstdarg>
+#include <cstdio>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -25,17 +28,36 @@ constexpr int kCoulombAxis = 0;  // AMotor axis numbers
 constexpr int kLimitAxis = 1;
 
 std::atomic<std::uint64_t> g_ode_messages{0};
+std::atomic<std::uint64_t> g_ode_errors{0};
 
 void countOdeMessage(int, const char*, va_list) { g_ode_messages.fetch_add(1, std::memory_order_relaxed); }
 
-// dInitODE2 once per process, ODE's per-thread data once per thread that builds a plant (plants
-// may be built and stepped on several threads at once, each its own), and the precision check.
+// What ODE's dError and dDebug become: they would call abort() (dDebug) or exit(1) (dError) after
+// the handler returns, so the handler does not return. ODE is C++ built with unwind tables, so the
+// exception passes through its frames; the world it leaves is never stepped again (fault_).
+class OdeInternalError : public PlantError {
+ public:
+  using PlantError::PlantError;
+};
+
+[[noreturn]] void throwOdeError(int num, const char* msg, va_list ap) {
+  g_ode_errors.fetch_add(1, std::memory_order_relaxed);
+  char text[512];
+  std::vsnprintf(text, sizeof text, msg ? msg : "", ap);
+  throw OdeInternalError("ODE internal error " + std::to_string(num) + ": " + text);
+}
+
+// dInitODE2 and the handlers once per process, ODE's per-thread data once per thread that builds a
+// plant (plants may be built and stepped on several threads at once, each its own), and the
+// precision check.
 void initOde() {
   static std::once_flag once;
   static bool double_precision = false;
   std::call_once(once, [] {
     dInitODE2(0);
     dSetMessageHandler(&countOdeMessage);
+    dSetErrorHandler(&throwOdeError);
+    dSetDebugHandler(&throwOdeError);
     double_precision = dCheckConfiguration("ODE_double_precision") == 1;
   });
   thread_local bool thread_data = false;
@@ -88,6 +110,7 @@ const char* toString(StepCode code) {
 }
 
 std::uint64_t Plant::odeMessageCount() { return g_ode_messages.load(std::memory_order_relaxed); }
+std::uint64_t Plant::odeErrorCount() { return g_ode_errors.load(std::memory_order_relaxed); }
 
 struct Plant::Ode {
   dWorldID world = nullptr;
@@ -127,24 +150,28 @@ struct Plant::Ode {
   }
 };
 
-Plant::Plant(const Model& model, const PlantConfig& config)
-    : model_(model), config_(config), data_(model_), ode_(std::make_unique<Ode>()) {
-  initOde();
-  const int n = model_.dof();
-  const std::string src = model_.source.empty() ? std::string("<model>") : model_.source;
+void Plant::check(const Model& model, const PlantConfig& config) {
+  const int n = model.dof();
+  const std::string src = model.source.empty() ? std::string("<model>") : model.source;
   auto fail = [&](const std::string& what) { throw PlantError(src + ": " + what); };
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
 
   // Configuration.
-  if (!(std::isfinite(config_.dt) && config_.dt > 0.0)) fail("plant dt must be a finite number > 0 s");
-  if (!(std::isfinite(config_.hold_damping) && config_.hold_damping >= 0.0))
+  if (!(std::isfinite(config.dt) && config.dt > 0.0)) fail("plant dt must be a finite number > 0 s");
+  if (!(std::isfinite(config.hold_damping) && config.hold_damping >= 0.0))
     fail("plant hold_damping must be a finite number >= 0 N m s/rad");
-  if (!(config_.command_timeout >= 0.0)) fail("plant command_timeout must be >= 0 s (infinity: never)");
+  if (!(config.command_timeout >= 0.0)) fail("plant command_timeout must be >= 0 s (infinity: never)");
   if (n < 1) fail("the model has no moving joint");
-  if (!finite(model_.gravity_W)) fail("model gravity is not finite");
+  if (!finite(model.gravity_W)) fail("model gravity is not finite");
 
-  // The model, body by body.
+  // The model, body by body: what ODE can simulate, within the physical ranges
+  // (model/physical_limits.hpp) so that nothing absurd reaches it.
   for (int i = 0; i < n; ++i) {
-    const Body& b = model_.bodies[i];
+    const Body& b = model.bodies[i];
     const std::string link = "link '" + b.link_name + "'";
     const std::string joint = "joint '" + b.joint_name + "'";
     if (!b.has_inertial)
@@ -152,7 +179,13 @@ Plant::Plant(const Model& model, const PlantConfig& config)
            ") has no <inertial>: the plant needs a mass and inertia for every moving link");
     if (!(std::isfinite(b.mass) && b.mass > 0.0))
       fail(link + ": mass must be a finite number > 0 kg, got " + std::to_string(b.mass));
+    if (b.mass > physical::kMaxBodyMass)
+      fail(link + ": a moving body of " + num(b.mass) + " kg (the link and what is fixed to it), expected at most " +
+           num(physical::kMaxBodyMass) + " kg");
     if (!finite(b.com)) fail(link + ": centre of mass is not finite");
+    if (b.com.cwiseAbs().maxCoeff() > physical::kMaxOffset)
+      fail(link + ": centre of mass " + num(b.com.cwiseAbs().maxCoeff()) + " m from the joint, expected at most " +
+           num(physical::kMaxOffset) + " m");
     const Matrix3d& I = b.inertia_com;
     if (!I.allFinite()) fail(link + ": inertia is not finite");
     if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + I.cwiseAbs().maxCoeff()))
@@ -161,30 +194,69 @@ Plant::Plant(const Model& model, const PlantConfig& config)
     if (!(eig.eigenvalues().minCoeff() > 0.0))
       fail(link + ": inertia about the centre of mass is not positive definite (smallest principal moment " +
            std::to_string(eig.eigenvalues().minCoeff()) + " kg m^2)");
+    const double r_min = std::sqrt(eig.eigenvalues().minCoeff() / b.mass);
+    const double r_max = std::sqrt(eig.eigenvalues().maxCoeff() / b.mass);
+    if (r_min < physical::kMinGyrationRadius || r_max > physical::kMaxGyrationRadius)
+      fail(link + ": radii of gyration " + num(r_min) + " to " + num(r_max) + " m, expected each in [" +
+           num(physical::kMinGyrationRadius) + ", " + num(physical::kMaxGyrationRadius) + "] m");
     if (!(finite(b.axis) && std::abs(b.axis.norm() - 1.0) < 1e-9)) fail(joint + ": axis must be a finite unit vector");
     if (!(b.X_PJ.R.allFinite() && finite(b.X_PJ.p))) fail(joint + ": origin is not finite");
+    if (b.X_PJ.p.cwiseAbs().maxCoeff() > physical::kMaxOffset)
+      fail(joint + ": origin " + num(b.X_PJ.p.cwiseAbs().maxCoeff()) + " m from its parent, expected at most " +
+           num(physical::kMaxOffset) + " m");
     if (std::isnan(b.lower) || std::isnan(b.upper) || b.lower > b.upper)
       fail(joint + ": limits must satisfy lower <= upper");
     if (!(std::isfinite(b.effort) && b.effort >= 0.0)) fail(joint + ": effort limit must be a finite number >= 0 N m");
+    if (b.effort > physical::kMaxEffort)
+      fail(joint + ": effort limit " + num(b.effort) + " N m, expected at most " + num(physical::kMaxEffort) + " N m");
     const Motor& m = b.motor;
     if (!(std::isfinite(m.gear_ratio) && std::isfinite(m.rotor_inertia) && m.rotor_inertia >= 0.0 &&
           std::isfinite(m.viscous) && m.viscous >= 0.0 && std::isfinite(m.coulomb_positive) &&
           m.coulomb_positive >= 0.0 && std::isfinite(m.coulomb_negative) && m.coulomb_negative <= 0.0))
       fail(joint + ": motor data must be finite with Jm >= 0, B >= 0, Tc+ >= 0 >= Tc-");
+    if (std::abs(m.gear_ratio) > physical::kMaxGearRatio || m.rotor_inertia > physical::kMaxRotorInertia ||
+        m.viscous > physical::kMaxMotorViscous || m.coulomb_positive > physical::kMaxMotorCoulomb ||
+        -m.coulomb_negative > physical::kMaxMotorCoulomb)
+      fail(joint + ": motor data outside the physical ranges (|G| <= " + num(physical::kMaxGearRatio) + ", Jm <= " +
+           num(physical::kMaxRotorInertia) + " kg m^2, B <= " + num(physical::kMaxMotorViscous) + ", |Tc| <= " +
+           num(physical::kMaxMotorCoulomb) + " N m)");
   }
 
   // The explicit damping of the hold must be stable: D h lambda_max(A^-1) <= 1 (at q = 0).
-  {
-    const VectorX q0 = VectorX::Zero(n);
-    massMatrix(model_, data_, q0);
-    const Eigen::SelfAdjointEigenSolver<MatrixX> eig(data_.A, Eigen::EigenvaluesOnly);
-    const double lmin = eig.eigenvalues().minCoeff();
-    if (!(lmin > 0.0)) fail("the mass matrix at q = 0 is not positive definite");
-    if (config_.hold_damping * config_.dt / lmin > 1.0)
-      fail("plant hold_damping " + std::to_string(config_.hold_damping) + " N m s/rad is too large for dt " +
-           std::to_string(config_.dt) + " s (explicit damping needs D dt <= " + std::to_string(lmin) +
-           " kg m^2, the smallest eigenvalue of A(0))");
+  Data data(model);
+  const VectorX q0 = VectorX::Zero(n);
+  massMatrix(model, data, q0);
+  const Eigen::SelfAdjointEigenSolver<MatrixX> eig(data.A, Eigen::EigenvaluesOnly);
+  const double lmin = eig.eigenvalues().minCoeff();
+  if (!(lmin > 0.0)) fail("the mass matrix at q = 0 is not positive definite");
+  if (config.hold_damping * config.dt / lmin > 1.0)
+    fail("plant hold_damping " + std::to_string(config.hold_damping) + " N m s/rad is too large for dt " +
+         std::to_string(config.dt) + " s (explicit damping needs D dt <= " + std::to_string(lmin) +
+         " kg m^2, the smallest eigenvalue of A(0))");
+}
+
+void Plant::checkState(const Model& model, const PlantConfig& config, const VectorX& q0, const VectorX& qd0) {
+  const int n = model.dof();
+  if (q0.size() != n || qd0.size() != n)
+    throw PlantError("plant reset: expected " + std::to_string(n) + " joint values in q0 and qd0, got " +
+                     std::to_string(q0.size()) + " and " + std::to_string(qd0.size()));
+  for (int i = 0; i < n; ++i) {
+    const Body& b = model.bodies[i];
+    if (!std::isfinite(q0[i]) || !std::isfinite(qd0[i]))
+      throw PlantError("plant reset: joint '" + b.joint_name + "': q0 and qd0 must be finite");
+    if (config.limits && (q0[i] < b.lower || q0[i] > b.upper))
+      throw PlantError("plant reset: joint '" + b.joint_name + "': q0 = " + std::to_string(q0[i]) +
+                       " rad is outside its limits [" + std::to_string(b.lower) + ", " + std::to_string(b.upper) + "]");
   }
+}
+
+Plant::Plant(const Model& model, const PlantConfig& config)
+    : model_(model), config_(config), data_(model_), ode_(std::make_unique<Ode>()) {
+  initOde();
+  check(model_, config_);
+  const int n = model_.dof();
+  const std::string src = model_.source.empty() ? std::string("<model>") : model_.source;
+  auto fail = [&](const std::string& what) { throw PlantError(src + ": " + what); };
 
   const double h = config_.dt;
   Ode& o = *ode_;
@@ -317,18 +389,8 @@ Plant::Plant(const Model& model, const PlantConfig& config)
 Plant::~Plant() = default;
 
 void Plant::reset(const VectorX& q0, const VectorX& qd0) {
-  const int n = model_.dof();
-  if (q0.size() != n || qd0.size() != n)
-    throw PlantError("plant reset: expected " + std::to_string(n) + " joint values in q0 and qd0, got " +
-                     std::to_string(q0.size()) + " and " + std::to_string(qd0.size()));
-  for (int i = 0; i < n; ++i) {
-    const Body& b = model_.bodies[i];
-    if (!std::isfinite(q0[i]) || !std::isfinite(qd0[i]))
-      throw PlantError("plant reset: joint '" + b.joint_name + "': q0 and qd0 must be finite");
-    if (config_.limits && (q0[i] < b.lower || q0[i] > b.upper))
-      throw PlantError("plant reset: joint '" + b.joint_name + "': q0 = " + std::to_string(q0[i]) +
-                       " rad is outside its limits [" + std::to_string(b.lower) + ", " + std::to_string(b.upper) + "]");
-  }
+  if (ode_broken_) throw PlantError("plant reset: ODE met an internal error in an earlier step; make a new plant");
+  checkState(model_, config_, q0, qd0);
   setState(q0, qd0);
 }
 
@@ -507,7 +569,14 @@ StepCode Plant::advance(StepCode code) {
       }
     }
 
-    dWorldStep(o.world, h);
+    try {
+      dWorldStep(o.world, h);
+    } catch (const OdeInternalError&) {  // the world is left as ODE left it, never stepped again
+      ode_broken_ = true;
+      fault_ = true;
+      out_.code = StepCode::kFault;
+      return StepCode::kFault;
+    }
     if (!active_set) break;
 
     bool verified = true;

@@ -6,7 +6,7 @@
 // name and GUID prefix, what it offers, what the reader requests, whom each endpoint waits for).
 // After the start, a second, incompatible writer is named by the thread calling Runtime::wait,
 // and the stall report of a loop whose outside writer left names the unmatched port.
-// DDS domains 138, 139, 148, 149.
+// DDS domains 138, 139, 148, 149, 167.
 #include "singularis/framework/participant.hpp"
 #include "singularis/framework/runtime.hpp"
 #include "singularis/msg/JointStatePubSubTypes.h"
@@ -308,6 +308,51 @@ TEST(RuntimeExternal, TheStallReportNamesTheOutsiderThatLeft) {
                      "(it waits for 1 external writer 'rig' ("),
             std::string::npos)
       << why;
+}
+
+// A lockstep loop whose cycle 0 never completes is reported within the start bound (the
+// deployment's match_timeout after the start, whatever the stall timeout), naming the input that
+// has no sample, how many writers matched and every writer of its topic seen, with its QoS and
+// data representation: the outsider that matched and stays silent, and the one that left right
+// after matching (DDS domain 167; interop.cyclone has a Cyclone DDS writer offering only XCDR2).
+TEST(RuntimeExternal, ACycleZeroThatNeverCompletesIsNamedWithinTheStartBound) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/external.xml", reg);
+  ASSERT_TRUE(v.ok());
+  for (const bool leaves : {false, true}) {
+    SCOPED_TRACE(leaves ? "the rig leaves right after matching" : "the rig stays silent");
+    Rig rig(167, "lockstep_command");
+    RuntimeOptions o = onDomain(167);
+    std::ostringstream log;
+    o.log = &log;
+    o.match_timeout = 3.0;
+    Runtime rt(v.deployment, "main", reg, o);
+    rt.start();  // matched: the rig's reader and writer exist
+    ASSERT_TRUE(waitFor([&] { return rig.matched(); }, 30.0));
+    if (leaves) rig.dropWriter();
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_EQ(rt.wait(120.0), Runtime::WaitResult::kError) << rt.waitReason();
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string why = rt.waitReason();
+    rt.stop();
+    EXPECT_LT(took, 20.0) << why;  // 3 s after the start; never the 30 s stall timeout
+    EXPECT_NE(why.find("process 'main' did not complete cycle 0 within 3 s of its start (the deployment's "
+                       "match_timeout); process 'main' component 'plant' waits for cycle 0: input 'cmd' (topic "
+                       "'cmd') has no sample yet; "),
+              std::string::npos)
+        << why;
+    if (leaves) {
+      EXPECT_NE(why.find("0 of 1 writers matched (it waits for 1 external writer 'rig' ("), std::string::npos) << why;
+    } else {
+      EXPECT_NE(why.find("1 of 1 writers matched"), std::string::npos) << why;
+      EXPECT_NE(why.find("writer seen: participant 'rig' (guid " + rig.prefix() +
+                         ") offers RELIABLE, VOLATILE, deadline infinite, AUTOMATIC liveliness (lease 1 s), SHARED "
+                         "ownership, partitions (default), data representation XCDR1"),
+                std::string::npos)
+          << why;
+    }
+  }
 }
 
 }  // namespace

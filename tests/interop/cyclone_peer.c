@@ -109,7 +109,10 @@ static int readStates(dds_entity_t pp, double idle_s) {
   return 0;
 }
 
-static int control(dds_entity_t pp, double idle_s, double kp, double kd, double gs, int best_effort) {
+/* mode: 0 as the deployment expects; 1 best_effort (the wrong reliability); 2 xcdr2 (the writer
+   offers only the XCDR2 data representation, which Fast DDS 2.9 does not read). */
+static int control(dds_entity_t pp, double idle_s, double kp, double kd, double gs, int mode) {
+  const int best_effort = mode == 1;
   dds_entity_t mt = dds_create_topic(pp, &singularis_msg_ModelState_desc, "model_state", NULL, NULL);
   dds_entity_t tt = dds_create_topic(pp, &singularis_msg_JointTorqueCommand_desc, "torque", NULL, NULL);
   if (mt < 0) return fail("create_topic model_state", mt);
@@ -119,7 +122,8 @@ static int control(dds_entity_t pp, double idle_s, double kp, double kd, double 
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, DDS_SECS(1));
   if (best_effort) dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_data_representation_id_t xcdr1[1] = {DDS_DATA_REPRESENTATION_XCDR1};
-  dds_qset_data_representation(q, 1, xcdr1);
+  dds_data_representation_id_t xcdr2[1] = {DDS_DATA_REPRESENTATION_XCDR2};
+  dds_qset_data_representation(q, 1, mode == 2 ? xcdr2 : xcdr1);
   dds_entity_t wr = dds_create_writer(pp, tt, q, NULL);
   dds_delete_qos(q);
   if (rd < 0) return fail("create_reader model_state", rd);
@@ -224,11 +228,11 @@ static int flood(dds_entity_t pp, double rate) {
 int main(int argc, char** argv) {
   const int read = argc == 4 && strcmp(argv[1], "read") == 0;
   const int fl = argc == 4 && strcmp(argv[1], "flood") == 0 && atof(argv[3]) >= 1.0;
-  const int ctl =
-      (argc == 7 || (argc == 8 && strcmp(argv[7], "best_effort") == 0)) && strcmp(argv[1], "control") == 0;
+  const int mode = argc == 8 ? (strcmp(argv[7], "best_effort") == 0 ? 1 : strcmp(argv[7], "xcdr2") == 0 ? 2 : -1) : 0;
+  const int ctl = (argc == 7 || (argc == 8 && mode > 0)) && strcmp(argv[1], "control") == 0;
   if (!read && !ctl && !fl) {
     fprintf(stderr,
-            "usage: cyclone_peer read DOMAIN IDLE_S | cyclone_peer control DOMAIN IDLE_S KP KD G [best_effort] | "
+            "usage: cyclone_peer read DOMAIN IDLE_S | cyclone_peer control DOMAIN IDLE_S KP KD G [best_effort|xcdr2] | "
             "cyclone_peer flood DOMAIN RATE_HZ\n");
     return 2;
   }
@@ -239,7 +243,7 @@ int main(int argc, char** argv) {
   if (pp < 0) return fail("create_participant", pp);
   const int rc = read ? readStates(pp, atof(argv[3]))
                  : fl ? flood(pp, atof(argv[3]))
-                      : control(pp, atof(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6]), argc == 8);
+                      : control(pp, atof(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6]), mode);
   dds_delete(pp);
   return rc;
 }

@@ -18,6 +18,10 @@
   * a Cyclone torque writer offering BEST_EFFORT (the plant's reader requests RELIABLE): the
     deployment fails within its match_timeout, naming the unmatched port, whom it waits for, the
     RELIABILITY policy and the Cyclone participant by its name.
+  * a Cyclone torque writer offering only XCDR2: the deployment fails within its match_timeout
+    (the match, or cycle 0 that never completes), naming the data representation and the
+    Cyclone participant; `topic echo` of that writer ends within its --wait, naming the writer
+    and the representation that keep it from matching.
 """
 import csv
 import os
@@ -149,5 +153,32 @@ with tempfile.TemporaryDirectory() as tmp:
           "the Cyclone participant is not named: %s" % err)
     check("singularis: warning: process 'main' component 'plant' port 'cmd': topic 'torque': DDS found an "
           "incompatible RELIABILITY QoS" in err, "no warning while waiting: %s" % err)
+
+    # ---- a Cyclone writer offering only XCDR2: its torque never reaches the plant (Fast DDS 2.9
+    # reads XCDR1 only); the run ends within the start bound naming the input and the writer ----
+    r, prc, pout, perr = run_with_peer(["control", str(base + 3), "1", "100", "20", "1", "xcdr2"], short,
+                                       base + 3, stop_peer=True)
+    err = r.stderr
+    print("an XCDR2-only Cyclone controller: exit %d: %s" % (r.returncode, err.strip().splitlines()[-1:]))
+    check(r.returncode == 1, "an XCDR2-only Cyclone controller: exit %d, expected 1: %s" % (r.returncode, err))
+    check(("DATA_REPRESENTATION" in err or "XCDR2 only" in err) and "cyclone peer" in err,
+          "the data representation or the Cyclone writer is not named: %s" % err)
+
+    # ---- topic echo of that writer: it cannot match the tool's reader; echo says why, bounded ----
+    p = subprocess.Popen([peer, "control", str(base + 3), "1", "100", "20", "1", "xcdr2"], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        e = subprocess.run([exe, "topic", "echo", "torque", "--deployment", short, "--domain", str(base + 3),
+                            "--wait", "3", "--count", "1"], capture_output=True, text=True, timeout=60)
+    finally:
+        p.kill()
+        p.communicate()
+    print("topic echo of the XCDR2-only writer: exit %d: %s" % (e.returncode, e.stderr.strip()[:400]))
+    check(e.returncode == 1 and e.stdout == "", "topic echo: exit %d, stdout %r" % (e.returncode, e.stdout))
+    check(re.search(r"no writer of topic 'torque' \(type '[^']+'\) matched this tool's reader within 3 s",
+                    e.stderr) is not None, "echo does not say that nothing matched: %s" % e.stderr)
+    check(re.search(r"writer seen: participant 'cyclone peer' \(guid [0-9a-f.]{35}\) offers RELIABLE.*data "
+                    r"representation XCDR2 only", e.stderr) is not None,
+          "echo does not name the writer and its representation: %s" % e.stderr)
 
 cli.finish()

@@ -1,6 +1,7 @@
 # Plant tests: accuracy against independent truths, safety behaviour, refusals, real-time use.
 add_executable(singularis_plant_tests test_plant_accuracy.cpp test_plant_safety.cpp test_safety_monitor.cpp)
-target_link_libraries(singularis_plant_tests PRIVATE singularis::plant GTest::gtest GTest::gtest_main)
+# (links ODE itself: the test calls ODE's error functions to see the plant's handlers)
+target_link_libraries(singularis_plant_tests PRIVATE singularis::plant PkgConfig::ODE GTest::gtest GTest::gtest_main)
 target_compile_options(singularis_plant_tests PRIVATE -O2)
 gtest_discover_tests(singularis_plant_tests DISCOVERY_TIMEOUT 60)
 

@@ -12,6 +12,8 @@
 #include "plant_test_support.hpp"
 #include "singularis/plant/plant.hpp"
 
+#include <ode/ode.h>
+
 namespace singularis {
 namespace {
 
@@ -268,6 +270,53 @@ TEST(PlantRefusal, ABodyWithoutMassOrWithASingularInertiaMadeInCode) {
   m = buildModelFromUrdfString(twoLinkUrdf(inertial("0.5", "0.01")));
   m.bodies[1].inertia_com(0, 0) = 0.0;
   EXPECT_THROW(Plant p(m), PlantError);
+}
+
+// What used to end the process with SIGABRT inside ODE (a link of 1e30 kg made in code, past the
+// URDF loader's ranges): refused by the plant's own ranges, and Plant::check (what validate runs)
+// refuses the same without ODE.
+TEST(PlantRefusal, AbsurdBodiesMadeInCodeAreRefusedBeforeOdeSeesThem) {
+  const Model good = buildModelFromUrdfString(twoLinkUrdf(inertial("0.5", "0.01")));
+  EXPECT_NO_THROW(Plant::check(good, PlantConfig()));
+  auto refused = [&](Model m, const std::string& must_say) {
+    EXPECT_THROW(Plant::check(m, PlantConfig()), PlantError) << must_say;
+    try {
+      Plant p(m);
+      ADD_FAILURE() << "accepted: " << must_say;
+    } catch (const PlantError& e) {
+      EXPECT_NE(std::string(e.what()).find(must_say), std::string::npos) << e.what();
+    }
+  };
+  Model m = good;
+  m.bodies[1].mass = 1e30;
+  refused(m, "expected at most 20000 kg");
+  m = good;
+  m.bodies[1].com = Vector3d(1e6, 0, 0);
+  refused(m, "centre of mass 1e+06 m from the joint");
+  m = good;
+  m.bodies[1].inertia_com = Matrix3d::Identity() * 1e9;
+  refused(m, "radii of gyration");
+  m = good;
+  m.bodies[0].effort = 1e12;
+  refused(m, "effort limit 1e+12 N m");
+  m = good;
+  m.bodies[1].X_PJ.p = Vector3d(0, 0, 500);
+  refused(m, "origin 500 m from its parent");
+}
+
+// ODE's error and debug handlers, which would abort the process, throw instead (from any ODE
+// call, once a plant was built in the process).
+TEST(PlantRefusal, OdeInternalErrorsThrowInsteadOfAborting) {
+  const Plant p(puma());
+  const std::uint64_t before = Plant::odeErrorCount();
+  EXPECT_THROW(dDebug(1, "a test of the debug handler (%d)", 7), PlantError);
+  EXPECT_THROW(dError(2, "a test of the error handler"), PlantError);
+  EXPECT_EQ(Plant::odeErrorCount(), before + 2);
+  try {
+    dDebug(3, "assertion %s failed", "x");
+  } catch (const PlantError& e) {
+    EXPECT_EQ(std::string(e.what()), "ODE internal error 3: assertion x failed");
+  }
 }
 
 TEST(PlantRefusal, ModelsThePlantCannotSimulate) {

@@ -57,6 +57,12 @@ void fillQos(DiscoveredEndpoint& e, const Qos& q) {
   e.liveliness = std::string(kind) + " " + seconds(q.m_liveliness.lease_duration);
   e.ownership = q.m_ownership.kind == fdds::EXCLUSIVE_OWNERSHIP_QOS ? "EXCLUSIVE" : "SHARED";
   for (const auto& n : q.m_partition.names()) e.partitions.push_back(n);
+  for (const auto id : q.representation.m_value)
+    e.representations.push_back(id == fdds::XCDR_DATA_REPRESENTATION    ? "XCDR1"
+                                : id == fdds::XCDR2_DATA_REPRESENTATION ? "XCDR2"
+                                : id == fdds::XML_DATA_REPRESENTATION   ? "XML"
+                                                                        : "id " + std::to_string(static_cast<int>(id)));
+  if (e.representations.empty()) e.representations.push_back("XCDR1");
 }
 
 }  // namespace
@@ -87,6 +93,7 @@ struct TopicDiscovery::Impl : public fdds::DomainParticipantListener {
     e.participant_guid_prefix = text(info.info.guid().guidPrefix);
     e.topic = info.info.topicName().to_string();
     e.dds_type = info.info.typeName().to_string();
+    e.keyed = info.info.topicKind() == rtps::WITH_KEY;
     fillQos(e, info.info.m_qos);
     update(e, info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
   }
@@ -98,6 +105,7 @@ struct TopicDiscovery::Impl : public fdds::DomainParticipantListener {
     e.participant_guid_prefix = text(info.info.guid().guidPrefix);
     e.topic = info.info.topicName().to_string();
     e.dds_type = info.info.typeName().to_string();
+    e.keyed = info.info.topicKind() == rtps::WITH_KEY;
     fillQos(e, info.info.m_qos);
     update(e, info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
   }
@@ -151,6 +159,30 @@ std::string TopicDiscovery::writerType(const std::string& topic, bool* reliable)
       if (reliable != nullptr && e.reliability != "RELIABLE") *reliable = false;
     }
   return type;
+}
+
+std::vector<std::string> TopicDiscovery::describeWriters(const std::string& topic) const {
+  std::vector<std::string> out;
+  for (const DiscoveredTopic& t : topics()) {
+    if (t.name != topic) continue;
+    for (const DiscoveredEndpoint& w : t.writers) {
+      std::string partitions;
+      for (const std::string& n : w.partitions) partitions += (partitions.empty() ? "" : ", ") + n;
+      std::string rep;
+      bool xcdr1 = false;
+      for (const std::string& r : w.representations) {
+        rep += (rep.empty() ? "" : ", ") + r;
+        xcdr1 = xcdr1 || r == "XCDR1";
+      }
+      out.push_back("participant '" + w.participant + "' (guid " + w.participant_guid_prefix + ") offers " +
+                    w.reliability + ", " + w.durability + ", deadline " + w.deadline + ", liveliness " +
+                    w.liveliness + ", " + w.ownership + " ownership, partitions " +
+                    (partitions.empty() ? "(default)" : partitions) + ", " + (w.keyed ? "WITH_KEY" : "NO_KEY") +
+                    " topic, type '" + w.dds_type + "', data representation " + rep +
+                    (xcdr1 ? "" : " only (Fast DDS 2.9 reads XCDR1 only)"));
+    }
+  }
+  return out;
 }
 
 framework::DdsParticipant& TopicDiscovery::participant() { return *impl_->dds; }

@@ -26,6 +26,10 @@ struct DiscoveredEndpoint {
   // ("infinite"), liveliness kind, ownership, the partitions.
   std::string deadline, liveliness, ownership;
   std::vector<std::string> partitions;
+  // The data representations it announced ("XCDR1" when it announced none, the default) and
+  // whether its topic is keyed (WITH_KEY): what else decides whether a reader can match it.
+  std::vector<std::string> representations;
+  bool keyed = false;
   bool writer = true;
 };
 
@@ -49,6 +53,10 @@ class TopicDiscovery {
   // The DDS type of the writers of `topic` ("" if no writer was seen), and whether every one of
   // them is reliable.
   std::string writerType(const std::string& topic, bool* reliable = nullptr) const;
+  // Every writer of `topic` seen, one line each: "participant 'p' (guid 01.0f...) offers RELIABLE,
+  // VOLATILE, deadline infinite, liveliness AUTOMATIC infinite, SHARED ownership, partitions
+  // (default), NO_KEY, data representation XCDR2 only (Fast DDS 2.9 reads XCDR1 only)".
+  std::vector<std::string> describeWriters(const std::string& topic) const;
   // The participant (to subscribe with it).
   framework::DdsParticipant& participant();
 

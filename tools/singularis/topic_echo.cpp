@@ -26,6 +26,7 @@
 #include "singularis/cdr/omgidl.hpp"
 #include "singularis/framework/atomic_file.hpp"
 #include "singularis/framework/participant.hpp"
+#include "singularis/framework/qos.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/record/raw_reader.hpp"
 #include "singularis/record/raw_type.hpp"
@@ -33,6 +34,8 @@
 
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/core/status/IncompatibleQosStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -150,6 +153,36 @@ class RawTopicReader {
     waitset_.attach_condition(reader_->get_statuscondition());
   }
 
+  // Waits until the reader matched a writer of the topic (a writer was seen: normally within
+  // milliseconds), until --wait has passed since the start and at least 2 s; false, saying why
+  // (the incompatible QoS DDS found, every writer seen with what it offers, what this reader
+  // requests), when none matched: a writer that cannot match must not make the tool wait forever.
+  bool waitForMatch() {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    const double bound = std::round(10.0 * std::max(wait_, elapsed + 2.0)) / 10.0;  // s since the start
+    const auto until = started_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(bound));
+    fdds::SubscriptionMatchedStatus st;
+    for (;;) {
+      reader_->get_subscription_matched_status(st);
+      if (st.current_count > 0) return true;
+      if (stopRequested() || std::chrono::steady_clock::now() >= until) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (stopRequested()) return false;
+    std::string why;
+    fdds::RequestedIncompatibleQosStatus q;
+    if (reader_->get_requested_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+      why += "; DDS found an incompatible " + std::string(framework::qosPolicyName(q.last_policy_id)) + " QoS";
+    for (const std::string& w : discovery_->describeWriters(topic_)) why += "; writer seen: " + w;
+    std::cerr << "singularis topic " << verb_ << ": no writer of topic '" << topic_ << "' (type '" << dds_type_
+              << "') matched this tool's reader within " << bound << " s" << why
+              << "; the reader requests BEST_EFFORT, VOLATILE, SHARED ownership, partitions (default), NO_KEY "
+                 "topic, data representation XCDR1 (a writer must offer a compatible QoS in the default partition "
+                 "and the XCDR1 representation, the only one Fast DDS 2.9 reads)\n";
+    return false;
+  }
+
   // Calls f(bytes, SampleInfo) for every sample until f returns false, Ctrl-C, or `until` passes.
   template <class F>
   void forEachSample(std::chrono::steady_clock::time_point until, F&& f) {
@@ -206,6 +239,7 @@ int runTopicEcho(int argc, char** argv) {
   }
   const cdr::Schema schema(type->idl);
   r.subscribe(0);
+  if (!r.waitForMatch()) return 1;
   std::uint64_t printed = 0;
   std::string error;
   r.forEachSample(std::chrono::steady_clock::time_point::max(), [&](const std::vector<std::uint8_t>& bytes,
@@ -250,6 +284,7 @@ int runTopicHz(int argc, char** argv) {
     std::fputs("reception_ns,source_ns\n", times->stream());
   }
   r.subscribe(64 * 1024);
+  if (!r.waitForMatch()) return 1;
   std::deque<double> reception, source;  // periods, s (the last `window`)
   std::int64_t last_rx = -1, last_src = -1;
   std::uint64_t samples = 0;

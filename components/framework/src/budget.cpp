@@ -11,6 +11,17 @@
 namespace singularis::framework {
 namespace {
 
+}  // namespace
+
+const std::vector<std::string>& runtimeCounterNames() {
+  static const std::vector<std::string> names = {"cycles",        "missed_cycles",  "deadline_misses",
+                                                 "update_errors", "write_failures", "samples_overwritten",
+                                                 "foreign_samples"};
+  return names;
+}
+
+namespace {
+
 // The component's counters, then the runtime's own figures of every component.
 std::vector<std::pair<std::string, double>> countersOf(const ComponentReport& r) {
   std::vector<std::pair<std::string, double>> v = r.counters;

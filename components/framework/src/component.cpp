@@ -68,6 +68,13 @@ ParameterBase* Component::findParameter(std::string_view name) const noexcept {
   return nullptr;
 }
 
+void Component::declareCounter(std::string name, std::string description) {
+  if (!isIdentifier(name)) throw std::logic_error("declareCounter: '" + name + "' is not an identifier");
+  for (const CounterSpec& c : counters_)
+    if (c.name == name) throw std::logic_error("declareCounter: counter '" + name + "' declared twice");
+  counters_.push_back({std::move(name), std::move(description)});
+}
+
 void Component::addPort(PortBase& port, std::string name, std::string description, PortDirection direction,
                         const TopicType& type, const PortOptions& options) {
   if (!isIdentifier(name)) throw std::logic_error("port name '" + name + "' is not an identifier");

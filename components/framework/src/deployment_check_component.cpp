@@ -3,9 +3,11 @@
 #include "singularis/framework/data_paths.hpp"
 #include "access.hpp"
 #include "singularis/framework/atomic_file.hpp"
+#include "singularis/framework/budget.hpp"
 #include "deployment_internal.hpp"
 #include "singularis/framework/registry.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -52,6 +54,7 @@ void Checker::checkComponent(const ProcessSpec& p, ComponentSpec& c) {
   checkParameters(c, *comp);
   if (diag_.errorCount() == errors) checkParameterSet(p, c, *comp);
   checkResultFiles(c, *comp);
+  checkBudgetCounters(c, *comp);
   checkBindings(c, *comp);
   checkTrigger(c, *comp);
   if (c.scheduling) checkScheduling(*c.scheduling, c.name, "");
@@ -180,6 +183,22 @@ void Checker::checkParameterSet(const ProcessSpec& p, const ComponentSpec& c, Co
     }
   } catch (const std::exception& e) {
     diag_.error(c.where, c.name, "", e.what());
+  }
+}
+
+// A <budget> on this component names a counter it declares (Component::declareCounter) or one of
+// the runtime's figures: a misspelt counter is found now, not at the end of the run.
+void Checker::checkBudgetCounters(const ComponentSpec& c, const Component& comp) {
+  for (const BudgetSpec& b : d_.budgets) {
+    if (b.component != c.name) continue;
+    std::vector<std::string> known = runtimeCounterNames();
+    for (const CounterSpec& k : comp.declaredCounters()) known.push_back(k.name);
+    for (const auto& [attr, name] : {std::pair<const char*, const std::string*>{"counter", &b.counter}, {"per", &b.per}}) {
+      if (name->empty() || std::find(known.begin(), known.end(), *name) != known.end()) continue;
+      diag_.error(b.where, c.name, "",
+                  std::string("budget ") + attr + " '" + *name + "': component '" + c.name + "' (" + c.type +
+                      ") has no such counter; its counters: " + joinNames(known));
+    }
   }
 }
 

@@ -89,6 +89,7 @@ class Checker {
   void checkParameters(ComponentSpec& c, Component& comp);
   void checkParameterSet(const ProcessSpec& p, const ComponentSpec& c, Component& comp);
   void checkResultFiles(const ComponentSpec& c, const Component& comp);
+  void checkBudgetCounters(const ComponentSpec& c, const Component& comp);
   void checkBindings(const ComponentSpec& c, Component& comp);
   void checkDataSharing(const ComponentSpec& c, const PortBinding& b, const PortBase& port);
   void checkTrigger(const ComponentSpec& c, const Component& comp);

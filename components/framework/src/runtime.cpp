@@ -18,6 +18,7 @@
 #include "runtime/switch_groups.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <sstream>
 #include <thread>
 
@@ -43,9 +44,11 @@ struct Runtime::Impl {
   // Why this process stops, when wait() found a failure (its own or a peer's): stop() tells the
   // other processes (PROCESS_FAILED with it) rather than announcing a clean stop.
   std::string failure;
-  // Stall detection (lockstep), by wait().
+  // Stall detection (lockstep), by wait(): when the count of cycles run last changed (or, before
+  // any ran, when the start ended).
   std::uint64_t stall_last_activity = 0;
   std::chrono::steady_clock::time_point stall_last_change{};
+  bool any_cycle = false;
 
   std::uint64_t cyclesRun() const {
     std::uint64_t n = 0;
@@ -162,6 +165,9 @@ void Runtime::start() {
     m.status.start();
     m.service.start();
     m.barrier.publish(msg::PROCESS_RUNNING, m.executor.epoch(), "");
+    m.stall_last_activity = 0;
+    m.stall_last_change = std::chrono::steady_clock::now();
+    m.any_cycle = false;
   } catch (const std::exception& e) {
     m.barrier.publish(msg::PROCESS_FAILED, 0, e.what());
     stop();
@@ -230,10 +236,42 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
     const double stall = impl_->ctx.opt.stall_timeout >= 0.0
                              ? impl_->ctx.opt.stall_timeout
                              : (impl_->ctx.d.time_mode == TimeMode::kLockstep ? 30.0 : 0.0);
-    if (stall > 0.0) {
+    // Cycle 0 (lockstep: it needs every input of its trigger) must complete for every active
+    // data-triggered component within the deployment's match_timeout of the end of the start,
+    // whatever the stall timeout: a peer that matched and left, or writers whose samples never
+    // arrive (an XCDR2-only outsider), must not keep a start waiting unseen.
+    const bool lockstep = impl_->ctx.d.time_mode == TimeMode::kLockstep;
+    if (lockstep && !impl_->any_cycle) {
+      bool all_ran = true;
+      for (const auto& in : impl_->instances)
+        if (in->state.load() == LifecycleState::kActive && !in->trigger_inputs.empty() &&
+            in->stats.cycles.load(std::memory_order_relaxed) == 0)
+          all_ran = false;
+      const double bound = impl_->ctx.matchTimeout();
+      if (all_ran) {
+        impl_->any_cycle = true;
+        impl_->stall_last_activity = impl_->cyclesRun();
+        impl_->stall_last_change = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - impl_->stall_last_change > std::chrono::duration<double>(bound)) {
+        char seconds[32];
+        std::snprintf(seconds, sizeof seconds, "%g", bound);
+        impl_->wait_reason = "process '" + impl_->ctx.process->name + "' did not complete cycle 0 within " + seconds +
+                             " s of its start (the deployment's match_timeout)";
+        for (const auto& in : impl_->instances) {
+          if (in->state.load() != LifecycleState::kActive || in->trigger_inputs.empty() ||
+              in->stats.cycles.load(std::memory_order_relaxed) > 0)
+            continue;
+          const std::string w = impl_->dds.waitingInputs(*in, true);
+          impl_->wait_reason += "; " + rt::who(impl_->ctx, *in) + " waits for cycle 0" + (w.empty() ? "" : ": " + w);
+        }
+        impl_->failure = impl_->wait_reason;
+        return WaitResult::kError;
+      }
+    }
+    if (stall > 0.0 && (impl_->any_cycle || !lockstep)) {
       const std::uint64_t n = impl_->cyclesRun();
       const auto now = std::chrono::steady_clock::now();
-      if (n != impl_->stall_last_activity || impl_->stall_last_activity == 0) {
+      if (n != impl_->stall_last_activity) {
         impl_->stall_last_activity = n;
         impl_->stall_last_change = now;
       } else if (now - impl_->stall_last_change > std::chrono::duration<double>(stall)) {
@@ -244,10 +282,16 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
         impl_->wait_reason = "process '" + impl_->ctx.process->name + "' is stalled: no component ran a cycle for " +
                              std::to_string(stall) + " s (last cycles: " + cycles +
                              "); in lockstep a cycle needs every input of its trigger, the plant a command";
-        // What no longer matches (a peer or an outsider that left): named, with whom it waits for.
+        // What no longer matches (a peer or an outsider that left): named, with whom it waits for;
+        // and what each data-triggered component waits on.
         for (const auto& in : impl_->instances) {
           const std::string u = impl_->dds.unmatched(*in);
           if (!u.empty()) impl_->wait_reason += "; unmatched: " + rt::who(impl_->ctx, *in) + ": " + u;
+        }
+        for (const auto& in : impl_->instances) {
+          if (in->state.load() != LifecycleState::kActive || in->trigger_inputs.empty()) continue;
+          const std::string w = impl_->dds.waitingInputs(*in, false);
+          if (!w.empty()) impl_->wait_reason += "; " + rt::who(impl_->ctx, *in) + " waits on: " + w;
         }
         impl_->failure = impl_->wait_reason;
         return WaitResult::kError;

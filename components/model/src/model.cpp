@@ -1,6 +1,7 @@
 #include "singularis/model/model.hpp"
 
 #include "physical_sanity.hpp"
+#include "singularis/model/physical_limits.hpp"
 
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -9,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -51,6 +53,9 @@ void lumpInertial(Body& body, const urdf::Link& link, const Pose& X_BL) {
 
 bool parseStrictDouble(const char* text, double& out) {
   if (text == nullptr || *text == '\0') return false;
+  // Decimal numbers only: strtod also reads hexadecimal ("0x10"), which no URDF reader does.
+  for (const char* c = text; *c; ++c)
+    if (!std::strchr("0123456789+-.eE \t\n", *c)) return false;
   errno = 0;
   char* end = nullptr;
   out = std::strtod(text, &end);
@@ -119,6 +124,20 @@ std::map<std::string, Motor> parseTransmissions(const tinyxml2::XMLDocument& doc
       }
     }
     if (m.gear_ratio == 0.0) fail(act, "actuator of joint '" + jname + "': gear ratio must not be 0");
+    // The ranges of physical_limits.hpp.
+    const auto range = [&](double v, double lo, double hi, const std::string& what, const std::string& why) {
+      if (std::abs(v) >= lo && std::abs(v) <= hi) return;
+      std::ostringstream msg;
+      msg << "actuator of joint '" << jname << "': " << what << " " << v << ": expected a magnitude in [" << lo << ", "
+          << hi << "] (" << why << ")";
+      fail(act, msg.str());
+    };
+    range(m.gear_ratio, physical::kMinGearRatio, physical::kMaxGearRatio, "gear ratio",
+          "direct drive is 1, the highest arm gear ratios are about 1000");
+    range(m.rotor_inertia, 0.0, physical::kMaxRotorInertia, "rotor inertia (kg m^2)", "a 10 kW servo's rotor is 1e-2");
+    range(m.viscous, 0.0, physical::kMaxMotorViscous, "viscous friction (N m s/rad, motor side)", "beyond any servo motor");
+    range(std::max(m.coulomb_positive, -m.coulomb_negative), 0.0, physical::kMaxMotorCoulomb,
+          "Coulomb friction (N m, motor side)", "beyond any servo motor");
     if (motors.count(jname)) fail(t, "joint '" + jname + "' has two transmissions");
     motors[jname] = m;
   }

@@ -1,6 +1,7 @@
 #include "physical_sanity.hpp"
 
 #include "singularis/model/model.hpp"
+#include "singularis/model/physical_limits.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -9,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <sstream>
 
 namespace singularis::detail {
 namespace {
@@ -53,6 +55,28 @@ Number number(const tinyxml2::XMLElement* e, const char* attr, double parsed) {
   return {v, text};
 }
 
+// The n numbers of a space-separated attribute (xyz="0 0 0.4"), each read as number() does (NaN
+// when not a decimal number; a missing attribute is zeros, as urdfdom reads it); false when the
+// attribute does not hold exactly n words.
+bool numbers(const tinyxml2::XMLElement* e, const char* attr, int n, double* out, std::string& text) {
+  const char* t = e ? e->Attribute(attr) : nullptr;
+  for (int k = 0; k < n; ++k) out[k] = 0.0;
+  text = t ? t : "";
+  if (t == nullptr) return true;
+  std::istringstream in(t);
+  std::string word;
+  int k = 0;
+  while (in >> word) {
+    if (k == n) return false;
+    bool decimal = !word.empty();
+    for (char c : word) decimal = decimal && std::strchr("0123456789+-.eE", c) != nullptr;
+    char* end = nullptr;
+    const double v = decimal ? std::strtod(word.c_str(), &end) : std::nan("");
+    out[k++] = decimal && end && *end == '\0' ? v : std::nan("");
+  }
+  return k == n;
+}
+
 // The <singularis:triangle_inequality_waived reason=...> of a link: its reason, or "" when none.
 std::string triangleWaiver(const tinyxml2::XMLElement* link) {
   for (const auto* e = link ? link->FirstChildElement() : nullptr; e; e = e->NextSiblingElement()) {
@@ -78,6 +102,25 @@ class Refusal {
   const std::string& src_;
 };
 
+// An <origin xyz rpy> (of a joint or an inertial): finite, every offset within kMaxOffset.
+void checkOrigin(const tinyxml2::XMLElement* origin, const std::string& who, const Refusal& fail) {
+  if (origin == nullptr) return;
+  double v[3];
+  std::string text;
+  for (const char* attr : {"xyz", "rpy"}) {
+    if (!numbers(origin, attr, 3, v, text))
+      fail(origin, who + "<origin> " + attr + " '" + text + "': expected three numbers");
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(v[k]))
+        fail(origin, who + "<origin> " + attr + " '" + text + "': expected finite decimal numbers");
+  }
+  numbers(origin, "xyz", 3, v, text);
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(v[k]) > physical::kMaxOffset)
+      fail(origin, who + "<origin> xyz '" + text + "': an offset of " + num(v[k]) + " m, expected at most " +
+                       num(physical::kMaxOffset) + " m in each coordinate (no arm link is that long)");
+}
+
 void checkLink(const urdf::Link& link, const tinyxml2::XMLDocument& doc, const Refusal& fail) {
   if (!link.inertial) return;  // a massless frame
   const urdf::Inertial& in = *link.inertial;
@@ -90,6 +133,11 @@ void checkLink(const urdf::Link& link, const tinyxml2::XMLDocument& doc, const R
   if (!(std::isfinite(mass.value) && mass.value > 0.0))
     fail(e_mass ? e_mass : e_inertial,
          who + "<mass> value " + mass.text + ": expected a finite number > 0 kg (a link without mass has no <inertial>)");
+  if (mass.value < physical::kMinLinkMass || mass.value > physical::kMaxLinkMass)
+    fail(e_mass ? e_mass : e_inertial,
+         who + "<mass> value " + mass.text + ": expected a link mass in [" + num(physical::kMinLinkMass) + ", " +
+             num(physical::kMaxLinkMass) + "] kg (no arm link is lighter than a gram or heavier than 10 t)");
+  checkOrigin(child(e_inertial, "origin"), who + "<inertial> ", fail);
   const double parsed[6] = {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
   const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
   Number v[6];
@@ -109,6 +157,13 @@ void checkLink(const urdf::Link& link, const tinyxml2::XMLDocument& doc, const R
   const std::string moments = "principal moments " + num(m[0]) + ", " + num(m[1]) + ", " + num(m[2]) + " kg m^2";
   if (!(m[0] > 0.0))
     fail(e_inertia ? e_inertia : e_inertial, who + given + " is not positive definite (" + moments + "): expected every principal moment > 0");
+  // Radii of gyration sqrt(I / m) within [0.1 mm, 10 m] (physical_limits.hpp).
+  const double r_min = std::sqrt(m[0] / mass.value), r_max = std::sqrt(m[2] / mass.value);
+  if (r_max > physical::kMaxGyrationRadius || r_min < physical::kMinGyrationRadius)
+    fail(e_inertia ? e_inertia : e_inertial,
+         who + given + " with mass " + mass.text + " kg: radii of gyration " + num(r_min) + " to " + num(r_max) +
+             " m (" + moments + "), expected each in [" + num(physical::kMinGyrationRadius) + ", " +
+             num(physical::kMaxGyrationRadius) + "] m: moments at most m * 100 m^2, at least m * 1e-8 m^2");
   // The largest moment is the only one that can exceed the sum of the other two.
   if (m[2] > m[0] + m[1] + kTriangleTolerance * m.sum() && triangleWaiver(e_link).empty())
     fail(e_inertia ? e_inertia : e_inertial,
@@ -117,9 +172,14 @@ void checkLink(const urdf::Link& link, const tinyxml2::XMLDocument& doc, const R
 }
 
 void checkJoint(const urdf::Joint& joint, const tinyxml2::XMLDocument& doc, const Refusal& fail) {
+  const auto* e_joint = named(doc, "joint", joint.name);
+  if (joint.parent_link_name == joint.child_link_name)
+    fail(e_joint, "joint '" + joint.name + "': its parent and its child are the same link '" + joint.child_link_name +
+                      "': a joint connects two links");
+  checkOrigin(child(e_joint, "origin"), "joint '" + joint.name + "': ", fail);
   if (!joint.limits) return;
   const urdf::JointLimits& l = *joint.limits;
-  const auto* e_limit = child(named(doc, "joint", joint.name), "limit");
+  const auto* e_limit = child(e_joint, "limit");
   const std::string who = "joint '" + joint.name + "': <limit> ";
   const auto given = [&](const char* attr) { return e_limit != nullptr && e_limit->Attribute(attr) != nullptr; };
   const Number lower = number(e_limit, "lower", l.lower), upper = number(e_limit, "upper", l.upper);
@@ -128,6 +188,10 @@ void checkJoint(const urdf::Joint& joint, const tinyxml2::XMLDocument& doc, cons
     if (!std::isfinite(upper.value)) fail(e_limit, who + "upper " + upper.text + ": expected a finite number");
     if (lower.value > upper.value)
       fail(e_limit, who + "lower " + lower.text + " > upper " + upper.text + ": expected lower <= upper");
+    if (joint.type == urdf::Joint::REVOLUTE &&
+        (std::abs(lower.value) > physical::kMaxJointAngle || std::abs(upper.value) > physical::kMaxJointAngle))
+      fail(e_limit, who + "lower " + lower.text + ", upper " + upper.text + ": expected angles within +-" +
+                        num(physical::kMaxJointAngle) + " rad (16 turns)");
   }
   // urdfdom reads a missing effort or velocity as 0; only a given one is checked.
   const Number effort = number(e_limit, "effort", l.effort), velocity = number(e_limit, "velocity", l.velocity);
@@ -135,6 +199,12 @@ void checkJoint(const urdf::Joint& joint, const tinyxml2::XMLDocument& doc, cons
     fail(e_limit, who + "effort " + effort.text + ": expected a finite number > 0 (N m or N)");
   if (given("velocity") && !(std::isfinite(velocity.value) && velocity.value > 0.0))
     fail(e_limit, who + "velocity " + velocity.text + ": expected a finite number > 0 (rad/s or m/s)");
+  if (given("effort") && effort.value > physical::kMaxEffort)
+    fail(e_limit, who + "effort " + effort.text + ": expected at most " + num(physical::kMaxEffort) +
+                      " N m (the largest arms' base joints deliver a few 1e4 N m)");
+  if (given("velocity") && velocity.value > physical::kMaxJointVelocity)
+    fail(e_limit, who + "velocity " + velocity.text + ": expected at most " + num(physical::kMaxJointVelocity) +
+                      " rad/s (arm joints turn at 1-10 rad/s)");
 }
 
 }  // namespace

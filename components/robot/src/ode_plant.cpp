@@ -90,46 +90,52 @@ class OdePlant final : public RobotComponent {
                      "s without a command before the plant holds (realtime)", Range<double>::atLeast(0.0));
     declareParameter(duration_, "duration", 0.0, "s of simulated time, then finished (0: the scenario's, or forever)",
                      Range<double>::atLeast(0.0));
+    // The counters of counters(), which a <budget> may name.
+    for (const auto& [name, what] : std::initializer_list<std::pair<const char*, const char*>>{
+             {"steps", "plant steps"},
+             {"commands_missing", "steps without a fresh command (realtime)"},
+             {"commands_late", "commands that arrived after their step"},
+             {"foreign_commands", "commands refused from writers outside the deployment"},
+             {"hold_steps", "steps that applied the hold torque"},
+             {"timeout_hold_steps", "hold steps after the command timeout"},
+             {"longest_hold_steps", "the longest run of hold steps"},
+             {"nonfinite_commands", "commands with a non-finite value (never applied)"},
+             {"saturated_steps", "steps in which a joint saturated"},
+             {"cycles_without_command", "command cycles that got no command"},
+             {"cycles_with_two_commands", "command cycles that got more than one"},
+             {"source_changes", "changes of the applied command's source"}})
+      declareCounter(name, what);
   }
 
+  // Everything the plant would refuse at configure, checked the same way (the validator calls
+  // this): the model with the scenario's payload, the plant's own checks (Plant::check: a moving
+  // link without <inertial>, masses and offsets beyond the physical ranges...), the start state
+  // within the limits and the sensor settings.
   void checkRobotParameters(const std::optional<Scenario>& sc, const Model& model) const override {
     checkNotGivenTwice(sc);
-    if (!sc) (void)initialAngles(model.dof());
+    const Setup s = setup(sc, model);
+    try {
+      Plant::check(s.model, s.cfg);
+      Plant::checkState(s.model, s.cfg, s.q0, s.qd0);
+      const JointSensors sensors(s.model, s.sensors, s.cfg.dt);
+    } catch (const std::exception& e) {
+      throw ParameterError(sc ? "scenario" : "urdf", e.what());
+    }
   }
 
   void onConfigure() override {
     loadRobot();
     const std::optional<Scenario>& sc = scenario();
-    // The robot: the scenario's (<robot urdf>, the PUMA by default) when there is one.
-    Model model = buildRobot();
-    const int n = model.dof();
-    VectorX q0 = VectorX::Zero(n), qd0 = VectorX::Zero(n);
-    double duration = *duration_;
-    PlantConfig cfg;
-    cfg.dt = *dt_;
-    cfg.friction = *friction_;
-    cfg.limits = *limits_;
-    cfg.command_timeout = *command_timeout_;
-    SensorConfig sensors;
-    sensors.encoder_counts = *encoder_counts_;
-    parseVelocity(velocity_.value().c_str(), sensors.velocity);
-    sensors.velocity_bandwidth = *velocity_bandwidth_;
-    sensors.noise_counts = *noise_;
     checkNotGivenTwice(sc);
-    if (sc) {
-      q0 = sc->q0;
-      qd0 = sc->qd0;
-      if (sc->payload_mass > 0.0) addPointMass(model, model.frameIndex(sc->frame), sc->payload_mass, sc->payload_com);
-      if (duration == 0.0) duration = sc->runDuration();
-      cfg.dt = sc->dt;
-      cfg.friction = sc->friction;
-      cfg.limits = sc->limits;
-      sensors = sc->sensors;
-    } else {
-      q0 = initialAngles(n);
-    }
-    plant_ = std::make_unique<Plant>(model, cfg);
-    sensors_.emplace(model, sensors, cfg.dt);
+    // The robot: the scenario's (<robot urdf>, the PUMA by default) when there is one.
+    const Setup s = setup(sc, buildRobot());
+    plant_ = std::make_unique<Plant>(s.model, s.cfg);
+    sensors_.emplace(s.model, s.sensors, s.cfg.dt);
+    const VectorX& q0 = s.q0;
+    const VectorX& qd0 = s.qd0;
+    const PlantConfig& cfg = s.cfg;
+    const double duration = s.duration;
+    const int n = s.model.dof();
     plant_->reset(q0, qd0);
     q0_value_ = q0;
     qd0_value_ = qd0;
@@ -237,11 +243,50 @@ class OdePlant final : public RobotComponent {
   }
 
  private:
+  // What the plant is built from: the robot (with the scenario's payload), the plant and sensor
+  // settings, the start state and the run's duration.
+  struct Setup {
+    Model model;
+    PlantConfig cfg;
+    SensorConfig sensors;
+    VectorX q0, qd0;
+    double duration = 0.0;
+  };
+  Setup setup(const std::optional<Scenario>& sc, Model model) const {
+    Setup s;
+    const int n = model.dof();
+    s.q0 = VectorX::Zero(n);
+    s.qd0 = VectorX::Zero(n);
+    s.duration = *duration_;
+    s.cfg.dt = *dt_;
+    s.cfg.friction = *friction_;
+    s.cfg.limits = *limits_;
+    s.cfg.command_timeout = *command_timeout_;
+    s.sensors.encoder_counts = *encoder_counts_;
+    parseVelocity(velocity_.value().c_str(), s.sensors.velocity);
+    s.sensors.velocity_bandwidth = *velocity_bandwidth_;
+    s.sensors.noise_counts = *noise_;
+    if (sc) {
+      s.q0 = sc->q0;
+      s.qd0 = sc->qd0;
+      if (sc->payload_mass > 0.0) addPointMass(model, model.frameIndex(sc->frame), sc->payload_mass, sc->payload_com);
+      if (s.duration == 0.0) s.duration = sc->runDuration();
+      s.cfg.dt = sc->dt;
+      s.cfg.friction = sc->friction;
+      s.cfg.limits = sc->limits;
+      s.sensors = sc->sensors;
+    } else {
+      s.q0 = initialAngles(n);
+    }
+    s.model = std::move(model);
+    return s;
+  }
+
   // A plant setting the scenario gives may not be set here as well.
   void checkNotGivenTwice(const std::optional<Scenario>& sc) const {
     if (!sc) return;
     for (const ParameterBase* p : std::initializer_list<const ParameterBase*>{
-             &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
+             &q0_, &dt_, &friction_, &limits_, &encoder_counts_, &velocity_, &velocity_bandwidth_, &noise_})
       if (p->isSet())
         throw ParameterError(p->name(), "given by the scenario (" + sc->file + "); set it there, or drop the scenario");
   }

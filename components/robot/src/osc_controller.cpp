@@ -33,14 +33,17 @@ class OscController final : public RobotComponent {
                  PortOptions::optionalInput());
     declareOutput(cmd_out_, "cmd", "joint torque command, N m", PortOptions::commandOutput());
     declareParameter(law_, "law", controlLawName(d.law), controlLawNames(), "control law");
-    declareParameter(kp_position_, "kp_position", d.kp_position.x(), "position stiffness, 1/s^2", Range<double>::atLeast(0.0));
-    declareParameter(kv_position_, "kv_position", d.kv_position.x(), "position damping, 1/s", Range<double>::atLeast(0.0));
+    // Gains within what a 1 kHz loop can apply (physical_limits of the control side): a stiffness
+    // kp is a squared natural frequency, and at kp = 1e5 1/s^2 (316 rad/s, 0.32 rad per 1 ms cycle)
+    // a discrete loop at 1 kHz has no margin left; damping up to 1e3 1/s (critical damping of the
+    // stiffest loop is 632 1/s). The defaults are 400 and 40.
+    const Range<double> stiffness = Range<double>::between(0.0, 1e5), damping = Range<double>::between(0.0, 1e3);
+    declareParameter(kp_position_, "kp_position", d.kp_position.x(), "position stiffness, 1/s^2", stiffness);
+    declareParameter(kv_position_, "kv_position", d.kv_position.x(), "position damping, 1/s", damping);
     declareParameter(kp_orientation_, "kp_orientation", d.kp_orientation.x(), "orientation stiffness, 1/s^2",
-                     Range<double>::atLeast(0.0));
-    declareParameter(kv_orientation_, "kv_orientation", d.kv_orientation.x(), "orientation damping, 1/s",
-                     Range<double>::atLeast(0.0));
-    declareParameter(null_damping_, "null_damping", d.null_damping, "null-space joint damping, 1/s",
-                     Range<double>::atLeast(0.0));
+                     stiffness);
+    declareParameter(kv_orientation_, "kv_orientation", d.kv_orientation.x(), "orientation damping, 1/s", damping);
+    declareParameter(null_damping_, "null_damping", d.null_damping, "null-space joint damping, 1/s", damping);
     declareParameter(friction_compensation_, "friction_compensation", d.friction_compensation,
                      "compensate the modelled joint friction");
     declareParameter(torque_limit_fraction_, "torque_limit_fraction", d.torque_limit_fraction,

@@ -249,7 +249,9 @@ void ProcessBarrier::supervise() {
   const std::int64_t created = monotonicNs();
   std::int64_t found_at = 0;
   const std::int64_t lease = static_cast<std::int64_t>(ctx_.d.livelinessLease() * 1e9 + 0.5);
-  const std::int64_t tick = std::max<std::int64_t>(lease / 5, 1000000);
+  // A heartbeat every lease/5, and at least every 50 ms: the loop also watches the start and the
+  // stop bounds, and quits on quit_ within a tick (a long lease must not make it sleep long).
+  const std::int64_t tick = std::clamp<std::int64_t>(lease / 5, 1000000, 50000000);
   std::map<std::string, bool> gone;  // peers that said they stop: no longer expected to beat
   // Heartbeats go out from create() on; the lease holds once arrive() has heard every peer. Every
   // peer is given a whole lease from then, and again after this process was not running itself

@@ -319,6 +319,37 @@ std::string DdsEntities::unmatched(const Instance& in) const {
   return msg;
 }
 
+std::string DdsEntities::waitingInputs(const Instance& in, bool only_empty) const {
+  std::string msg;
+  for (const InputBase* port : in.trigger_inputs) {
+    const std::uint64_t got = port->received();
+    if (only_empty && got > 0) continue;
+    const DdsReader* r = nullptr;
+    for (const DdsReader& x : in.readers)
+      if (x.port == port) r = &x;
+    std::string what = "input '" + port->name() + "' (topic '" + port->topic() + "') " +
+                       (got == 0 ? std::string("has no sample yet") : "received " + std::to_string(got) + " samples");
+    if (r == nullptr) {
+      what += " (delivered within this process by its writer's component)";
+    } else {
+      fdds::SubscriptionMatchedStatus st;
+      r->reader->get_subscription_matched_status(st);
+      what += "; " + std::to_string(st.current_count) + " of " + std::to_string(r->expected_writers) +
+              " writers matched (it waits for " + r->waits_for + ")";
+      fdds::RequestedIncompatibleQosStatus q;
+      if (r->reader->get_requested_incompatible_qos_status(q) == ReturnCode_t::RETCODE_OK && q.total_count > 0)
+        what += "; DDS found an incompatible " + std::string(policyName(q.last_policy_id)) + " QoS (" +
+                std::to_string(q.total_count) + (q.total_count == 1 ? " time)" : " times)");
+      const std::vector<std::string> seen = discovery_.describeEndpoints(port->topic(), true);
+      if (seen.empty()) what += "; no writer of the topic is seen on domain " + std::to_string(ctx_.domain);
+      for (const std::string& s : seen) what += "; writer seen: " + s;
+      for (const std::string& x : discovery_.incompatibleWith(port->topic(), qosOf(*r), false)) what += "; " + x;
+    }
+    msg += (msg.empty() ? "" : "; ") + what;
+  }
+  return msg;
+}
+
 void DdsEntities::waitForMatches(InstanceList& instances, const std::function<void()>& poll) {
   const double timeout = ctx_.matchTimeout();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);

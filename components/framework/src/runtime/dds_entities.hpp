@@ -58,6 +58,11 @@ class DdsEntities {
   void waitForMatches(InstanceList& instances, const std::function<void()>& poll);
   // What of `in` has not matched yet, "; "-separated by port ("" when everything has).
   std::string unmatched(const Instance& in) const;
+  // What `in`, data-triggered, waits for: each trigger input (only those without any sample when
+  // `only_empty`: cycle 0), with the samples it received, how many writers matched, every writer
+  // of its topic seen on the domain (participant, GUID, QoS, data representation) and the
+  // incompatible QoS DDS found ("" when there is none to name).
+  std::string waitingInputs(const Instance& in, bool only_empty) const;
 
   // Logs each writer's and reader's incompatible-QoS events not logged yet, naming the policy DDS
   // reported and every remote endpoint of the topic whose announced QoS would not match (its

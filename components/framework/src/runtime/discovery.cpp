@@ -71,16 +71,41 @@ void Discovery::on_participant_discovery(fdds::DomainParticipant*, rtps::Partici
   it->name = info.info.m_participantName.to_string();
 }
 
+namespace {
+
+template <class Qos>
+std::vector<std::int16_t> representationOf(const Qos& q) {
+  std::vector<std::int16_t> v;
+  for (const auto id : q.representation.m_value) v.push_back(static_cast<std::int16_t>(id));
+  return v;
+}
+
+}  // namespace
+
+std::string describeRepresentation(const std::vector<std::int16_t>& r) {
+  if (r.empty()) return "XCDR1 (the default)";
+  std::string s;
+  bool xcdr1 = false;
+  for (const std::int16_t id : r) {
+    xcdr1 = xcdr1 || id == fdds::XCDR_DATA_REPRESENTATION;
+    s += (s.empty() ? "" : ", ") + std::string(id == fdds::XCDR_DATA_REPRESENTATION    ? "XCDR1"
+                                               : id == fdds::XCDR2_DATA_REPRESENTATION ? "XCDR2"
+                                               : id == fdds::XML_DATA_REPRESENTATION   ? "XML"
+                                                                                       : "id " + std::to_string(id));
+  }
+  return xcdr1 ? s : s + " only (Fast DDS 2.9 reads XCDR1 only)";
+}
+
 void Discovery::on_publisher_discovery(fdds::DomainParticipant*, rtps::WriterDiscoveryInfo&& info) {
-  record(RemoteEndpoint{guidBytes(info.info.guid()), info.info.topicName().to_string(), true,
-                        endpointQos(info.info.m_qos)},
-         info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
+  RemoteEndpoint e{guidBytes(info.info.guid()), info.info.topicName().to_string(), true, endpointQos(info.info.m_qos),
+                   representationOf(info.info.m_qos)};
+  record(std::move(e), info.status == rtps::WriterDiscoveryInfo::REMOVED_WRITER);
 }
 
 void Discovery::on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {
-  record(RemoteEndpoint{guidBytes(info.info.guid()), info.info.topicName().to_string(), false,
-                        endpointQos(info.info.m_qos)},
-         info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
+  RemoteEndpoint e{guidBytes(info.info.guid()), info.info.topicName().to_string(), false,
+                   endpointQos(info.info.m_qos), representationOf(info.info.m_qos)};
+  record(std::move(e), info.status == rtps::ReaderDiscoveryInfo::REMOVED_READER);
 }
 
 void Discovery::record(RemoteEndpoint&& e, bool removed) {
@@ -127,6 +152,14 @@ std::vector<std::string> Discovery::incompatibleWith(const std::string& topic, c
   return v;
 }
 
+std::vector<std::string> Discovery::describeEndpoints(const std::string& topic, bool writers) const {
+  std::vector<std::string> v;
+  for (const RemoteEndpoint& e : endpoints(topic, writers))
+    v.push_back(participant(e.guid.data()) + (writers ? " offers " : " requests ") + describeMatching(e.qos) +
+                ", data representation " + describeRepresentation(e.representation));
+  return v;
+}
+
 std::string Discovery::participant(const std::uint8_t* prefix) const {
   const std::string guid = "(guid " + guidText(prefix, 12) + ")";
   std::lock_guard<std::mutex> lock(m_);
@@ -146,3 +179,7 @@ bool Discovery::nameOf(const std::uint8_t* prefix, std::string& name) const {
 }
 
 }  // namespace singularis::framework::rt
+
+namespace singularis::framework {
+const char* qosPolicyName(std::uint32_t policy_id) { return rt::policyName(policy_id); }
+}  // namespace singularis::framework

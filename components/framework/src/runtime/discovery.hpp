@@ -28,7 +28,13 @@ struct RemoteEndpoint {
   std::string topic;
   bool writer = false;  // a DataWriter (else a DataReader)
   EndpointQos qos;
+  // The data representations it announced (DDS ids: 0 XCDR1, 1 XML, 2 XCDR2; empty: the default,
+  // XCDR1). Fast DDS 2.9 reads and writes XCDR1 only.
+  std::vector<std::int16_t> representation;
 };
+
+// "XCDR1", "XCDR2 only", "XCDR1, XCDR2" of an announced representation list.
+std::string describeRepresentation(const std::vector<std::int16_t>& representation);
 
 class Discovery final : public eprosima::fastdds::dds::DomainParticipantListener {
  public:
@@ -55,6 +61,9 @@ class Discovery final : public eprosima::fastdds::dds::DomainParticipantListener
   // 01.0f.…) offers BEST_EFFORT, VOLATILE, …: reliability: the reader requests RELIABLE but the
   // writer offers BEST_EFFORT".
   std::vector<std::string> incompatibleWith(const std::string& topic, const EndpointQos& mine, bool mine_writes) const;
+  // Every remote writer (writers = true) or reader of `topic`, one line each: "participant 'rig'
+  // (guid 01.0f.…) offers RELIABLE, VOLATILE, …, data representation XCDR2 only".
+  std::vector<std::string> describeEndpoints(const std::string& topic, bool writers) const;
   // How many incompatible-QoS events DDS has raised so far (any endpoint of the participant).
   std::uint64_t incompatibleEvents() const noexcept { return incompatible_.load(std::memory_order_relaxed); }
 

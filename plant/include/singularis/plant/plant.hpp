@@ -135,6 +135,14 @@ class Plant {
   // a non-finite or zero-length axis, ...) or an invalid configuration.
   explicit Plant(const Model& model, const PlantConfig& config = PlantConfig());
   ~Plant();
+  // Every check the constructor makes, without ODE: what `singularis validate` runs for a
+  // deployment's plant (the ode_plant component's checkParameters), so that validate refuses what
+  // the plant would. Besides the above, each body within the physical ranges of
+  // model/physical_limits.hpp (mass, radii of gyration, offsets, effort), so that nothing absurd
+  // reaches ODE. Throws PlantError.
+  static void check(const Model& model, const PlantConfig& config);
+  // What reset() would refuse for this q0, qd0 (sizes, finite, within the limits); throws PlantError.
+  static void checkState(const Model& model, const PlantConfig& config, const VectorX& q0, const VectorX& qd0);
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
@@ -160,8 +168,11 @@ class Plant {
   void holdTorque(VectorX& tau);
 
   // ODE messages (warnings such as LCP trouble) seen by this process; ODE's printing is replaced
-  // by this counter.
+  // by this counter. ODE's error and debug handlers (an internal assertion, a fatal error) are
+  // replaced too: by default they end the process (abort); here they throw, the step that met
+  // one returns kFault and the plant never steps again (odeErrorCount() counts them).
   static std::uint64_t odeMessageCount();
+  static std::uint64_t odeErrorCount();
 
  private:
   struct Ode;
@@ -179,6 +190,7 @@ class Plant {
   bool have_cmd_ = false;
   std::uint64_t last_cmd_step_ = 0;  // step index at which last_cmd_ arrived
   bool fault_ = false;
+  bool ode_broken_ = false;  // ODE threw (an internal error): never stepped or reset again
   VectorX zero_;  // zero joint vector for the gravity pass
 };
 

@@ -34,6 +34,9 @@ struct BudgetCheck {
 // One check per budget of `deployment`, in file order.
 std::vector<BudgetCheck> checkBudgets(const Deployment& deployment, const std::vector<ComponentReport>& report);
 
+// The runtime's own figures of every component, which any budget may name.
+const std::vector<std::string>& runtimeCounterNames();
+
 // Whether any checked budget is exceeded.
 bool anyExceeded(const std::vector<BudgetCheck>& checks);
 

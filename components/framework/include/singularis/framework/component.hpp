@@ -109,6 +109,12 @@ struct Identity {
 };
 }  // namespace detail
 
+// A counter a component reports at the end of a run (counters()), declared in its constructor so
+// that the validator can check a <budget> on it before anything runs.
+struct CounterSpec {
+  std::string name, description;
+};
+
 class Component {
  public:
   virtual ~Component() = default;
@@ -146,11 +152,13 @@ class Component {
 
   // The component's own counters (name, value) for the end-of-run report, e.g. a plant's late and
   // missing commands. Called only while update() cannot run (after the component's thread stopped).
+  // Each is declared in the constructor (declareCounter), or a <budget> on it is refused.
   virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
 
   // Declarations, in declaration order.
   const std::vector<PortBase*>& ports() const noexcept { return ports_; }
   const std::vector<ParameterBase*>& parameters() const noexcept { return parameters_; }
+  const std::vector<CounterSpec>& declaredCounters() const noexcept { return counters_; }
   PortBase* findPort(std::string_view name) const noexcept;
   ParameterBase* findParameter(std::string_view name) const noexcept;
 
@@ -195,6 +203,8 @@ class Component {
   // component that declares it; a component that sets it itself must agree with the deployment's
   // value and with every other component's, else the deployment is refused.
   void declareDeploymentWide(ParameterBase& p);
+  // A counter of counters() (an identifier, declared once, else std::logic_error).
+  void declareCounter(std::string name, std::string description);
 
  private:
   friend struct detail::ComponentAccess;
@@ -204,6 +214,7 @@ class Component {
 
   std::vector<PortBase*> ports_;
   std::vector<ParameterBase*> parameters_;
+  std::vector<CounterSpec> counters_;
   ComponentContext context_;
   CycleInfo cycle_;
 };

@@ -5,6 +5,7 @@
 
 #include "singularis/framework/diagnostics.hpp"
 
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -60,6 +61,9 @@ EndpointQos endpointQos(const eprosima::fastdds::dds::ReaderQos& q);
 // "RELIABLE, TRANSIENT_LOCAL, deadline inf, AUTOMATIC liveliness (lease inf), SHARED ownership,
 // partitions (none)": what a foreign endpoint must offer or request to match.
 std::string describeMatching(const EndpointQos& q);
+// The name of a DDS QoS policy id ("RELIABILITY", "DATA_REPRESENTATION", ...) as an incompatible
+// QoS status reports it.
+const char* qosPolicyName(std::uint32_t policy_id);
 
 class QosProfiles {
  public:

@@ -28,7 +28,8 @@
 namespace singularis::framework {
 
 // Bumped when the Component, port or registry layout changes incompatibly.
-inline constexpr int kPluginAbiVersion = 3;  // 2: Component::onTakeOver; 3: ParameterBase::role()
+// 2: Component::onTakeOver; 3: ParameterBase::role(); 4: Component::declareCounter.
+inline constexpr int kPluginAbiVersion = 4;
 
 // A plugin that cannot be found or loaded, or a registration conflict; the message names the library.
 class PluginError : public std::runtime_error {
