@@ -11,13 +11,17 @@
 
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <utime.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -378,6 +382,80 @@ void age(const std::string& path, int seconds) {
   const std::time_t t = std::time(nullptr) - seconds;
   struct utimbuf times {t, t};
   ASSERT_EQ(utime(path.c_str(), &times), 0) << path;
+}
+
+// removeStaleShm on a scratch directory of made-up files, each old enough (2 s) unless said:
+// what a dead process left goes, what a live one holds stays (its lock held, its pid alive), and
+// nothing younger than the settle time goes.
+TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
+  TemporaryDirectory dir("singularis-shm");
+  const std::string d = dir.path() + "/";
+  const auto make = [&](const std::string& n, int seconds_old = 2) {
+    std::ofstream(d + n) << "x";
+    if (seconds_old > 0) age(d + n, seconds_old);
+  };
+  // 16 low pid bits that no live process has.
+  int dead16 = -1;
+  for (int c = 0xfff0; c > 0x1000 && dead16 < 0; --c) {
+    bool used = false;
+    for (long p = c; p < 4194304 && !used; p += 65536) used = kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM;
+    if (!used) dead16 = c;
+  }
+  ASSERT_GT(dead16, 0);
+  const auto ds = [](int pid16, const char* entity) {
+    char b[128];
+    std::snprintf(b, sizeof b, "fast_datasharing_01.0f.aa.bb.%02x.%02x.11.22.33.44.55.66_%s", pid16 & 0xff,
+                  (pid16 >> 8) & 0xff, entity);
+    return std::string(b);
+  };
+  const int mine16 = getpid() & 0xffff;
+  make(ds(dead16, "0.0.1.3"));
+  make(ds(mine16, "0.0.1.3"));
+  make("fastrtps_00000000000000aa");  // a dead segment: its lock is free
+  make("fastrtps_00000000000000aa_el");
+  make("fastrtps_00000000000000bb");  // a live one: its lock held (here by this process)
+  make("fastrtps_00000000000000bb_el");
+  make("fastrtps_00000000000000cc", 0);  // being made: its lock not taken yet, but too young
+  make("fastrtps_00000000000000cc_el", 0);
+  make("fastrtps_port7411");  // a dead port, with its locks and mutex
+  make("fastrtps_port7411_el");
+  make("fastrtps_port7411_sl");
+  make("sem.fastrtps_port7411_mutex");
+  make("fastrtps_port7413");  // a live port: one listener holds its shared lock
+  make("fastrtps_port7413_el");
+  make("fastrtps_port7413_sl");
+  make("sem.fastrtps_port7413_mutex");
+  make("sem.fastrtps_port7415_mutex");  // a mutex whose port is gone
+  make("unrelated_file");
+  const int held_el = open((d + "fastrtps_00000000000000bb_el").c_str(), O_RDONLY);
+  const int held_sl = open((d + "fastrtps_port7413_sl").c_str(), O_RDONLY);
+  ASSERT_EQ(flock(held_el, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(flock(held_sl, LOCK_SH | LOCK_NB), 0);
+  // The locks are held by another process in real use: a child holds them too (flock is per
+  // open file description; ours would let our own test-and-lock pass).
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    pause();
+    _exit(0);
+  }
+  close(held_el);
+  close(held_sl);
+  const std::vector<std::string> removed = removeStaleShm(dir.path(), 1.0);
+  kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
+  const std::set<std::string> got(removed.begin(), removed.end());
+  const std::set<std::string> want = {ds(dead16, "0.0.1.3"),   "fastrtps_00000000000000aa",   "fastrtps_00000000000000aa_el",
+                                      "fastrtps_port7411",      "fastrtps_port7411_el",        "fastrtps_port7411_sl",
+                                      "sem.fastrtps_port7411_mutex", "sem.fastrtps_port7415_mutex"};
+  EXPECT_EQ(got, want);
+  std::set<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) left.insert(e.path().filename().string());
+  const std::set<std::string> stay = {ds(mine16, "0.0.1.3"),      "fastrtps_00000000000000bb", "fastrtps_00000000000000bb_el",
+                                      "fastrtps_00000000000000cc", "fastrtps_00000000000000cc_el", "fastrtps_port7413",
+                                      "fastrtps_port7413_el",     "fastrtps_port7413_sl",     "sem.fastrtps_port7413_mutex",
+                                      "unrelated_file"};
+  EXPECT_EQ(left, stay);
 }
 
 TEST(TemporaryDirectory, OneLeftByAKilledProcessIsRemovedByTheNextAndALiveOneStays) {

@@ -34,6 +34,11 @@ set_tests_properties(deploy.failures PROPERTIES TIMEOUT 240)
 add_test(NAME deploy.faults COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults.py $<TARGET_FILE:singularis>
          ${PROJECT_SOURCE_DIR}/deploy 140)
 set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
+# Nothing left in /dev/shm after 20 kill -9 runs in --process mode (issue 22 item 8), in a mount
+# namespace of its own with a private /dev/shm (needs root; never skipped). Domain 196.
+add_test(NAME deploy.shm_clean COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_shm_clean.py $<TARGET_FILE:singularis>
+         ${PROJECT_SOURCE_DIR}/deploy 196)
+set_tests_properties(deploy.shm_clean PROPERTIES TIMEOUT 400)
 # The split deployment on three network namespaces joined by veth links (UDP only): lockstep
 # metrics equal sim's, realtime figures, a link taken down (needs root; never skipped).
 add_test(NAME deploy.netns COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_netns.py $<TARGET_FILE:singularis>

@@ -448,6 +448,14 @@ int runDeployCommand(int argc, char** argv) {
       }
     }
   }
+  // What dead processes left in /dev/shm (a peer killed with SIGKILL: Fast DDS's data-sharing and
+  // SHM-transport files) goes at the start and at the exit of every process and of the supervisor
+  // (shm_cleanup.hpp), so that a kill in --process mode leaves nothing once another process of the
+  // deployment has started or stopped.
+  fw::removeStaleShm();
+  struct CleanAtExit {
+    ~CleanAtExit() { fw::removeStaleShm(); }
+  } clean_at_exit;
   if (o.process) return runOneProcess(deployment, registry, o);
   if (!deployment.security.enabled) return supervise(deployment, registry, o);
   // A secure start that stalls is made again with new participants (a fresh handshake), up to

@@ -8,8 +8,10 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 
 namespace singularis::framework {
@@ -77,6 +79,61 @@ std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_c
     const std::string s = lock.string();
     remove(fs::path(s.substr(0, s.size() - 3)));  // the segment, then its lock
     remove(lock);
+  }
+  return removed;
+}
+
+std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settle_s) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  static const std::regex segment("^fastrtps_[0-9a-f]{16}$");
+  static const std::regex port("^fastrtps_port[0-9]{1,5}$");
+  static const std::regex port_part("^(sem\\.)?(fastrtps_port[0-9]{1,5})(_el|_sl|_mutex)$");
+  const std::time_t settled = std::chrono::system_clock::to_time_t(
+      std::chrono::system_clock::now() - std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                                             std::chrono::duration<double>(settle_s)));
+  const auto old_enough = [&](const fs::path& p) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && st.st_mtime < settled;
+  };
+  const auto remove = [&](const fs::path& p) {
+    if (fs::remove(p, ec)) removed.push_back(p.filename().string());
+  };
+  std::vector<std::string> names;
+  for (const fs::directory_entry& e : fs::directory_iterator(shm_dir, ec)) names.push_back(e.path().filename().string());
+  const fs::path dir(shm_dir);
+  const auto exists = [&](const std::string& n) { return fs::exists(dir / n, ec); };
+  std::map<int, bool> live;  // by 16 low pid bits
+  for (const std::string& n : names) {
+    const fs::path p = dir / n;
+    std::smatch m;
+    if (const int pid16 = dataSharingOwnerPid16(n); pid16 >= 0) {
+      auto it = live.find(pid16);
+      if (it == live.end()) it = live.emplace(pid16, liveProcessWithPid16(pid16)).first;
+      if (!it->second && old_enough(p)) remove(p);
+    } else if (std::regex_match(n, segment)) {
+      const fs::path lock = dir / (n + "_el");
+      if (exists(n + "_el") && old_enough(lock) && !locked(lock.string())) {
+        remove(p);
+        remove(lock);
+      }
+    } else if (std::regex_match(n, port)) {
+      bool in_use = false, any_lock = false;
+      for (const char* suffix : {"_el", "_sl"}) {
+        const fs::path lock = dir / (n + suffix);
+        if (!exists(n + suffix)) continue;
+        any_lock = true;
+        in_use = in_use || !old_enough(lock) || locked(lock.string());
+      }
+      if (!any_lock || in_use || !old_enough(p)) continue;
+      remove(p);
+      remove(dir / (n + "_el"));
+      remove(dir / (n + "_sl"));
+      remove(dir / ("sem." + n + "_mutex"));
+    } else if (std::regex_match(n, m, port_part) && !exists(m[2].str()) && old_enough(p)) {
+      // A lock or mutex left without its port (a process killed while it made or removed one).
+      if (m[3].str() == "_mutex" || !locked(p.string())) remove(p);
+    }
   }
   return removed;
 }
