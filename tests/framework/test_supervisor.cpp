@@ -454,7 +454,7 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   const std::set<std::string> stay = {ds(mine16, "0.0.1.3"),      "fastrtps_00000000000000bb", "fastrtps_00000000000000bb_el",
                                       "fastrtps_00000000000000cc", "fastrtps_00000000000000cc_el", "fastrtps_port7413",
                                       "fastrtps_port7413_el",     "fastrtps_port7413_sl",     "sem.fastrtps_port7413_mutex",
-                                      "unrelated_file"};
+                                      "unrelated_file", ".lock" /* the TemporaryDirectory's own */};
   EXPECT_EQ(left, stay);
 }
 

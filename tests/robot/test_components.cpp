@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 #include <limits>
 #include <string>
@@ -285,6 +287,21 @@ TEST(RobotComponents, TrajectoryFollowsTheActiveControllersReplanning) {
   const auto switched = replansAcrossPolicyChange(registry, "shoulder-crossing", "dls", "blend", 1);
   EXPECT_EQ(switched.first, 0);
   EXPECT_GT(switched.second, 0) << "after the switch to blend's policy the trajectory did not re-plan";
+}
+
+// A <budget> is checked by validate against the counters a component declares: the plant
+// declares exactly the counters it reports.
+TEST(RobotComponents, ThePlantDeclaresEveryCounterItReports) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  ComponentHarness plt(registry, "ode_plant");
+  plt.set("scenario", "wrist-crossing");
+  plt.configure();
+  std::set<std::string> reported, declared;
+  for (const auto& [name, value] : plt.component().counters()) reported.insert(name);
+  for (const framework::CounterSpec& c : plt.component().declaredCounters()) declared.insert(c.name);
+  EXPECT_FALSE(reported.empty());
+  EXPECT_EQ(reported, declared);
 }
 
 // Realtime mode: without a fresh command the plant repeats the last one, then holds, as

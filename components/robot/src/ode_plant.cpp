@@ -90,7 +90,8 @@ class OdePlant final : public RobotComponent {
                      "s without a command before the plant holds (realtime)", Range<double>::atLeast(0.0));
     declareParameter(duration_, "duration", 0.0, "s of simulated time, then finished (0: the scenario's, or forever)",
                      Range<double>::atLeast(0.0));
-    // The counters of counters(), which a <budget> may name.
+    // The counters of counters(), which a <budget> may name (test RobotComponents.
+    // ThePlantDeclaresEveryCounterItReports keeps the two lists equal).
     for (const auto& [name, what] : std::initializer_list<std::pair<const char*, const char*>>{
              {"steps", "plant steps"},
              {"commands_missing", "steps without a fresh command (realtime)"},
@@ -103,7 +104,13 @@ class OdePlant final : public RobotComponent {
              {"saturated_steps", "steps in which a joint saturated"},
              {"cycles_without_command", "command cycles that got no command"},
              {"cycles_with_two_commands", "command cycles that got more than one"},
-             {"source_changes", "changes of the applied command's source"}})
+             {"source_changes", "changes of the applied command's source"},
+             {"safety_trips", "whether the safety monitor tripped (1) or not (0)"},
+             {"safety_trip_t", "when the safety monitor tripped, s (-1: never)"},
+             {"safety_hold_steps", "steps the safety monitor held the arm"},
+             {"peak_saturation_share", "the largest share of a window's steps saturated, any joint"},
+             {"peak_torque_share", "the largest share of a window's steps beyond the torque ratio, any joint"},
+             {"longest_tracking_excess_s", "the longest tracking-error excess of the safety monitor, s"}})
       declareCounter(name, what);
   }
 
@@ -129,6 +136,7 @@ class OdePlant final : public RobotComponent {
     checkNotGivenTwice(sc);
     // The robot: the scenario's (<robot urdf>, the PUMA by default) when there is one.
     const Setup s = setup(sc, buildRobot());
+    const Model& model = s.model;
     plant_ = std::make_unique<Plant>(s.model, s.cfg);
     sensors_.emplace(s.model, s.sensors, s.cfg.dt);
     const VectorX& q0 = s.q0;
