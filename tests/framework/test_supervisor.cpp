@@ -426,6 +426,8 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   make("fastrtps_port7413_sl");
   make("sem.fastrtps_port7413_mutex");
   make("sem.fastrtps_port7415_mutex");  // a mutex whose port is gone
+  make("fastrtps_port7417");  // a port with no lock left: no listener
+  make("sem.fastrtps_port7417_mutex");
   make("unrelated_file");
   const int held_el = open((d + "fastrtps_00000000000000bb_el").c_str(), O_RDONLY);
   const int held_sl = open((d + "fastrtps_port7413_sl").c_str(), O_RDONLY);
@@ -447,7 +449,8 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   const std::set<std::string> got(removed.begin(), removed.end());
   const std::set<std::string> want = {ds(dead16, "0.0.1.3"),   "fastrtps_00000000000000aa",   "fastrtps_00000000000000aa_el",
                                       "fastrtps_port7411",      "fastrtps_port7411_el",        "fastrtps_port7411_sl",
-                                      "sem.fastrtps_port7411_mutex", "sem.fastrtps_port7415_mutex"};
+                                      "sem.fastrtps_port7411_mutex", "sem.fastrtps_port7415_mutex",
+                                      "fastrtps_port7417",      "sem.fastrtps_port7417_mutex"};
   EXPECT_EQ(got, want);
   std::set<std::string> left;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) left.insert(e.path().filename().string());

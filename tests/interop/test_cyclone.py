@@ -20,8 +20,8 @@
     RELIABILITY policy and the Cyclone participant by its name.
   * a Cyclone torque writer offering only XCDR2: the deployment fails within its match_timeout
     (the match, or cycle 0 that never completes), naming the data representation and the
-    Cyclone participant; `topic echo` of that writer ends within its --wait, naming the writer
-    and the representation that keep it from matching.
+    Cyclone participant (Fast DDS 2.9 matches the writer but never delivers its samples); `topic
+    echo` of that writer ends at once, naming the writer and its representation.
 """
 import csv
 import os
@@ -164,7 +164,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check(("DATA_REPRESENTATION" in err or "XCDR2 only" in err) and "cyclone peer" in err,
           "the data representation or the Cyclone writer is not named: %s" % err)
 
-    # ---- topic echo of that writer: it cannot match the tool's reader; echo says why, bounded ----
+    # ---- topic echo of that writer: Fast DDS matches it but never delivers its samples; echo
+    # says why at once instead of waiting for ever ----
     p = subprocess.Popen([peer, "control", str(base + 3), "1", "100", "20", "1", "xcdr2"], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     try:
@@ -175,8 +176,8 @@ with tempfile.TemporaryDirectory() as tmp:
         p.communicate()
     print("topic echo of the XCDR2-only writer: exit %d: %s" % (e.returncode, e.stderr.strip()[:400]))
     check(e.returncode == 1 and e.stdout == "", "topic echo: exit %d, stdout %r" % (e.returncode, e.stdout))
-    check(re.search(r"no writer of topic 'torque' \(type '[^']+'\) matched this tool's reader within 3 s",
-                    e.stderr) is not None, "echo does not say that nothing matched: %s" % e.stderr)
+    check(re.search(r"no writer of topic 'torque' \(type '[^']+'\) can be read: none offers the XCDR1 data "
+                    r"representation", e.stderr) is not None, "echo does not say why it cannot read: %s" % e.stderr)
     check(re.search(r"writer seen: participant 'cyclone peer' \(guid [0-9a-f.]{35}\) offers RELIABLE.*data "
                     r"representation XCDR2 only", e.stderr) is not None,
           "echo does not name the writer and its representation: %s" % e.stderr)

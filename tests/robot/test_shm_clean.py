@@ -32,7 +32,7 @@ if os.environ.get("SINGULARIS_SHM_TEST_INSIDE") != "1":
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
-from run_checks import running, unscheduled  # noqa: E402
+from run_checks import copy_of, running  # noqa: E402
 
 exe, deploy_dir, domain = sys.argv[1], os.path.abspath(sys.argv[2]), int(sys.argv[3])
 cli = CliCheck(exe, "deploy", "deploy.shm_clean")
@@ -42,7 +42,10 @@ RUNS = 20
 
 check(os.listdir("/dev/shm") == [], "the private /dev/shm is not empty: %r" % os.listdir("/dev/shm"))
 scratch = tempfile.TemporaryDirectory()
-realtime = unscheduled(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, scratch.name)
+# Without FIFO scheduling and without the overload budgets (a loaded machine misses commands:
+# what is counted here is files, not timing).
+realtime = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, scratch.name,
+                   scheduling=False, budgets=False)
 
 
 def shm():

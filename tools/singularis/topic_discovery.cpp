@@ -185,6 +185,17 @@ std::vector<std::string> TopicDiscovery::describeWriters(const std::string& topi
   return out;
 }
 
+std::pair<int, int> TopicDiscovery::writersReadable(const std::string& topic) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  int seen = 0, readable = 0;
+  for (const auto& [guid, e] : impl_->endpoints) {
+    if (!e.writer || e.topic != topic) continue;
+    ++seen;
+    if (std::find(e.representations.begin(), e.representations.end(), "XCDR1") != e.representations.end()) ++readable;
+  }
+  return {seen, readable};
+}
+
 framework::DdsParticipant& TopicDiscovery::participant() { return *impl_->dds; }
 
 }  // namespace singularis::cli

@@ -57,6 +57,9 @@ class TopicDiscovery {
   // VOLATILE, deadline infinite, liveliness AUTOMATIC infinite, SHARED ownership, partitions
   // (default), NO_KEY, data representation XCDR2 only (Fast DDS 2.9 reads XCDR1 only)".
   std::vector<std::string> describeWriters(const std::string& topic) const;
+  // How many writers of `topic` are seen, and how many of them offer XCDR1 (what Fast DDS 2.9
+  // reads: it matches a writer offering only XCDR2 but never delivers its samples).
+  std::pair<int, int> writersReadable(const std::string& topic) const;
   // The participant (to subscribe with it).
   framework::DdsParticipant& participant();
 

@@ -156,12 +156,23 @@ class RawTopicReader {
   // Waits until the reader matched a writer of the topic (a writer was seen: normally within
   // milliseconds), until --wait has passed since the start and at least 2 s; false, saying why
   // (the incompatible QoS DDS found, every writer seen with what it offers, what this reader
-  // requests), when none matched: a writer that cannot match must not make the tool wait forever.
+  // requests), when none matched, or at once when no writer offers XCDR1: a writer that cannot be
+  // read must not make the tool wait forever.
   bool waitForMatch() {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     const double bound = std::round(10.0 * std::max(wait_, elapsed + 2.0)) / 10.0;  // s since the start
     const auto until = started_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                       std::chrono::duration<double>(bound));
+    // A writer offering only XCDR2 matches (Fast DDS 2.9 does not compare representations) but
+    // none of its samples is ever delivered: with no other writer there is nothing to wait for.
+    if (const auto [seen, readable] = discovery_->writersReadable(topic_); seen > 0 && readable == 0) {
+      std::string why;
+      for (const std::string& w : discovery_->describeWriters(topic_)) why += "; writer seen: " + w;
+      std::cerr << "singularis topic " << verb_ << ": no writer of topic '" << topic_ << "' (type '" << dds_type_
+                << "') can be read: none offers the XCDR1 data representation, the only one Fast DDS 2.9 reads"
+                << why << "\n";
+      return false;
+    }
     fdds::SubscriptionMatchedStatus st;
     for (;;) {
       reader_->get_subscription_matched_status(st);

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <ctime>
+#include <string>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -26,7 +27,14 @@ bool liveProcessWithPid16(int pid16) {
   in >> pid_max;
   for (long p = pid16; p <= pid_max; p += 65536) {
     if (p == 0) continue;
-    if (::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM) return true;
+    if (::kill(static_cast<pid_t>(p), 0) != 0 && errno != EPERM) continue;
+    // A zombie (killed, not yet reaped by its parent) holds no file: it is dead.
+    std::ifstream stat("/proc/" + std::to_string(p) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    const std::size_t paren = line.rfind(')');
+    if (paren != std::string::npos && paren + 2 < line.size() && line[paren + 2] == 'Z') continue;
+    return true;
   }
   return false;
 }
@@ -89,12 +97,13 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
   static const std::regex segment("^fastrtps_[0-9a-f]{16}$");
   static const std::regex port("^fastrtps_port[0-9]{1,5}$");
   static const std::regex port_part("^(sem\\.)?(fastrtps_port[0-9]{1,5})(_el|_sl|_mutex)$");
-  const std::time_t settled = std::chrono::system_clock::to_time_t(
-      std::chrono::system_clock::now() - std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                                             std::chrono::duration<double>(settle_s)));
+  struct timespec now {};
+  ::clock_gettime(CLOCK_REALTIME, &now);
+  const double settled = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec) - settle_s;
   const auto old_enough = [&](const fs::path& p) {
     struct stat st {};
-    return ::stat(p.c_str(), &st) == 0 && st.st_mtime < settled;
+    return ::stat(p.c_str(), &st) == 0 &&
+           static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec) < settled;
   };
   const auto remove = [&](const fs::path& p) {
     if (fs::remove(p, ec)) removed.push_back(p.filename().string());
@@ -110,7 +119,7 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
     if (const int pid16 = dataSharingOwnerPid16(n); pid16 >= 0) {
       auto it = live.find(pid16);
       if (it == live.end()) it = live.emplace(pid16, liveProcessWithPid16(pid16)).first;
-      if (!it->second && old_enough(p)) remove(p);
+      if (!it->second) remove(p);  // (no age: a new segment's owner is alive)
     } else if (std::regex_match(n, segment)) {
       const fs::path lock = dir / (n + "_el");
       if (exists(n + "_el") && old_enough(lock) && !locked(lock.string())) {
@@ -118,14 +127,14 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
         remove(lock);
       }
     } else if (std::regex_match(n, port)) {
-      bool in_use = false, any_lock = false;
+      bool in_use = false;
       for (const char* suffix : {"_el", "_sl"}) {
         const fs::path lock = dir / (n + suffix);
         if (!exists(n + suffix)) continue;
-        any_lock = true;
         in_use = in_use || !old_enough(lock) || locked(lock.string());
       }
-      if (!any_lock || in_use || !old_enough(p)) continue;
+      // (A port without any lock has no listener: a listener's lock outlives its port's use.)
+      if (in_use || !old_enough(p)) continue;
       remove(p);
       remove(dir / (n + "_el"));
       remove(dir / (n + "_sl"));

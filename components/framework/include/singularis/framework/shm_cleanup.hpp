@@ -33,14 +33,15 @@ std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_c
 // `fastdds shm clean` does (Fast DDS 2.9, tools/fastdds/shm/clean.py) and beyond it:
 //   * SHM-transport segments "fastrtps_<16 hex>" whose lock "..._el" nobody holds;
 //   * SHM-transport ports "fastrtps_port<N>" whose locks "..._el" and "..._sl" nobody holds (the
-//     port's listeners hold them: Fast DDS's RobustExclusiveLock and RobustSharedLock), with their
-//     locks and their mutex "sem.fastrtps_port<N>_mutex"; a lock or mutex whose port is gone;
+//     port's listeners hold them: Fast DDS's RobustExclusiveLock and RobustSharedLock), or that
+//     have none left (a listener closed it cleanly while a dead writer kept it referenced), with
+//     their locks and their mutex "sem.fastrtps_port<N>_mutex"; a lock or mutex whose port is gone;
 //   * data-sharing segments whose owner, the 16 low bits of a process id in their name, is no
-//     live process (then no process of this PID namespace has those bits).
-// A file younger than `settle_s` (being made: a lock is taken right after its file is made) is
-// left, and so is every file of a live process. Returns the names removed. (A process in another
+//     live process (then no process of this PID namespace has those bits; a zombie is dead).
+// An SHM-transport file younger than `settle_s` (being made: a lock is taken right after its file
+// is made) is left, and so is every file of a live process. Returns the names removed. (A process in another
 // PID namespace with the same /dev/shm looks dead: containers have their own /dev/shm.)
-std::vector<std::string> removeStaleShm(const std::string& shm_dir = "/dev/shm", double settle_s = 1.0);
+std::vector<std::string> removeStaleShm(const std::string& shm_dir = "/dev/shm", double settle_s = 0.2);
 
 // The process id (16 low bits) in a data-sharing segment's name, or -1 if it is not one.
 int dataSharingOwnerPid16(const std::string& file_name);
