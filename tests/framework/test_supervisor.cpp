@@ -461,6 +461,59 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   EXPECT_EQ(left, stay);
 }
 
+// Before an exit without cleanup a process removes its own files: its data-sharing segments, the
+// segments and ports whose exclusive lock it holds (per /proc/locks); not a port it shares, not a
+// live other process's segment.
+TEST(ShmCleanup, BeforeAForcedExitAProcessRemovesItsOwnFiles) {
+  TemporaryDirectory dir("singularis-shm");
+  const std::string d = dir.path() + "/";
+  const auto make = [&](const std::string& n) {
+    std::ofstream(d + n) << "x";
+    age(d + n, 2);
+  };
+  char own[128];
+  const int me = getpid() & 0xffff;
+  std::snprintf(own, sizeof own, "fast_datasharing_01.0f.aa.bb.%02x.%02x.11.22.33.44.55.66_0.0.1.3", me & 0xff,
+                (me >> 8) & 0xff);
+  make(own);
+  for (const char* n : {"fastrtps_00000000000000dd", "fastrtps_00000000000000dd_el", "fastrtps_00000000000000ee",
+                        "fastrtps_00000000000000ee_el", "fastrtps_port7421", "fastrtps_port7421_el",
+                        "sem.fastrtps_port7421_mutex", "fastrtps_port7400", "fastrtps_port7400_sl",
+                        "sem.fastrtps_port7400_mutex"})
+    make(n);
+  const int mine_segment = open((d + "fastrtps_00000000000000dd_el").c_str(), O_RDONLY);
+  const int mine_port = open((d + "fastrtps_port7421_el").c_str(), O_RDONLY);
+  const int shared_port = open((d + "fastrtps_port7400_sl").c_str(), O_RDONLY);
+  ASSERT_EQ(flock(mine_segment, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(flock(mine_port, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(flock(shared_port, LOCK_SH | LOCK_NB), 0);
+  // Another live process holds segment ee.
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t other = fork();
+  ASSERT_GE(other, 0);
+  if (other == 0) {
+    const int fd = open((d + "fastrtps_00000000000000ee_el").c_str(), O_RDONLY);
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) _exit(1);
+    if (write(ready[1], "x", 1) != 1) _exit(1);
+    pause();
+    _exit(0);
+  }
+  char c;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  const std::vector<std::string> removed = removeShmBeforeForcedExit(dir.path());
+  kill(other, SIGKILL);
+  waitpid(other, nullptr, 0);
+  close(mine_segment);
+  close(mine_port);
+  close(shared_port);
+  close(ready[0]);
+  close(ready[1]);
+  EXPECT_EQ(std::set<std::string>(removed.begin(), removed.end()),
+            (std::set<std::string>{own, "fastrtps_00000000000000dd", "fastrtps_00000000000000dd_el", "fastrtps_port7421",
+                                   "fastrtps_port7421_el", "sem.fastrtps_port7421_mutex"}));
+}
+
 TEST(TemporaryDirectory, OneLeftByAKilledProcessIsRemovedByTheNextAndALiveOneStays) {
   TemporaryDirectory base("singularis-test");
   const char* old = std::getenv("TMPDIR");

@@ -90,7 +90,9 @@ for i in range(RUNS):
                   "run %d: survivor %s exit %r (expected 1, naming '%s'): %s" % (i + 1, p, rc, victims[0], err[-2000:]))
     left_after.append(len(shm()))
     if not last:
-        check(left_after[-1] == 0, "run %d (kill -9 of %s): left in /dev/shm: %r" % (i + 1, victims[0], shm()))
+        check(left_after[-1] == 0, "run %d (kill -9 of %s): left in /dev/shm: %r; the survivors: %s" %
+              (i + 1, victims[0], shm(), "; ".join("%s exit %r: %s" % (p, rc, err.strip().splitlines()[-3:])
+                                                   for p, (rc, err) in out.items() if p not in victims)))
 kill_all_left = left_after[-1]
 print("files left in /dev/shm after each of %d kill -9 runs: %r" % (RUNS, left_after))
 print("after the run that killed all three processes: %d files (%s)" % (kill_all_left, ", ".join(shm())))

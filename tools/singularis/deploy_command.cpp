@@ -138,6 +138,7 @@ void stopWithin(fw::Runtime& runtime, const std::string& process, double timeout
     if (cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return done; })) return;
     std::cerr << "singularis deploy: process '" << process << "' did not stop within " << timeout
               << " s (the deployment's stop_timeout): exiting without cleanup\n";
+    fw::removeShmBeforeForcedExit();
     std::_Exit(1);
   });
   runtime.stop();

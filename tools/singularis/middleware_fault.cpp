@@ -1,5 +1,7 @@
 #include "middleware_fault.hpp"
 
+#include "singularis/framework/shm_cleanup.hpp"
+
 #include <unistd.h>
 
 #include <cxxabi.h>
@@ -62,6 +64,7 @@ void say(const char* text) {
                 "peer process that was stopped or killed holding it): exiting without cleanup\n",
                 what);
   say(line);
+  singularis::framework::removeShmBeforeForcedExit();  // no peer may be left to remove our files
   std::_Exit(1);
 }
 

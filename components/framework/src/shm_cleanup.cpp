@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
+#include <sstream>
 #include <regex>
 
 namespace singularis::framework {
@@ -144,6 +146,58 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
       if (m[3].str() == "_mutex" || !locked(p.string())) remove(p);
     }
   }
+  return removed;
+}
+
+std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  const pid_t self = ::getpid();
+  const int pid16 = static_cast<int>(self & 0xffff);
+  // Another live process with our 16 low bits (pid_max > 65536): the names cannot tell us apart.
+  bool ambiguous = false;
+  {
+    long pid_max = 4194304;
+    std::ifstream in("/proc/sys/kernel/pid_max");
+    in >> pid_max;
+    for (long p = pid16; p <= pid_max && !ambiguous; p += 65536)
+      if (p != 0 && p != self && (::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM)) ambiguous = true;
+  }
+  // The inodes this process holds an exclusive flock on ("1: FLOCK  ADVISORY  WRITE 1234 00:2d:5678 0 EOF").
+  std::set<unsigned long> held;
+  {
+    std::ifstream locks("/proc/locks");
+    std::string line;
+    while (std::getline(locks, line)) {
+      std::istringstream f(line);
+      std::string n, kind, advisory, mode, dev;
+      long pid = 0;
+      if (!(f >> n >> kind >> advisory >> mode >> pid >> dev) || kind != "FLOCK" || mode != "WRITE" || pid != self)
+        continue;
+      const std::size_t colon = dev.rfind(':');
+      if (colon != std::string::npos) held.insert(std::stoul(dev.substr(colon + 1)));
+    }
+  }
+  static const std::regex own_lock("^fastrtps_([0-9a-f]{16}|port[0-9]{1,5})_el$");
+  const fs::path dir(shm_dir);
+  const auto remove = [&](const fs::path& p) {
+    if (fs::remove(p, ec)) removed.push_back(p.filename().string());
+  };
+  std::vector<std::string> names;
+  for (const fs::directory_entry& e : fs::directory_iterator(shm_dir, ec)) names.push_back(e.path().filename().string());
+  for (const std::string& n : names) {
+    if (!ambiguous && dataSharingOwnerPid16(n) == pid16) {
+      remove(dir / n);
+      continue;
+    }
+    struct stat st {};
+    if (!std::regex_match(n, own_lock) || ::stat((dir / n).c_str(), &st) != 0 || held.count(st.st_ino) == 0) continue;
+    const std::string base = n.substr(0, n.size() - 3);
+    remove(dir / base);
+    remove(dir / n);
+    if (base.rfind("fastrtps_port", 0) == 0) remove(dir / ("sem." + base + "_mutex"));
+  }
+  for (std::string& n : removeStaleShm(shm_dir)) removed.push_back(std::move(n));
   return removed;
 }
 

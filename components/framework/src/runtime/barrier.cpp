@@ -1,5 +1,6 @@
 #include "barrier.hpp"
 
+#include "singularis/framework/shm_cleanup.hpp"
 #include "singularis/framework/topic_type.hpp"
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -296,12 +297,14 @@ void ProcessBarrier::supervise() {
     if (found_at != 0 && now - found_at > stop_bound) {
       std::fprintf(stderr, "singularis: process '%s' did not stop within %.3g s of: %s; exiting without cleanup\n",
                    ctx_.process->name.c_str(), ctx_.d.stop_timeout + 2.0, outcome_reason_.c_str());
+      removeShmBeforeForcedExit();
       std::_Exit(1);
     }
     if (!armed && !outcome_ && now - created > static_cast<std::int64_t>(start_s * 1e9)) {
       std::fprintf(stderr, "singularis: process '%s' did not start within %.3g s (twice the match timeout plus "
                    "stop_timeout): its start is starved or hung; exiting without cleanup\n",
                    ctx_.process->name.c_str(), start_s);
+      removeShmBeforeForcedExit();
       std::_Exit(1);
     }
     if (!armed) continue;  // states are the start thread's until arrive() (pollStarting)

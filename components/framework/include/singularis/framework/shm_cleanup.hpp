@@ -43,6 +43,14 @@ std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_c
 // PID namespace with the same /dev/shm looks dead: containers have their own /dev/shm.)
 std::vector<std::string> removeStaleShm(const std::string& shm_dir = "/dev/shm", double settle_s = 0.2);
 
+// What a process must do before it exits without cleanup (std::_Exit: a stop that does not come,
+// Fast DDS throwing from one of its threads), when Fast DDS cannot remove its files and no peer
+// may be left to: removes this process's own files (its data-sharing segments, by its process id,
+// unless another live process has the same 16 low bits; the SHM-transport segments and ports whose
+// exclusive lock it holds, read from /proc/locks; never a port it only shares), then
+// removeStaleShm's. Returns the names removed.
+std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir = "/dev/shm");
+
 // The process id (16 low bits) in a data-sharing segment's name, or -1 if it is not one.
 int dataSharingOwnerPid16(const std::string& file_name);
 
