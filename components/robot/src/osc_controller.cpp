@@ -33,11 +33,13 @@ class OscController final : public RobotComponent {
                  PortOptions::optionalInput());
     declareOutput(cmd_out_, "cmd", "joint torque command, N m", PortOptions::commandOutput());
     declareParameter(law_, "law", controlLawName(d.law), controlLawNames(), "control law");
-    // Gains within what a 1 kHz loop can apply (physical_limits of the control side): a stiffness
-    // kp is a squared natural frequency, and at kp = 1e5 1/s^2 (316 rad/s, 0.32 rad per 1 ms cycle)
-    // a discrete loop at 1 kHz has no margin left; damping up to 1e3 1/s (critical damping of the
-    // stiffest loop is 632 1/s). The defaults are 400 and 40.
-    const Range<double> stiffness = Range<double>::between(0.0, 1e5), damping = Range<double>::between(0.0, 1e3);
+    // Gains within what a 1 kHz loop can apply at all: a stiffness kp is a squared natural
+    // frequency, and kp = 1e6 1/s^2 is omega = 1000 rad/s, one radian per 1 ms cycle, the edge of
+    // discrete stability (the safety monitor stops such a loop: deploy.takeover); damping up to
+    // 2e3 1/s (2/h: a discrete velocity loop beyond it overshoots every cycle). A larger value is a
+    // typo or an attack, refused as a parameter (validate, configure, a load request). The
+    // defaults are 400 and 40.
+    const Range<double> stiffness = Range<double>::between(0.0, 1e6), damping = Range<double>::between(0.0, 2e3);
     declareParameter(kp_position_, "kp_position", d.kp_position.x(), "position stiffness, 1/s^2", stiffness);
     declareParameter(kv_position_, "kv_position", d.kv_position.x(), "position damping, 1/s", damping);
     declareParameter(kp_orientation_, "kp_orientation", d.kp_orientation.x(), "orientation stiffness, 1/s^2",
