@@ -310,8 +310,9 @@ TEST(RuntimeExternal, TheStallReportNamesTheOutsiderThatLeft) {
       << why;
 }
 
-// A lockstep loop whose cycle 0 never completes is reported within the start bound (the
-// deployment's match_timeout after the start, whatever the stall timeout), naming the input that
+// A lockstep loop whose cycle 0 never completes is reported within the start bound (twice the
+// deployment's match_timeout plus its stop_timeout after the start, whatever the stall timeout;
+// the barrier's start bound), naming the input that
 // has no sample, how many writers matched and every writer of its topic seen, with its QoS and
 // data representation: the outsider that matched and stays silent, and the one that left right
 // after matching (DDS domain 167; interop.cyclone has a Cyclone DDS writer offering only XCDR2).
@@ -320,6 +321,7 @@ TEST(RuntimeExternal, ACycleZeroThatNeverCompletesIsNamedWithinTheStartBound) {
   fwtest::registerTestComponents(reg);
   ValidationResult v = validated("good/external.xml", reg);
   ASSERT_TRUE(v.ok());
+  v.deployment.stop_timeout = 1.0;  // the start bound: 2 x 3 s + 1 s
   for (const bool leaves : {false, true}) {
     SCOPED_TRACE(leaves ? "the rig leaves right after matching" : "the rig stays silent");
     Rig rig(167, "lockstep_command");
@@ -336,10 +338,10 @@ TEST(RuntimeExternal, ACycleZeroThatNeverCompletesIsNamedWithinTheStartBound) {
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::string why = rt.waitReason();
     rt.stop();
-    EXPECT_LT(took, 20.0) << why;  // 3 s after the start; never the 30 s stall timeout
-    EXPECT_NE(why.find("process 'main' did not complete cycle 0 within 3 s of its start (the deployment's "
-                       "match_timeout); process 'main' component 'plant' waits for cycle 0: input 'cmd' (topic "
-                       "'cmd') has no sample yet; "),
+    EXPECT_LT(took, 25.0) << why;  // 7 s after the start; never the 30 s stall timeout
+    EXPECT_NE(why.find("process 'main' did not complete cycle 0 within 7 s of its start (twice the deployment's "
+                       "match_timeout plus its stop_timeout); process 'main' component 'plant' waits for cycle 0: "
+                       "input 'cmd' (topic 'cmd') has no sample yet; "),
               std::string::npos)
         << why;
     if (leaves) {

@@ -116,9 +116,11 @@ elif mode == "failures":
               in r.stderr and "ended" not in r.stderr, "missing scenario: exit %d, %r" % (r.returncode, r.stderr[-800:]))
         check(not os.path.exists(m), "a metrics file was written by a refused run")
 
-        # A component whose configure throws: a robot the model accepts (a link without <inertial>
-        # is a massless frame) but the plant cannot simulate (a moving body without mass): exit 1,
-        # the message names the process and the component, no metrics file.
+        # A robot the model accepts (a link without <inertial> is a massless frame) but the plant
+        # cannot simulate (a moving body without mass): the plant's configure would throw, and
+        # validate runs the plant's configure-time checks (issue 22 item 6), so deploy refuses it
+        # before anything starts: exit 2, the deployment's file:line and the link named, no
+        # metrics file.
         urdf = open(os.path.join(deploy_dir, "robots", "puma560.urdf")).read()
         inertial6 = re.search(r'(<link name="link6">\s*)<inertial>.*?</inertial>', urdf, flags=re.S)
         check(inertial6 is not None, "link 6 inertial not found")
@@ -130,13 +132,12 @@ elif mode == "failures":
                          '<param name="scenario" value="%s/massless6.xml"/>' % tmp, 1)
         open(bad, "w").write(t)
         r = run(bad, "--domain", str(domain), "--metrics", m)
-        check(r.returncode == 1, "configure failure: exit %d %r" % (r.returncode, r.stderr[-800:]))
-        check("component 'plant'" in r.stderr and "link 'link6'" in r.stderr,
+        check(r.returncode == 2, "configure failure: exit %d %r" % (r.returncode, r.stderr[-800:]))
+        check(r.stderr.startswith(bad + ":") and "link 'link6' (moved by joint 'joint6') has no <inertial>" in r.stderr,
               "configure failure not named: %r" % r.stderr)
-        check("process 'main' failed" in r.stderr, "the failed process is not named: %r" % r.stderr)
+        check("process 'main'" not in r.stderr, "a process was started: %r" % r.stderr)
         check(not os.path.exists(m), "a metrics file was written by a failed run")
-        # The same over three processes: the plant's process reports its configure failure and exits
-        # 1, none dies of a signal (the plant once crashed building its report without a plant).
+        # The same over three processes: refused the same way, nothing started.
         bad_split = os.path.join(tmp, "bad-configure-split.xml")
         t = absolutise(open(os.path.join(deploy_dir, "wrist-crossing-split.xml")).read(), deploy_dir)
         t2 = t.replace('<param name="scenario" value="%s/scenarios/wrist-crossing.xml"/>' % deploy_dir,
@@ -144,7 +145,8 @@ elif mode == "failures":
         check(t2 != t, "bad-configure split case does not apply")
         open(bad_split, "w").write(t2)
         r = run(bad_split, "--domain", str(domain))
-        check(r.returncode == 1 and "signal" not in r.stderr and "process 'plant' failed (exit status 1)" in r.stderr,
+        check(r.returncode == 2 and "signal" not in r.stderr and "link 'link6'" in r.stderr and
+              "process 'plant'" not in r.stderr,
               "configure failure over three processes: exit %d, %r" % (r.returncode, r.stderr[-1500:]))
 
         # An output that is a directory, or in a directory that does not exist: refused before
@@ -225,7 +227,7 @@ elif mode == "failures":
         rec = os.path.join(rec_dir, "failed.mcap")
         r = subprocess.run([exe, "deploy", os.path.join(tmp, "bad-configure.xml"), "--domain", str(domain + 3),
                             "--record", rec, "--quiet"], capture_output=True, text=True, env=env)
-        check(r.returncode == 1 and "component 'plant'" in r.stderr, "record, failed start: exit %d %r"
+        check(r.returncode == 2 and "link 'link6'" in r.stderr, "record, refused start: exit %d %r"
               % (r.returncode, r.stderr[-800:]))
         check(os.listdir(own_tmp) == [], "record, failed start: left in TMPDIR: %r" % os.listdir(own_tmp))
         check([f for f in os.listdir(rec_dir) if f != "failed.mcap"] == [],
@@ -256,7 +258,7 @@ elif mode == "failures":
         check(p.returncode == 1 and "the recorder failed (killed by signal 9 (Killed)) (run singularis record "
               "--recover %s)" % rec in err, "killed recorder: exit %d %r" % (p.returncode, err[-800:]))
         check(os.listdir(own_tmp) == [], "killed recorder: left in TMPDIR: %r" % os.listdir(own_tmp))
-        check(sorted(os.listdir(rec_dir)) == ["failed.mcap", "killed-recorder.mcap"],
+        check(sorted(os.listdir(rec_dir)) == ["killed-recorder.mcap"],
               "killed recorder: left %r" % os.listdir(rec_dir))
         r = subprocess.run([exe, "record", "--recover", os.path.join(tmp, "bad-configure.xml")], capture_output=True,
                            text=True)

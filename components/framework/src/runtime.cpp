@@ -44,10 +44,11 @@ struct Runtime::Impl {
   // Why this process stops, when wait() found a failure (its own or a peer's): stop() tells the
   // other processes (PROCESS_FAILED with it) rather than announcing a clean stop.
   std::string failure;
-  // Stall detection (lockstep), by wait(): when the count of cycles run last changed (or, before
-  // any ran, when the start ended).
+  // Stall detection (lockstep), by wait(): when the count of cycles run last changed; and when the
+  // start ended and whether every data-triggered component has completed cycle 0 since.
   std::uint64_t stall_last_activity = 0;
   std::chrono::steady_clock::time_point stall_last_change{};
+  std::chrono::steady_clock::time_point start_ended{};
   bool any_cycle = false;
 
   std::uint64_t cyclesRun() const {
@@ -166,7 +167,7 @@ void Runtime::start() {
     m.service.start();
     m.barrier.publish(msg::PROCESS_RUNNING, m.executor.epoch(), "");
     m.stall_last_activity = 0;
-    m.stall_last_change = std::chrono::steady_clock::now();
+    m.stall_last_change = m.start_ended = std::chrono::steady_clock::now();
     m.any_cycle = false;
   } catch (const std::exception& e) {
     m.barrier.publish(msg::PROCESS_FAILED, 0, e.what());
@@ -237,7 +238,8 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
                              ? impl_->ctx.opt.stall_timeout
                              : (impl_->ctx.d.time_mode == TimeMode::kLockstep ? 30.0 : 0.0);
     // Cycle 0 (lockstep: it needs every input of its trigger) must complete for every active
-    // data-triggered component within the deployment's match_timeout of the end of the start,
+    // data-triggered component within the start bound (2 match_timeout + stop_timeout) of the end
+    // of the start,
     // whatever the stall timeout: a peer that matched and left, or writers whose samples never
     // arrive (an XCDR2-only outsider), must not keep a start waiting unseen.
     const bool lockstep = impl_->ctx.d.time_mode == TimeMode::kLockstep;
@@ -247,16 +249,16 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
         if (in->state.load() == LifecycleState::kActive && !in->trigger_inputs.empty() &&
             in->stats.cycles.load(std::memory_order_relaxed) == 0)
           all_ran = false;
-      const double bound = impl_->ctx.matchTimeout();
+      // The start bound of the barrier (every peer's start may take a match timeout, its own
+      // another, and a peer being stopped its stop_timeout).
+      const double bound = 2.0 * impl_->ctx.matchTimeout() + impl_->ctx.d.stop_timeout;
       if (all_ran) {
         impl_->any_cycle = true;
-        impl_->stall_last_activity = impl_->cyclesRun();
-        impl_->stall_last_change = std::chrono::steady_clock::now();
-      } else if (std::chrono::steady_clock::now() - impl_->stall_last_change > std::chrono::duration<double>(bound)) {
+      } else if (std::chrono::steady_clock::now() - impl_->start_ended > std::chrono::duration<double>(bound)) {
         char seconds[32];
         std::snprintf(seconds, sizeof seconds, "%g", bound);
         impl_->wait_reason = "process '" + impl_->ctx.process->name + "' did not complete cycle 0 within " + seconds +
-                             " s of its start (the deployment's match_timeout)";
+                             " s of its start (twice the deployment's match_timeout plus its stop_timeout)";
         for (const auto& in : impl_->instances) {
           if (in->state.load() != LifecycleState::kActive || in->trigger_inputs.empty() ||
               in->stats.cycles.load(std::memory_order_relaxed) > 0)
@@ -268,10 +270,11 @@ Runtime::WaitResult Runtime::wait(double timeout_s) {
         return WaitResult::kError;
       }
     }
-    if (stall > 0.0 && (impl_->any_cycle || !lockstep)) {
+    // (Before any cycle ran, the cycle-0 bound above applies: a start is not a stall.)
+    if (stall > 0.0) {
       const std::uint64_t n = impl_->cyclesRun();
       const auto now = std::chrono::steady_clock::now();
-      if (n != impl_->stall_last_activity) {
+      if (n != impl_->stall_last_activity || impl_->stall_last_activity == 0) {
         impl_->stall_last_activity = n;
         impl_->stall_last_change = now;
       } else if (now - impl_->stall_last_change > std::chrono::duration<double>(stall)) {

@@ -41,13 +41,24 @@ bool liveProcessWithPid16(int pid16) {
   return false;
 }
 
-// Whether someone holds a flock on `path` (false if it cannot be opened: nothing to protect).
+// Whether someone holds a flock on `path`, read from /proc/locks (never by taking the lock: a
+// momentary lock of ours could make a live Fast DDS participant's own non-blocking lock fail).
+// False if it cannot be opened: nothing to protect.
 bool locked(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool held = ::flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
-  ::close(fd);  // releases our lock, if we took it
-  return held;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    // "1: FLOCK  ADVISORY  WRITE 1234 00:2d:5678 0 EOF" (a blocked waiter's line has "->")
+    std::istringstream f(line);
+    std::string n, kind, advisory, mode, dev;
+    long pid = 0;
+    if (!(f >> n >> kind) || kind == "->" || kind != "FLOCK" || !(f >> advisory >> mode >> pid >> dev)) continue;
+    const std::size_t colon = dev.rfind(':');
+    if (colon != std::string::npos && std::stoul(dev.substr(colon + 1)) == st.st_ino) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -98,7 +109,6 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
   std::error_code ec;
   static const std::regex segment("^fastrtps_[0-9a-f]{16}$");
   static const std::regex port("^fastrtps_port[0-9]{1,5}$");
-  static const std::regex port_part("^(sem\\.)?(fastrtps_port[0-9]{1,5})(_el|_sl|_mutex)$");
   struct timespec now {};
   ::clock_gettime(CLOCK_REALTIME, &now);
   const double settled = static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec) - settle_s;
@@ -106,6 +116,12 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
     struct stat st {};
     return ::stat(p.c_str(), &st) == 0 &&
            static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * static_cast<double>(st.st_mtim.tv_nsec) < settled;
+  };
+  const auto old_enough_by = [&](const fs::path& p, double s) {
+    struct stat st {};
+    return ::stat(p.c_str(), &st) == 0 && static_cast<double>(st.st_mtim.tv_sec) +
+                                                  1e-9 * static_cast<double>(st.st_mtim.tv_nsec) <
+                                              settled + settle_s - s;
   };
   const auto remove = [&](const fs::path& p) {
     if (fs::remove(p, ec)) removed.push_back(p.filename().string());
@@ -117,7 +133,6 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
   std::map<int, bool> live;  // by 16 low pid bits
   for (const std::string& n : names) {
     const fs::path p = dir / n;
-    std::smatch m;
     if (const int pid16 = dataSharingOwnerPid16(n); pid16 >= 0) {
       auto it = live.find(pid16);
       if (it == live.end()) it = live.emplace(pid16, liveProcessWithPid16(pid16)).first;
@@ -135,15 +150,15 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
         if (!exists(n + suffix)) continue;
         in_use = in_use || !old_enough(lock) || locked(lock.string());
       }
-      // (A port without any lock has no listener: a listener's lock outlives its port's use.)
-      if (in_use || !old_enough(p)) continue;
+      // (A port without any lock has no listener: a listener's lock outlives its port's use; one
+      // just made by a writer gets its listener's lock within milliseconds, so a second is kept.)
+      bool any_lock = false;
+      for (const char* suffix : {"_el", "_sl"}) any_lock = any_lock || exists(n + suffix);
+      if (in_use || !old_enough(p) || (!any_lock && !old_enough_by(p, 1.0))) continue;
       remove(p);
       remove(dir / (n + "_el"));
       remove(dir / (n + "_sl"));
       remove(dir / ("sem." + n + "_mutex"));
-    } else if (std::regex_match(n, m, port_part) && !exists(m[2].str()) && old_enough(p)) {
-      // A lock or mutex left without its port (a process killed while it made or removed one).
-      if (m[3].str() == "_mutex" || !locked(p.string())) remove(p);
     }
   }
   return removed;

@@ -35,11 +35,13 @@ std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_c
 //   * SHM-transport ports "fastrtps_port<N>" whose locks "..._el" and "..._sl" nobody holds (the
 //     port's listeners hold them: Fast DDS's RobustExclusiveLock and RobustSharedLock), or that
 //     have none left (a listener closed it cleanly while a dead writer kept it referenced), with
-//     their locks and their mutex "sem.fastrtps_port<N>_mutex"; a lock or mutex whose port is gone;
+//     their locks and their mutex "sem.fastrtps_port<N>_mutex" (a lockless port only when older
+//     than a second);
 //   * data-sharing segments whose owner, the 16 low bits of a process id in their name, is no
 //     live process (then no process of this PID namespace has those bits; a zombie is dead).
 // An SHM-transport file younger than `settle_s` (being made: a lock is taken right after its file
-// is made) is left, and so is every file of a live process. Returns the names removed. (A process in another
+// is made) is left, and so is every file of a live process. Whether a lock is held is read from
+// /proc/locks, never tested by taking it. Returns the names removed. (A process in another
 // PID namespace with the same /dev/shm looks dead: containers have their own /dev/shm.)
 std::vector<std::string> removeStaleShm(const std::string& shm_dir = "/dev/shm", double settle_s = 0.2);
 
