@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -41,6 +42,15 @@ bool liveProcessWithPid16(int pid16) {
   return false;
 }
 
+// A file as /proc/locks names it: "MAJ:MIN:INODE", the device numbers in hex (an inode number
+// alone is not enough: tmpfs inode numbers repeat across mounts).
+std::string fileId(const struct stat& st) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%02x:%02x:%lu", ::major(st.st_dev), ::minor(st.st_dev),
+                static_cast<unsigned long>(st.st_ino));
+  return b;
+}
+
 // Whether someone holds a flock on `path`, read from /proc/locks (never by taking the lock: a
 // momentary lock of ours could make a live Fast DDS participant's own non-blocking lock fail).
 // False if it cannot be opened: nothing to protect.
@@ -55,8 +65,7 @@ bool locked(const std::string& path) {
     std::string n, kind, advisory, mode, dev;
     long pid = 0;
     if (!(f >> n >> kind) || kind == "->" || kind != "FLOCK" || !(f >> advisory >> mode >> pid >> dev)) continue;
-    const std::size_t colon = dev.rfind(':');
-    if (colon != std::string::npos && std::stoul(dev.substr(colon + 1)) == st.st_ino) return true;
+    if (dev == fileId(st)) return true;
   }
   return false;
 }
@@ -179,7 +188,7 @@ std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir) {
       if (p != 0 && p != self && (::kill(static_cast<pid_t>(p), 0) == 0 || errno == EPERM)) ambiguous = true;
   }
   // The inodes this process holds an exclusive flock on ("1: FLOCK  ADVISORY  WRITE 1234 00:2d:5678 0 EOF").
-  std::set<unsigned long> held;
+  std::set<std::string> held;  // fileId()s
   {
     std::ifstream locks("/proc/locks");
     std::string line;
@@ -189,8 +198,7 @@ std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir) {
       long pid = 0;
       if (!(f >> n >> kind >> advisory >> mode >> pid >> dev) || kind != "FLOCK" || mode != "WRITE" || pid != self)
         continue;
-      const std::size_t colon = dev.rfind(':');
-      if (colon != std::string::npos) held.insert(std::stoul(dev.substr(colon + 1)));
+      held.insert(dev);
     }
   }
   static const std::regex own_lock("^fastrtps_([0-9a-f]{16}|port[0-9]{1,5})_el$");
@@ -206,7 +214,7 @@ std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir) {
       continue;
     }
     struct stat st {};
-    if (!std::regex_match(n, own_lock) || ::stat((dir / n).c_str(), &st) != 0 || held.count(st.st_ino) == 0) continue;
+    if (!std::regex_match(n, own_lock) || ::stat((dir / n).c_str(), &st) != 0 || held.count(fileId(st)) == 0) continue;
     const std::string base = n.substr(0, n.size() - 3);
     remove(dir / base);
     remove(dir / n);
