@@ -138,6 +138,7 @@ void stopWithin(fw::Runtime& runtime, const std::string& process, double timeout
     if (cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return done; })) return;
     std::cerr << "singularis deploy: process '" << process << "' did not stop within " << timeout
               << " s (the deployment's stop_timeout): exiting without cleanup\n";
+    fw::removeShmBeforeForcedExit();
     std::_Exit(1);
   });
   runtime.stop();
@@ -456,6 +457,14 @@ int runDeployCommand(int argc, char** argv) {
       }
     }
   }
+  // What dead processes left in /dev/shm (a peer killed with SIGKILL: Fast DDS's data-sharing and
+  // SHM-transport files) goes at the start and at the exit of every process and of the supervisor
+  // (shm_cleanup.hpp), so that a kill in --process mode leaves nothing once another process of the
+  // deployment has started or stopped.
+  fw::removeStaleShm();
+  struct CleanAtExit {
+    ~CleanAtExit() { fw::removeStaleShm(); }
+  } clean_at_exit;
   if (o.process) return runOneProcess(deployment, registry, o);
   if (!deployment.security.enabled) return supervise(deployment, registry, o);
   // A secure start that stalls is made again with new participants (a fresh handshake), up to

@@ -1,5 +1,6 @@
 #include "barrier.hpp"
 
+#include "singularis/framework/shm_cleanup.hpp"
 #include "singularis/framework/topic_type.hpp"
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -290,7 +291,9 @@ void ProcessBarrier::supervise() {
   const std::int64_t created = monotonicNs();
   std::int64_t found_at = 0;
   const std::int64_t lease = static_cast<std::int64_t>(ctx_.d.livelinessLease() * 1e9 + 0.5);
-  const std::int64_t tick = std::max<std::int64_t>(lease / 5, 1000000);
+  // A heartbeat every lease/5, and at least every 50 ms: the loop also watches the start and the
+  // stop bounds, and quits on quit_ within a tick (a long lease must not make it sleep long).
+  const std::int64_t tick = std::clamp<std::int64_t>(lease / 5, 1000000, 50000000);
   std::map<std::string, bool> gone;  // peers that said they stop: no longer expected to beat
   // Heartbeats go out from create() on; the lease holds once arrive() has heard every peer. Every
   // peer is given a whole lease from then, and again after this process was not running itself
@@ -335,12 +338,14 @@ void ProcessBarrier::supervise() {
     if (found_at != 0 && now - found_at > stop_bound) {
       std::fprintf(stderr, "singularis: process '%s' did not stop within %.3g s of: %s; exiting without cleanup\n",
                    ctx_.process->name.c_str(), ctx_.d.stop_timeout + 2.0, outcome_reason_.c_str());
+      removeShmBeforeForcedExit();
       std::_Exit(1);
     }
     if (!armed && !outcome_ && now - created > static_cast<std::int64_t>(start_s * 1e9)) {
       std::fprintf(stderr, "singularis: process '%s' did not start within %.3g s (twice the match timeout plus "
                    "stop_timeout): its start is starved or hung; exiting without cleanup\n",
                    ctx_.process->name.c_str(), start_s);
+      removeShmBeforeForcedExit();
       std::_Exit(1);
     }
     if (!armed) continue;  // states are the start thread's until arrive() (pollStarting)

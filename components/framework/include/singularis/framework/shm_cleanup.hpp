@@ -27,6 +27,32 @@ namespace singularis::framework {
 std::vector<std::string> removeShmOfDeadProcess(pid_t pid, std::chrono::system_clock::time_point started,
                                                 const std::string& shm_dir = "/dev/shm");
 
+// Everything in `shm_dir` that dead processes left, whoever they were (what a process started on
+// its own, `deploy --process`, does at its start and at its exit, so that a peer killed with
+// SIGKILL leaves nothing once another process of the deployment has started or stopped), as
+// `fastdds shm clean` does (Fast DDS 2.9, tools/fastdds/shm/clean.py) and beyond it:
+//   * SHM-transport segments "fastrtps_<16 hex>" whose lock "..._el" nobody holds;
+//   * SHM-transport ports "fastrtps_port<N>" whose locks "..._el" and "..._sl" nobody holds (the
+//     port's listeners hold them: Fast DDS's RobustExclusiveLock and RobustSharedLock), or that
+//     have none left (a listener closed it cleanly while a dead writer kept it referenced), with
+//     their locks and their mutex "sem.fastrtps_port<N>_mutex" (a lockless port only when older
+//     than a second);
+//   * data-sharing segments whose owner, the 16 low bits of a process id in their name, is no
+//     live process (then no process of this PID namespace has those bits; a zombie is dead).
+// An SHM-transport file younger than `settle_s` (being made: a lock is taken right after its file
+// is made) is left, and so is every file of a live process. Whether a lock is held is read from
+// /proc/locks, never tested by taking it. Returns the names removed. (A process in another
+// PID namespace with the same /dev/shm looks dead: containers have their own /dev/shm.)
+std::vector<std::string> removeStaleShm(const std::string& shm_dir = "/dev/shm", double settle_s = 0.2);
+
+// What a process must do before it exits without cleanup (std::_Exit: a stop that does not come,
+// Fast DDS throwing from one of its threads), when Fast DDS cannot remove its files and no peer
+// may be left to: removes this process's own files (its data-sharing segments, by its process id,
+// unless another live process has the same 16 low bits; the SHM-transport segments and ports whose
+// exclusive lock it holds, read from /proc/locks; never a port it only shares), then
+// removeStaleShm's. Returns the names removed.
+std::vector<std::string> removeShmBeforeForcedExit(const std::string& shm_dir = "/dev/shm");
+
 // The process id (16 low bits) in a data-sharing segment's name, or -1 if it is not one.
 int dataSharingOwnerPid16(const std::string& file_name);
 
