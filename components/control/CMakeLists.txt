@@ -5,6 +5,7 @@ add_library(singularis_control
   src/state.cpp
   src/regions.cpp
   src/controller.cpp
+  src/friction.cpp
   src/generator.cpp
   src/metrics.cpp
   src/torque_steps.cpp
