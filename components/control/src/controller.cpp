@@ -34,12 +34,14 @@ inline double smoothstepSecondDerivative(double x) {
 }
 
 // The friction handling a configuration asks for: without the friction feed-forward (a frictionless
-// plant, or the ablation) neither the viscous nor the Coulomb part is added; the observer stays.
+// plant, or the ablation) neither the viscous nor the Coulomb part is added and no joint is taken
+// as held by stiction; the observers stay.
 FrictionConfig effectiveFriction(const ControllerConfig& cfg) {
   FrictionConfig f = cfg.friction;
   if (!cfg.friction_compensation) {
     f.viscous = false;
     f.coulomb = CoulombCompensation::None;
+    f.observer_rest_rate = 0.0;  // no stiction to hold a joint at rest
   }
   return f;
 }

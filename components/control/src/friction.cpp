@@ -24,6 +24,12 @@ constexpr Preset kPresets[] = {
 };
 
 inline double clampAbs(double x, double b) { return std::max(-b, std::min(b, x)); }
+// Quintic smoothstep on [0, 1].
+inline double smooth(double x) {
+  if (!(x > 0.0)) return 0.0;
+  if (x >= 1.0) return 1.0;
+  return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
 
 }  // namespace
 
@@ -94,11 +100,13 @@ bool setFrictionConstant(FrictionConfig& cfg, const std::string& name, double va
 }
 
 FrictionCompensator::FrictionCompensator(const Model& model, const FrictionConfig& cfg)
-    : model_(model), cfg_(cfg), n_(model.dof()) {
+    : model_(model), cfg_(cfg), n_(model.dof()), A_prev_(MatrixX::Identity(model.dof(), model.dof())),
+      llt_prev_(model.dof()) {
   for (VectorX* v : {&ff_, &ff_prev_, &sent_, &v_prev_, &d1_, &d2_, &bound_, &effort_, &sign_, &target_, &scratch_,
-                     &lower_, &upper_, &y_hat_, &rate_, &a_hat_, &moving_, &accel_})
+                     &lower_, &upper_, &y_hat_, &rate_, &a_hat_, &moving_, &accel_, &bg_prev_, &coulomb_})
     v->setZero(n_);
   has_limits_.assign(static_cast<size_t>(n_), false);
+  llt_prev_.compute(A_prev_);
   const VectorX effort = model.effortLimits();
   for (int i = 0; i < n_; ++i) {
     const Body& b = model.bodies[static_cast<size_t>(i)];
@@ -106,6 +114,7 @@ FrictionCompensator::FrictionCompensator(const Model& model, const FrictionConfi
     const double coulomb = G * std::max(std::abs(b.motor.coulomb_positive), std::abs(b.motor.coulomb_negative));
     effort_[i] = effort[i] > 0.0 ? effort[i] : 0.0;
     // A joint without an effort limit: the load allowance of a 100 N m joint (no rating to scale).
+    coulomb_[i] = coulomb;
     bound_[i] = coulomb + cfg.observer_load_fraction * (effort_[i] > 0.0 ? effort_[i] : 100.0);
     has_limits_[static_cast<size_t>(i)] = b.upper > b.lower;
     lower_[i] = b.lower;
@@ -126,13 +135,16 @@ void FrictionCompensator::reset() {
 
 void FrictionCompensator::observe(double t, const ModelState& ms, const Eigen::LLT<MatrixX>& A_llt) {
   const double dt = t - t_prev_;
-  const bool step = primed_ && dt > 0.0 && dt <= cfg_.max_gap && ms.q.allFinite() && ms.qd.allFinite();
+  const bool step = primed_ && llt_prev_.info() == Eigen::Success && dt > 0.0 && dt <= cfg_.max_gap && ms.q.allFinite() && ms.qd.allFinite();
   h_ = step ? dt : 0.0;
-  // Which joints move: w = 0 at rest (|q̇| of the last estimate below observer_rest_rate), 1 moving,
-  // a quintic smoothstep between. At rest stiction holds the joint: its acceleration is taken as 0.
+  // Which joints stiction holds: those at rest (|q̇| of the last estimate below observer_rest_rate;
+  // a quintic smoothstep up to it) that have a Coulomb level at all (with none, or
+  // observer_rest_rate 0, none is held). For them the acceleration is taken as 0 (the measured one
+  // is quantisation noise) and the observer runs at its rest rate. moving_ = 1 − held.
   for (int i = 0; i < n_; ++i) {
-    const double x = cfg_.observer_rest_rate > 0.0 ? std::abs(rate_[i]) / cfg_.observer_rest_rate : 1.0;
-    moving_[i] = !std::isfinite(x) || x >= 1.0 ? 1.0 : x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+    double held = 0.0;
+    if (cfg_.observer_rest_rate > 0.0 && coulomb_[i] > 0.0) held = 1.0 - smooth(std::abs(rate_[i]) / cfg_.observer_rest_rate);
+    moving_[i] = std::isfinite(held) ? 1.0 - held : 1.0;
   }
   // The rate: the model-driven tracking filter on the measured angles, or the sensor chain's rate.
   if (!cfg_.rate_observer) {
@@ -148,9 +160,11 @@ void FrictionCompensator::observe(double t, const ModelState& ms, const Eigen::L
     const double r = std::exp(-cfg_.rate_observer_bandwidth * dt);
     const double k1 = 1.0 - r * r * r, k2 = 1.5 * (1.0 - r) * (1.0 - r) * (1.0 + r) / dt,
                  k3 = (1.0 - r) * (1.0 - r) * (1.0 - r) / (dt * dt);
-    scratch_ = sent_ - ff_prev_ - ms.b - ms.g;
+    // The model's acceleration over the last interval, at the state the torque was applied at (the
+    // plant's step is semi-implicit Euler from there).
+    scratch_ = sent_ - ff_prev_ - bg_prev_;
     if (cfg_.observer) scratch_ += d2_;
-    scratch_ = A_llt.solve(scratch_);  // the model's acceleration over the last interval
+    scratch_ = llt_prev_.solve(scratch_);
     for (int i = 0; i < n_; ++i) {
       const double a = moving_[i] * (std::isfinite(scratch_[i]) ? scratch_[i] : 0.0) + a_hat_[i];
       const double y_pred = y_hat_[i] + dt * rate_[i] + 0.5 * dt * dt * a;
@@ -164,8 +178,8 @@ void FrictionCompensator::observe(double t, const ModelState& ms, const Eigen::L
   // The disturbance of the last interval, from the rate's change and the torque sent.
   if (cfg_.observer && step && v_prev_.allFinite() && rate_.allFinite()) {
     accel_ = moving_.cwiseProduct(rate_ - v_prev_) / dt;
-    scratch_ = ms.A * accel_;
-    scratch_ += ms.b + ms.g - (sent_ - ff_prev_);
+    scratch_ = A_prev_ * accel_;
+    scratch_ += bg_prev_ - (sent_ - ff_prev_);
     for (int i = 0; i < n_; ++i) {
       const double bw = cfg_.observer_bandwidth + (1.0 - moving_[i]) * (cfg_.observer_rest_bandwidth - cfg_.observer_bandwidth);
       const double k = std::min(1.0, bw * dt);
@@ -187,6 +201,9 @@ void FrictionCompensator::observe(double t, const ModelState& ms, const Eigen::L
   v_prev_ = rate_;
   if (!v_prev_.allFinite()) primed_ = false;
   t_prev_ = t;
+  A_prev_ = ms.A;
+  bg_prev_ = ms.b + ms.g;
+  llt_prev_ = A_llt;
 }
 
 void FrictionCompensator::compensate(const ModelState& ms, const Eigen::LLT<MatrixX>& A_llt, VectorX& tau) {

@@ -78,7 +78,8 @@ struct FrictionConfig {
   // Disturbance observer.
   double observer_bandwidth = 20.0;         // rad/s, each of the two stages, on a moving joint
   double observer_rest_bandwidth = 60.0;    // rad/s, on a joint at rest (the integral action's rate)
-  double observer_rest_rate = 0.01;         // rad/s: below this |q̇| a joint is at rest
+  double observer_rest_rate = 0.01;         // rad/s: below this |q̇| a joint is at rest (0: never;
+                                            // the controller sets 0 for a frictionless plant)
   double observer_load_fraction = 0.25;     // bound: Coulomb level + this × the effort limit
   double observer_limit_margin = 0.02;      // rad: within this of a joint stop the compensation may
                                             // not grow towards the stop (the plant's stops give
@@ -126,7 +127,9 @@ class FrictionCompensator {
   FrictionConfig cfg_;
   int n_;
   VectorX ff_, ff_prev_, sent_, v_prev_, d1_, d2_, bound_, effort_, sign_, target_, scratch_, lower_, upper_;
-  VectorX y_hat_, rate_, a_hat_, moving_, accel_;
+  VectorX y_hat_, rate_, a_hat_, moving_, accel_, bg_prev_, coulomb_;
+  MatrixX A_prev_;                // A, b + g and A's factor at the previous cycle's state
+  Eigen::LLT<MatrixX> llt_prev_;
   std::vector<bool> has_limits_;
   double t_prev_ = 0.0, h_ = 0.0;  // time of the last cycle, the interval since it (0: none)
   bool primed_ = false;  // the previous cycle's rate and torque are known
