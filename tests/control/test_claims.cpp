@@ -1,5 +1,5 @@
-// Every claim docs/method.md and the README make about the method, as an assertion (issue 21,
-// item 6). Two kinds:
+// Every claim docs/method.md, docs/results.md and the README make about the method, as an
+// assertion (issue 21, item 6). Two kinds:
 //   - on the shipped scenarios (deploy/scenarios: friction on, 4000-count encoders, the default
 //     friction handling: the disturbance observer), each one deterministic run of runSimulation;
 //   - distributional, on a fixed subset of the held-out benchmark's test set (paths 0-9 of each
