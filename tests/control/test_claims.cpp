@@ -499,10 +499,10 @@ TEST(Claims, BenchmarkPumaElbowEveryLawReachesButNoneExitsCleanly) {
   EXPECT_EQ(s.law.at("blend").clean, 0);
 }
 
-TEST(Claims, BenchmarkPumaShoulderEveryLawFailsOften) {
+TEST(Claims, BenchmarkPumaShoulderOscPaperAndBlendFailOften) {
   const Subset s = subset("puma-shoulder");
-  // The shoulder family defeats every law: osc fails on 10/10, paper and blend on 6/10 (blend:
-  // 4 saturated, 5 stalled).
+  // The shoulder family defeats osc (10/10), paper and blend (6/10; blend: 4 saturated, 5
+  // stalled). (dls, not run here, fails on 1 % of the 200 test paths: docs/benchmark.md.)
   EXPECT_GE(s.law.at("osc").failures, 4);
   EXPECT_GE(s.law.at("paper").failures, 2);
   EXPECT_GE(s.law.at("blend").failures, 2);
