@@ -12,6 +12,7 @@ add_library(singularis_control
   src/scenario.cpp
   src/path_check.cpp
   src/families.cpp
+  src/singularity_type.cpp
 )
 add_library(singularis::control ALIAS singularis_control)
 target_include_directories(singularis_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
