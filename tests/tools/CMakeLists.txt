@@ -25,6 +25,6 @@ foreach(_mode files live duration)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
 # Outputs never replace anything but a regular file: every verb that writes a file, given a scratch
-# device node (mknod in a temporary directory), a FIFO, a directory, a symlink to the device (domain 107).
+# device node (mknod in a temporary directory), a FIFO, a directory, a symlink to the device (domain 169).
 add_test(NAME cli.output_files COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_output_files.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.output_files PROPERTIES TIMEOUT 300)

@@ -81,11 +81,11 @@ with tempfile.TemporaryDirectory(prefix="singularis-outputs-") as tmp:
     recording = os.path.join(tmp, "no-such.mcap")
     for opt in ["--csv", "--json"]:
         refused("analyze %s" % opt, run("analyze", recording, opt, null), null)
-    refused("record -o", run("record", "-o", null, "--domain", "107"), null)
+    refused("record -o", run("record", "-o", null, "--domain", "169"), null)
     refused("record --recover DEVICE", run("record", "--recover", null), null)
     refused("deploy --metrics", run("deploy", os.path.join(deploy, "wrist-hold.xml"), "--metrics", null), null)
     refused("deploy --record", run("deploy", os.path.join(deploy, "wrist-hold.xml"), "--record", null), null)
-    refused("topic hz --times", run("topic", "hz", "joint_state", "--times", null, "--domain", "107"), null)
+    refused("topic hz --times", run("topic", "hz", "joint_state", "--times", null, "--domain", "169"), null)
     refused("security init --keystore DEVICE",
             run("security", "init", os.path.join(deploy, "controller-swap-secure.xml"), "--keystore", null), null)
     # The metrics component's result file, named in the deployment: refused by validate.
@@ -105,7 +105,7 @@ with tempfile.TemporaryDirectory(prefix="singularis-outputs-") as tmp:
         check(r.returncode == 2 and "result file" in r.stderr and null in r.stderr and
               "is a character device" in r.stderr, "validate result file: exit %d, %r" % (r.returncode, r.stderr))
         unchanged("validate result file")
-        r = run("deploy", xml, "--duration", "0.1", "--domain", "107")
+        r = run("deploy", xml, "--duration", "0.1", "--domain", "169")
         check(r.returncode == 2 and "result file" in r.stderr, "deploy result file: exit %d, %r" %
               (r.returncode, r.stderr[-2000:]))
         unchanged("deploy result file")
