@@ -14,10 +14,10 @@ void checkNoOverwrite(const std::string& option, const std::string& path, bool o
   if (path.empty()) throw UsageError(option + ": expected the name of a file to write");
   // The one rule of outputs (framework/atomic_file.hpp): only a regular file, or a symlink to one.
   if (const std::string kind = framework::nonRegularKind(path); !kind.empty())
-    throw UsageError(option + " '" + path + "': is " + kind + " (an output is written only to a regular file)");
+    throw UsageError(option + " " + path + ": is " + kind + " (an output is written only to a regular file)");
   std::error_code ec;
   if (std::filesystem::exists(path, ec) && !overwrite)
-    throw UsageError(option + " '" + path + "': the file exists; give --overwrite to replace it");
+    throw UsageError(option + " " + path + ": the file exists; give --overwrite to replace it");
 }
 
 void checkOutputPath(const std::string& option, const std::string& path, bool overwrite) {
