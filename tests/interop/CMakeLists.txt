@@ -42,8 +42,8 @@ set_tests_properties(interop.cyclone PROPERTIES TIMEOUT 600)
 
 # A foreign writer cannot displace the deployment's command (tests/robot/test_floods.py): floods of
 # `torque` from intruder (Fast DDS, tests/robot), cyclone_peer and a second deployment beside the
-# realtime split. Domain 136.
+# realtime split. Domain 227.
 add_test(NAME deploy.floods
          COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/robot/test_floods.py $<TARGET_FILE:singularis> $<TARGET_FILE:intruder>
-                 $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/deploy 136)
+                 $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/deploy 227)
 set_tests_properties(deploy.floods PROPERTIES TIMEOUT 400)

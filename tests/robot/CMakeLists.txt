@@ -35,9 +35,9 @@ add_test(NAME deploy.faults COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_fau
          ${PROJECT_SOURCE_DIR}/deploy 140)
 set_tests_properties(deploy.faults PROPERTIES TIMEOUT 300)
 # Nothing left in /dev/shm after 20 kill -9 runs in --process mode (issue 22 item 8), in a mount
-# namespace of its own with a private /dev/shm (needs root; never skipped). Domain 196.
+# namespace of its own with a private /dev/shm (needs root; never skipped). Domain 228.
 add_test(NAME deploy.shm_clean COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_shm_clean.py $<TARGET_FILE:singularis>
-         ${PROJECT_SOURCE_DIR}/deploy 196)
+         ${PROJECT_SOURCE_DIR}/deploy 228)
 set_tests_properties(deploy.shm_clean PROPERTIES TIMEOUT 400)
 # The split deployment on three network namespaces joined by veth links (UDP only): lockstep
 # metrics equal sim's, realtime figures, a link taken down (needs root; never skipped).
@@ -66,12 +66,12 @@ set_tests_properties(deploy.foreign_writers PROPERTIES TIMEOUT 300)
 # Nobody takes the arm, and nobody displaces its command (issue 22): `intruder`, a plain Fast DDS
 # program with none of the framework's code, asks the shipped controller swap's switch and load
 # services (refused, counted, named) and floods the realtime split's command topic; with
-# cyclone_peer's flood and a second deployment. Domains 134, 135 (takeover) and 136 (floods).
+# cyclone_peer's flood and a second deployment. Domains 224, 225 (takeover) and 227 (floods).
 # (101-106, which issue 22 suggested, are deploy.equivalence's: 100-111.)
 add_executable(intruder intruder.cpp)
 target_link_libraries(intruder PRIVATE singularis::robot_msgs singularis::idl fastrtps)
 add_test(NAME deploy.takeover
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_takeover.py $<TARGET_FILE:singularis> $<TARGET_FILE:intruder>
-                 ${PROJECT_SOURCE_DIR}/deploy 134)
+                 ${PROJECT_SOURCE_DIR}/deploy 224)
 set_tests_properties(deploy.takeover PROPERTIES TIMEOUT 300)
 # deploy.floods is in tests/interop/CMakeLists.txt, beside cyclone_peer.

@@ -10,8 +10,9 @@ with none of the framework's code, and `singularis switch` under another partici
   * DOMAIN: the shipped realtime controller swap (deploy/controller-swap.xml, which declares
     <operator participant="singularis/operator" load="true"/>; without its overload budgets) runs.
     The intruder, participant 'intruder', tries the issue's takeover: load a controller of the
-    shipped plugin at kp 1e5 (the highest stiffness osc_controller takes; the issue's 1e6 is now
-    refused as a parameter) and no damping into process 'control', then activate it. Both are
+    shipped plugin at kp 1e6 (the highest stiffness osc_controller takes, one radian per 1 ms
+    cycle; at 1e5 the disturbance observer's rate estimate damps it enough that it no longer runs
+    away) and no damping into process 'control', then activate it. Both are
     refused ("not an operator of deployment 'controller-swap'"), and the status topic carries the
     count and the latest refusal naming 'intruder'. `singularis switch --load` as participant
     'walk-in' is refused the same way. The declared operator (`singularis switch`, participant
@@ -45,9 +46,9 @@ PREFIX = "01.0f.5a.5a.00.00.00.00.00.00.00.2a"
 HOSTILE = """<component type="osc_controller" name="hostile" group="controllers" state="inactive">
   <trigger inputs="model regions ref state"/>
   <param name="law" value="osc"/>
-  <param name="kp_position" value="1e5"/>
+  <param name="kp_position" value="1e6"/>
   <param name="kv_position" value="0"/>
-  <param name="kp_orientation" value="1e5"/>
+  <param name="kp_orientation" value="1e6"/>
   <param name="kv_orientation" value="0"/>
   <param name="transfer_time" value="0"/>
   <input port="model" topic="model_state" qos="rt_state"/>

@@ -83,8 +83,6 @@ class OscController final : public RobotComponent {
     tau_ = VectorX::Zero(dof_);
     tau_applied_ = VectorX::Zero(dof_);
     offset_ = VectorX::Zero(dof_);
-    preload_ = VectorX::Zero(dof_);
-    rest_ = VectorX::Zero(dof_);
     cmd_out_.sample().source(name());
     // The trajectory's exit re-planner follows the active controller's law (replan=auto).
     cmd_out_.sample().law(law_.value());
@@ -110,13 +108,6 @@ class OscController final : public RobotComponent {
     if (take_over_) {
       take_over_ = false;
       offset_ = tau_applied_ - tau_;
-      if (offset_.allFinite()) {
-        // The observer takes −d0 as far as its bounds allow: tau moves by d0 − rest.
-        preload_ = -offset_;
-        controller_->preloadDisturbance(preload_, rest_);
-        tau_ += offset_ + rest_;
-        offset_ = -rest_;
-      }
       fade_start_ = cycle.time;
       fading_ = offset_.allFinite();
     }
@@ -153,7 +144,7 @@ class OscController final : public RobotComponent {
   ControllerStatus cs_;
   VectorX tau_;
   // Take-over: the torque applied before it, and the offset being faded out since fade_start_.
-  VectorX tau_applied_, offset_, preload_, rest_;
+  VectorX tau_applied_, offset_;
   bool take_over_ = false, fading_ = false;
   double fade_start_ = 0.0;
 };
