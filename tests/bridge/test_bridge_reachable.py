@@ -4,7 +4,9 @@
   test_bridge_reachable.py EXE DEPLOY_DIR TOOLS_DIR DOMAIN
 
 A bridge (--idle-timeout 3 --handshake-timeout 3 --max-per-address 8 --max-clients 64) serves the
-lockstep controller swap (deploy/controller-swap-lockstep.xml, run until SIGINT) to one real
+realtime controller swap (deploy/controller-swap.xml under the normal scheduler: 25 s of wall-clock
+time, longer than the attack; the lockstep swap ends its 25 simulated seconds in about one on a
+quiet machine, before the attack is over) to one real
 client (tools/bridge-check's client.mjs, from 127.0.0.1) while, from other loopback addresses
 (other hosts to the server):
   * 100 idle clients (a completed WebSocket handshake, then silence: they never read nor answer
@@ -16,7 +18,7 @@ client (tools/bridge-check's client.mjs, from 127.0.0.1) while, from other loopb
 The first real client keeps its frames throughout the attack: every frame the bridge took from DDS
 during it reaches the client within 2 s of the bridge's reception (the frame's timestamp, with
 --log-time receive; the bridge's queue, its server thread and the socket), and frames keep coming
-(no gap of more than 5 s: a loaded machine may stall the lockstep loop itself); the second got
+(no gap of more than 5 s: a loaded machine may stall the loop itself); the second got
 frames too.
 """
 import json
@@ -124,7 +126,7 @@ def slowloris(port, results):
 
 tmp = tempfile.mkdtemp(prefix="bridge-reachable-")
 try:
-    dep = copy_of(os.path.join(deploy_dir, "controller-swap-lockstep.xml"), deploy_dir, tmp, budgets=False)
+    dep = copy_of(os.path.join(deploy_dir, "controller-swap.xml"), deploy_dir, tmp, scheduling=False, budgets=False)
     window = [0, 0]
     ready = os.path.join(tmp, "bridge.ready")
     bridge = subprocess.Popen([exe, "bridge", "--deployment", dep, "--domain", domain, "--port", "0", "--ready-file",

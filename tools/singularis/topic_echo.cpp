@@ -45,6 +45,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -223,6 +224,12 @@ class RawTopicReader {
   std::string topic_, dds_type_;
   int domain_ = 0;
   double wait_ = 5.0;
+
+ public:
+  // How long echo waits for the first sample once matched: --wait, at least 5 s.
+  double waitSeconds() const { return std::max(wait_, 5.0); }
+
+ private:
   framework::ComponentRegistry registry_;
   std::unique_ptr<TopicDiscovery> discovery_;
   std::unique_ptr<record::TypeCatalog> catalog_;
@@ -253,18 +260,30 @@ int runTopicEcho(int argc, char** argv) {
   if (!r.waitForMatch()) return 1;
   std::uint64_t printed = 0;
   std::string error;
-  r.forEachSample(std::chrono::steady_clock::time_point::max(), [&](const std::vector<std::uint8_t>& bytes,
-                                                                    const fdds::SampleInfo&) {
+  bool more = true;
+  auto print = [&](const std::vector<std::uint8_t>& bytes, const fdds::SampleInfo&) {
     try {
       // One line per sample, flushed: a pipe (| jq, | head) sees each as it comes.
       std::cout << schema.decode(r.ddsType(), bytes.data(), bytes.size()).dump() << std::endl;
     } catch (const cdr::DecodeError& e) {
       error = e.what();
-      return false;
+      return more = false;
     }
     ++printed;
-    return count == 0 || printed < count;
-  });
+    return more = count == 0 || printed < count;
+  };
+  // The first sample within --wait (at least 5 s) of the match (a writer that matched and never writes, or a run
+  // that ended meanwhile, is named rather than waited for); then as long as it takes.
+  r.forEachSample(std::chrono::steady_clock::now() +
+                      std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double>(r.waitSeconds())),
+                  print);
+  if (printed == 0 && error.empty() && !stopRequested()) {
+    std::cerr << "singularis topic echo: the writers of '" << r.topic() << "' matched but sent no sample within "
+              << r.waitSeconds() << " s (--wait, at least 5 s)\n";
+    return 1;
+  }
+  if (more && error.empty()) r.forEachSample(std::chrono::steady_clock::time_point::max(), print);
   std::cout.flush();
   if (!error.empty()) {
     std::cerr << "singularis topic echo: a sample of '" << r.topic() << "' does not decode: " << error << "\n";
