@@ -245,7 +245,10 @@ bool startStalled(const fw::SupervisorResult& r) {
   bool any = false;
   for (const fw::ProcessOutcome& p : r.processes) {
     if (p.reason.find("': start cancelled") != std::string::npos) continue;
+    // One the supervisor stopped once another's start had failed (no component ran a cycle).
+    if (p.reason.rfind("stopped by SIG", 0) == 0) continue;
     if (p.reason.find("matched within") == std::string::npos &&
+        p.reason.find("did not start within") == std::string::npos &&
         p.reason.find("did not become ready within") == std::string::npos &&
         p.reason.find("did not see every process ready within") == std::string::npos)
       return false;
