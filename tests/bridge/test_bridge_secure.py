@@ -209,7 +209,15 @@ def introspection_on_the_secure_realtime_split(tmp, rt, rt_ks):
     want = {t.get("name"): "singularis::msg::" + t.get("type") for t in root.findall("topic")}
     want[root.find("status").get("topic")] = "singularis::msg::ComponentStatus"
     typed = ["--plugin", "singularis_components"]  # the types, without the deployment (and its keystore)
-    dep = start([exe, "deploy", rt, "--domain", d, "--quiet", "--duration", "90", "--set", "plant.duration=90"])
+    # The tools are what this phase checks, not the secure realtime loop's timing: its liveliness
+    # lease is widened from 50 ms to 0.5 s, so that a stall of a loaded 2-core machine (security
+    # doubles the loop's cost: docs/security.md) does not end the run while echo and hz read it.
+    rt_tools = rt[:-len(".xml")] + "-tools.xml"
+    with open(rt) as f:
+        text = f.read()
+    with open(rt_tools, "w") as f:
+        f.write(text.replace('<liveliness lease="0.05"/>', '<liveliness lease="0.5"/>'))
+    dep = start([exe, "deploy", rt_tools, "--domain", d, "--quiet", "--duration", "90", "--set", "plant.duration=90"])
     t0 = time.monotonic()
     # Until every topic of the file has a writer (the secure start, with deploy's retries, and a
     # tool's own handshakes, take their time on a loaded machine).
@@ -259,7 +267,8 @@ def introspection_on_the_secure_realtime_split(tmp, rt, rt_ks):
     hz = json.loads(out) if rc == 0 else {}
     # Loose: the secure realtime split on a loaded machine falls behind its 1 kHz (docs/security.md).
     check(rc == 0 and hz.get("samples", 0) >= 100 and 50 <= hz["reception"]["rate_hz"] <= 1500,
-          "topic hz --keystore: exit %d %s %s" % (rc, out[-600:], err[-600:]))
+          "topic hz --keystore: exit %d %s %s (the deployment %s)" % (rc, out[-600:], err[-600:],
+          "runs" if dep.poll() is None else "ended: %s" % dep.communicate()[1][-1500:]))
     # Without a keystore: nothing of the deployment, which runs (echo and hz just read it).
     rc, out, err = run("topic", "list", "--domain", d, "--wait", "3", "--json")
     plain = sorted(t["topic"] for t in json.loads(out)["topics"]) if rc == 0 else None

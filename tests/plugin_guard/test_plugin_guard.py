@@ -106,7 +106,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     def load(name, library, *extra):
         return subprocess.run([exe, "switch", "--load", write(name + ".xml", FRAGMENT.format(name=name)),
-                               "--process", "control", "--library", library, "--domain", domain, *extra],
+                               "--process", "control", "--library", library, "--domain", domain, "--timeout", "10", *extra],
                               capture_output=True, text=True)
 
     marker = os.path.join(tmp, "marker-deployment")
