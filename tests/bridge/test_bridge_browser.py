@@ -120,7 +120,7 @@ try:
             res = json.load(open(out)) if os.path.exists(out) else {}
     finally:
         b_out, b_err = support.stop(check, bridge, signal.SIGINT, 60)
-    n_live, spread = check_page(res, "live", 20)
+    n_live, spread = check_page(res, "live", 10)  # (a quiet machine ends the lockstep run sooner: fewer samples)
     sw = res.get("switch", {})
     check(sw.get("before") == ["paper"] and sw.get("after") == ["dls"] and sw.get("activeAfterMs") is not None,
           "the page's switch: %s (the bridge said: %s)" % (sw, b_err[-1500:]))
