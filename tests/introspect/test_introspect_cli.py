@@ -182,7 +182,7 @@ def mode_list():
             # Discovery of every endpoint may take longer than one --wait on a loaded machine.
             deadline = time.time() + 60
             while time.time() < deadline:
-                text = run(["topic", "list", "--domain", DOMAIN, "--wait", "2"]).stdout
+                text = run(["topic", "list", "--domain", DOMAIN, "--wait", "5"]).stdout
                 if re.search(r"^joint_state \[singularis::msg::JointState\]  1 writer, \d+ readers?$", text, re.M):
                     break
             if not re.search(r"^joint_state \[singularis::msg::JointState\]  1 writer, \d+ readers?$", text, re.M):

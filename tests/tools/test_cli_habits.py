@@ -122,7 +122,7 @@ try:
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(env, **dom))
         e = run("topic", "echo", "joint_state", "--count", "1", "--wait", "60", extra_env=dom)
         check(e.returncode == 0 and '"stamp"' in e.stdout, "topic echo on $SINGULARIS_DOMAIN_ID: %d %s" % (e.returncode, e.stderr))
-        l = run("topic", "list", "--json", extra_env=dom)
+        l = run("topic", "list", "--json", "--wait", "5", extra_env=dom)  # (discovery on a loaded machine)
         names = [t["topic"] for t in json.loads(l.stdout)["topics"]] if l.returncode == 0 else []
         check(json.loads(l.stdout)["domain"] == domain and "joint_state" in names and "torque" in names,
               "topic list on $SINGULARIS_DOMAIN_ID=%d: %r" % (domain, names))
