@@ -426,7 +426,7 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   make("fastrtps_port7413_sl");
   make("sem.fastrtps_port7413_mutex");
   make("sem.fastrtps_port7415_mutex");  // a mutex whose port is gone: left (it may be a port being made)
-  make("fastrtps_port7417");  // a port with no lock left: no listener
+  make("fastrtps_port7417");  // a port with no lock file: left (a live listener's port can look so)
   make("sem.fastrtps_port7417_mutex");
   make("unrelated_file");
   const int held_el = open((d + "fastrtps_00000000000000bb_el").c_str(), O_RDONLY);
@@ -449,7 +449,7 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
   const std::set<std::string> got(removed.begin(), removed.end());
   const std::set<std::string> want = {ds(dead16, "0.0.1.3"),   "fastrtps_00000000000000aa",   "fastrtps_00000000000000aa_el",
                                       "fastrtps_port7411",      "fastrtps_port7411_el",        "fastrtps_port7411_sl",
-                                      "sem.fastrtps_port7411_mutex", "fastrtps_port7417", "sem.fastrtps_port7417_mutex"};
+                                      "sem.fastrtps_port7411_mutex"};
   EXPECT_EQ(got, want);
   std::set<std::string> left;
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) left.insert(e.path().filename().string());
@@ -457,7 +457,7 @@ TEST(ShmCleanup, RemoveStaleShmTakesWhatTheDeadLeftAndNothingOfTheLiving) {
                                       "fastrtps_00000000000000cc", "fastrtps_00000000000000cc_el", "fastrtps_port7413",
                                       "fastrtps_port7413_el",     "fastrtps_port7413_sl",     "sem.fastrtps_port7413_mutex",
                                       "unrelated_file", ".lock" /* the TemporaryDirectory's own */,
-                                      "sem.fastrtps_port7415_mutex"};
+                                      "sem.fastrtps_port7415_mutex", "fastrtps_port7417", "sem.fastrtps_port7417_mutex"};
   EXPECT_EQ(left, stay);
 }
 

@@ -159,11 +159,13 @@ std::vector<std::string> removeStaleShm(const std::string& shm_dir, double settl
         if (!exists(n + suffix)) continue;
         in_use = in_use || !old_enough(lock) || locked(lock.string());
       }
-      // (A port without any lock has no listener: a listener's lock outlives its port's use; one
-      // just made by a writer gets its listener's lock within milliseconds, so a second is kept.)
+      // A port without any lock file is left alone: a live listener's port can be in that state
+      // (removing it cut running deployments off from the processes that start after: the switch
+      // clients of plugin_guard.cli and topic list found nothing in the full suite), so only a
+      // port whose lock files exist and nobody holds is stale.
       bool any_lock = false;
       for (const char* suffix : {"_el", "_sl"}) any_lock = any_lock || exists(n + suffix);
-      if (in_use || !old_enough(p) || (!any_lock && !old_enough_by(p, 1.0))) continue;
+      if (in_use || !old_enough(p) || !any_lock) continue;
       remove(p);
       remove(dir / (n + "_el"));
       remove(dir / (n + "_sl"));
