@@ -164,7 +164,10 @@ TEST(Scheduling, TheStartRunsUnderTheNormalSchedulerAndTheRaiseReachesEveryThrea
   s.cpus = {0};
   bool refused = true;
   const std::string problems = startProcessScheduling(s, &refused);
-  if (!problems.empty()) GTEST_SKIP() << "this machine refuses the scheduling: " << problems;
+  // The suite runs as root (tools/test.sh installs with apt-get; cli.output_files needs mknod), so
+  // a refusal here is a failure naming the privilege, not a skip counted as a pass.
+  ASSERT_TRUE(problems.empty()) << "SCHED_RR 7 on CPU 0 refused (run the suite as root or with CAP_SYS_NICE): "
+                                << problems;
   EXPECT_FALSE(refused);
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER) << "the start runs at the real-time policy";
   std::atomic<bool> quit{false};
