@@ -5,12 +5,14 @@ add_library(singularis_control
   src/state.cpp
   src/regions.cpp
   src/controller.cpp
+  src/friction.cpp
   src/generator.cpp
   src/metrics.cpp
   src/torque_steps.cpp
   src/scenario.cpp
   src/path_check.cpp
   src/families.cpp
+  src/singularity_type.cpp
 )
 add_library(singularis::control ALIAS singularis_control)
 target_include_directories(singularis_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

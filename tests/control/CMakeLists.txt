@@ -1,4 +1,4 @@
-add_executable(singularis_control_tests test_control.cpp)
+add_executable(singularis_control_tests test_control.cpp test_friction.cpp test_singularity_type.cpp)
 target_link_libraries(singularis_control_tests PRIVATE singularis::control GTest::gtest GTest::gtest_main)
 gtest_discover_tests(singularis_control_tests DISCOVERY_TIMEOUT 60)
 

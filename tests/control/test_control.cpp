@@ -369,6 +369,7 @@ TEST(Controller, ReducedLawEqualsKhatibsFormWrittenOut) {
   ControllerConfig cfg;
   cfg.law = ControlLaw::Reduced;
   cfg.friction_compensation = false;  // the identity is the law's; friction is checked on its own
+  ASSERT_TRUE(parseFrictionHandling("off", cfg.friction));
   OperationalSpaceController ctl(m, cfg);
   for (const auto& sp : singularPoses()) {
     VectorX q = sp.q;
@@ -423,6 +424,7 @@ TEST(Controller, FullLawEqualsInverseDynamicsOfTheDesiredTaskAcceleration) {
   ControllerConfig cfg;
   cfg.law = ControlLaw::Osc;
   cfg.friction_compensation = false;  // the identity is the law's; friction is checked on its own
+  ASSERT_TRUE(parseFrictionHandling("off", cfg.friction));
   OperationalSpaceController ctl(m, cfg);
   const VectorX q = vec({0.2, 0.7, -2.6, 0.5, 0.8, -0.3}), qd = vec({0.1, 0.2, -0.1, 0.3, 0.2, -0.2});
   const ModelState ms = stateAt(q, qd);

@@ -1,5 +1,6 @@
-// Real-time discipline of the control cycle: after construction, one cycle of every law (model
-// state, region detection, trajectory, controller) touches the heap zero times.
+// Real-time discipline of the control cycle: after construction, one cycle of every law with every
+// friction handling (model state, region detection, trajectory, controller) touches the heap zero
+// times.
 #include "singularis/control/controller.hpp"
 #include "singularis/control/generator.hpp"
 #include "singularis/control/regions.hpp"
@@ -16,10 +17,13 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
   Data data(model);
   const int frame = model.frameIndex("flange");
   for (const auto kind : {SingularityModelKind::Puma, SingularityModelKind::Svd})
-  for (const auto& name : controlLawNames()) {
+  for (const auto& name : controlLawNames())
+  for (const auto& friction : frictionHandlingNames()) {
     SCOPED_TRACE(singularityModelName(kind));
+    SCOPED_TRACE(friction);
     ControllerConfig cfg;
     ASSERT_TRUE(parseControlLaw(name, cfg.law));
+    ASSERT_TRUE(parseFrictionHandling(friction, cfg.friction));
     OperationalSpaceController ctl(model, cfg);
     RegionDetectorConfig rcfg;
     rcfg.model = kind;
@@ -47,6 +51,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
       detector->update(ms, rs);
       gen.update(k * 1e-3, ms, rs, ref, gs);
       ctl.update(k * 1e-3, ms, rs, ref, tau, cs);
+      ctl.recordSent(tau);
     }
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(testing::newCalls() - before, 0) << name;

@@ -50,15 +50,21 @@ with tempfile.TemporaryDirectory() as tmp:
     rows = list(csv.DictReader(open(ideal_csv)))
     check(all(row["q1"] == row["qm1"] and row["qd3"] == row["qdm3"] for row in rows), "--ideal measures exactly")
     check(json.loads(r.stdout) != j, "--ideal gives the realistic run's metrics")
-    # The other conditions run and change the run; --payload makes the wrist crossing miss its goal.
+    # The other conditions run and change the run; --payload 1 moves the path, and the disturbance
+    # observer (the default friction handling) still reaches the goal; with the old compensation
+    # (--friction-handling intent, no integral action) the wrist crossing misses it.
     base = json.loads(run("--scenario", "wrist-crossing", "--controller", "paper").stdout)
     for extra in (["--friction", "off"], ["--friction-compensation", "off"], ["--velocity", "difference"],
                   ["--velocity", "exact"], ["--encoder-counts", "0"], ["--noise", "1", "--seed", "3"],
-                  ["--s0-scale", "1.5"]):
+                  ["--s0-scale", "1.5"], ["--friction-handling", "intent"], ["--friction-set", "observer_bandwidth=10"]):
         r = run("--scenario", "wrist-crossing", "--controller", "paper", *extra)
         check(r.returncode == 0 and json.loads(r.stdout) != base, "%s: exit %d, unchanged or failed" % (extra, r.returncode))
     r = run("--scenario", "wrist-crossing", "--controller", "paper", "--payload", "1")
-    check(r.returncode == 0 and json.loads(r.stdout)["time_to_goal_s"] is None, "--payload 1 still reaches the goal")
+    m = json.loads(r.stdout) if r.returncode == 0 else {}
+    check(m.get("time_to_goal_s") is not None and m != base, "--payload 1: exit %d, unchanged or short of the goal" % r.returncode)
+    r = run("--scenario", "wrist-crossing", "--controller", "paper", "--payload", "1", "--friction-handling", "intent")
+    check(r.returncode == 0 and json.loads(r.stdout)["time_to_goal_s"] is None,
+          "--payload 1 --friction-handling intent still reaches the goal")
     # A scenario file given by path.
     shipped = os.path.join(os.path.dirname(__file__), "..", "..", "deploy", "scenarios", "wrist-hold.xml")
     r = run("--scenario", shipped, "--controller", "osc")

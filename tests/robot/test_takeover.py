@@ -10,8 +10,9 @@ with none of the framework's code, and `singularis switch` under another partici
   * DOMAIN: the shipped realtime controller swap (deploy/controller-swap.xml, which declares
     <operator participant="singularis/operator" load="true"/>; without its overload budgets) runs.
     The intruder, participant 'intruder', tries the issue's takeover: load a controller of the
-    shipped plugin at kp 1e6 (the issue's attack; the highest stiffness osc_controller takes, one
-    radian per 1 ms cycle) and no damping into process 'control', then activate it. Both are
+    shipped plugin at kp 1e6 (the highest stiffness osc_controller takes, one radian per 1 ms
+    cycle; at 1e5 the disturbance observer's rate estimate damps it enough that it no longer runs
+    away) and no damping into process 'control', then activate it. Both are
     refused ("not an operator of deployment 'controller-swap'"), and the status topic carries the
     count and the latest refusal naming 'intruder'. `singularis switch --load` as participant
     'walk-in' is refused the same way. The declared operator (`singularis switch`, participant

@@ -110,7 +110,7 @@ def complete(*words):
 
 try:
     check("deploy" in complete("dep"), "completion: dep -> deploy")
-    check(set(complete("sim", "--fri")) == {"--friction", "--friction-compensation"},
+    check(set(complete("sim", "--fri")) == {"--friction", "--friction-compensation", "--friction-handling", "--friction-set"},
           f"completion: sim --fri ({complete('sim', '--fri')})")
     check(set(complete("sim", "--friction", "''")) == {"on", "off"},
           f"completion: sim --friction -> on off ({complete('sim', '--friction', chr(39) * 2)})")

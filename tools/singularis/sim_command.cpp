@@ -76,6 +76,19 @@ ControllerConfig configFor(const Args& args, const std::string& law, const Scena
   if (args.has("friction-compensation"))
     cfg.friction_compensation =
         parseChoice(args.get("friction-compensation"), {"on", "off"}, "--friction-compensation") == "on";
+  if (args.has("friction-handling"))
+    parseFrictionHandling(parseChoice(args.get("friction-handling"), frictionHandlingNames(), "--friction-handling"),
+                          cfg.friction);
+  if (args.has("friction-set")) {  // NAME=VALUE,... (friction.hpp's constants, for sweeps)
+    std::stringstream ss(args.get("friction-set"));
+    for (std::string kv; std::getline(ss, kv, ',');) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw UsageError("--friction-set: expected NAME=VALUE, got '" + kv + "'");
+      std::string error;
+      if (!setFrictionConstant(cfg.friction, kv.substr(0, eq), parseNumber(kv.substr(eq + 1), "--friction-set"), error))
+        throw UsageError("--friction-set: " + error);
+    }
+  }
   return cfg;
 }
 

@@ -33,6 +33,19 @@ inline double smoothstepSecondDerivative(double x) {
   return 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
 }
 
+// The friction handling a configuration asks for: without the friction feed-forward (a frictionless
+// plant, or the ablation) neither the viscous nor the Coulomb part is added and no joint is taken
+// as held by stiction; the observers stay.
+FrictionConfig effectiveFriction(const ControllerConfig& cfg) {
+  FrictionConfig f = cfg.friction;
+  if (!cfg.friction_compensation) {
+    f.viscous = false;
+    f.coulomb = CoulombCompensation::None;
+    f.observer_rest_rate = 0.0;  // no stiction to hold a joint at rest
+  }
+  return f;
+}
+
 bool usesRegions(ControlLaw law) { return law != ControlLaw::Osc && law != ControlLaw::Dls; }
 bool usesNullMotion(ControlLaw law) {
   return law == ControlLaw::ReducedNull || law == ControlLaw::Paper || law == ControlLaw::Blend;
@@ -131,13 +144,14 @@ OperationalSpaceController::OperationalSpaceController(const Model& model, const
       Ainv_Jt_(MatrixX6::Zero(model.dof(), 6)),
       Linv_(Matrix6::Zero()),
       qr_(6, 6),
+      friction_(model, effectiveFriction(cfg)),
+      ms_rate_(model.dof()),
       tau_a_(VectorX::Zero(model.dof())),
       tau_b_(VectorX::Zero(model.dof())),
-      qdd0_(VectorX::Zero(model.dof())),
-      tau_f_(VectorX::Zero(model.dof())),
-      qdd_law_(VectorX::Zero(model.dof())) {}
+      qdd0_(VectorX::Zero(model.dof())) {}
 
 void OperationalSpaceController::reset() {
+  friction_.reset();
   was_active_.fill(false);
   exit_time_ = -1.0;
   exit_error_.setZero();
@@ -205,11 +219,21 @@ void OperationalSpaceController::nullAcceleration(const ModelState& ms, const Re
   }
 }
 
-void OperationalSpaceController::update(double t, const ModelState& ms, const RegionState& rs,
+void OperationalSpaceController::update(double t, const ModelState& measured, const RegionState& rs,
                                         const TaskReference& ref, VectorX& tau, ControllerStatus& status) {
   status = ControllerStatus{};
   tau.resize(n_);
-  A_llt_.compute(ms.A);
+  A_llt_.compute(measured.A);
+  // The joint rate the law damps with: the controller's own estimate (friction.hpp) or the sensor
+  // chain's; the twist follows it.
+  friction_.observe(t, measured, A_llt_);
+  const bool own_rate = friction_.config().rate_observer;
+  if (own_rate) {
+    ms_rate_ = measured;
+    ms_rate_.qd = friction_.rate();
+    ms_rate_.twist.noalias() = measured.J * ms_rate_.qd;
+  }
+  const ModelState& ms = own_rate ? ms_rate_ : measured;
   Ainv_Jt_ = A_llt_.solve(ms.J.transpose());
   Linv_.noalias() = ms.J * Ainv_Jt_;
 
@@ -321,24 +345,7 @@ void OperationalSpaceController::update(double t, const ModelState& ms, const Re
     status.blend = band_alpha;
   }
 
-  if (cfg_.friction_compensation) {
-    // Model-based compensation of the joint friction τ_f = −|G| (B|G| q̇ + Tc(sign q̇)): the viscous
-    // part at the estimated rate; the Coulomb part at the *intended* rate v = q̇ + T q̈_law, where
-    // q̈_law = A⁻¹(Γ − b − g) is the acceleration the law asks for. At rest (where stiction lives
-    // and the estimated rate is quantisation noise) it follows the direction the law pushes, so a
-    // small task error or a null-space drive breaks away instead of waiting for the proportional
-    // term to exceed the stiction; in motion it follows the motion. Smooth (tanh over ε), never
-    // more than the model's Coulomb level, and never switching on the noise of q̇ alone.
-    tau_f_ = tau - ms.b - ms.g;
-    qdd_law_ = A_llt_.solve(tau_f_);
-    for (int i = 0; i < n_; ++i) {
-      const Motor& mo = model_.bodies[i].motor;
-      const double G = std::abs(mo.gear_ratio), qd = ms.qd[i];
-      const double v = qd + cfg_.friction_intent_time * qdd_law_[i];
-      const double tc = v >= 0.0 ? mo.coulomb_positive : mo.coulomb_negative;
-      tau[i] += G * (mo.viscous * G * qd + tc * std::tanh(std::abs(v) / cfg_.friction_velocity_epsilon));
-    }
-  }
+  friction_.compensate(ms, A_llt_, tau);
   if (!tau.allFinite()) {
     tau = ms.g - cfg_.hold_damping * ms.qd;
     status.held = true;
@@ -352,6 +359,7 @@ void OperationalSpaceController::update(double t, const ModelState& ms, const Re
       }
     }
   }
+  friction_.record(tau);
 }
 
 }  // namespace singularis

@@ -24,6 +24,7 @@
 // The rate of change of P (the singular frame turns with q) is neglected in J̇r q̇ ≈ P J̇ q̇.
 #pragma once
 
+#include "singularis/control/friction.hpp"
 #include "singularis/control/state.hpp"
 
 #include <Eigen/QR>
@@ -99,10 +100,11 @@ struct ControllerConfig {
   double blend_width = 0.5;          // w: the band is s0 (1 − w) ≤ |s| ≤ s0
   double slide_ramp_time = 0.05;     // s, blend: the reference starts sliding along a type-1
                                      // direction over this time after the entry
-  bool friction_compensation = true;  // the modelled joint friction (see friction_* below)
-  double friction_velocity_epsilon = 0.01;  // ε, rad/s: smoothing of the Coulomb sign, tanh(|v|/ε)
-  double friction_intent_time = 0.1;        // T, s: the Coulomb part is evaluated at the intended rate
-                                            // v = q̇ + T q̈_law (q̈_law: what the law asks for)
+  // Friction handling (friction.hpp, docs/method.md): `friction_compensation` switches the model's
+  // friction feed-forward (viscous and Coulomb parts of `friction`; off for a frictionless plant);
+  // the disturbance observer (the integral action) is `friction.observer`, independent of it.
+  bool friction_compensation = true;
+  FrictionConfig friction;
   double hold_damping = 20.0;        // N m s/rad, the hold used if the law produced a non-finite torque
   // Torque limits: each joint's command is clamped at this fraction of its URDF effort limit
   // (0: no clamp; the plant saturates at its limits anyway and counts it).
@@ -126,8 +128,18 @@ class OperationalSpaceController {
   // Forget the exit-damping memory (call before a new run, or when taking over the command path).
   void reset();
   // Real-time: no allocation, no throw. tau has model.dof() entries on return, always finite.
+  // The controller remembers tau as the torque sent (for its disturbance observer).
   void update(double t, const ModelState& ms, const RegionState& rs, const TaskReference& ref, VectorX& tau,
               ControllerStatus& status);
+
+  // The torque actually sent this cycle when it differs from update()'s (a take-over's offset added
+  // by the caller): the disturbance observer must see what the plant got. Real-time.
+  void recordSent(const VectorX& tau) { friction_.record(tau); }
+  // The disturbance observer's estimate of the joint torque disturbance, N m (zero when off).
+  const VectorX& disturbance() const { return friction_.disturbance(); }
+  // A take-over (osc_controller): the disturbance estimate is set to d (clamped at its bounds) so
+  // that this cycle's torque moves by −d; `rest` is the part that did not fit. Real-time.
+  void preloadDisturbance(const VectorX& d, VectorX& rest) { friction_.preload(d, rest); }
 
   const ControllerConfig& config() const { return cfg_; }
 
@@ -153,7 +165,9 @@ class OperationalSpaceController {
   Vector6 exit_error_ = Vector6::Zero();
   Vector6 exit_rate_ = Vector6::Zero();
   Vector6 exit_accel_ = Vector6::Zero();
-  VectorX tau_a_, tau_b_, qdd0_, tau_f_, qdd_law_;
+  FrictionCompensator friction_;
+  ModelState ms_rate_;  // the measured state with the controller's own joint rate
+  VectorX tau_a_, tau_b_, qdd0_;
 };
 
 }  // namespace singularis
