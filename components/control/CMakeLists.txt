@@ -6,6 +6,7 @@ add_library(singularis_control
   src/regions.cpp
   src/controller.cpp
   src/friction.cpp
+  src/joint_observer.cpp
   src/generator.cpp
   src/metrics.cpp
   src/torque_steps.cpp

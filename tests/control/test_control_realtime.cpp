@@ -1,8 +1,9 @@
 // Real-time discipline of the control cycle: after construction, one cycle of every law with every
-// friction handling (model state, region detection, trajectory, controller) touches the heap zero
-// times.
+// friction handling (model state, the arm's joint observer, region detection, trajectory,
+// controller) touches the heap zero times.
 #include "singularis/control/controller.hpp"
 #include "singularis/control/generator.hpp"
+#include "singularis/control/joint_observer.hpp"
 #include "singularis/control/regions.hpp"
 
 #include <gtest/gtest.h>
@@ -25,6 +26,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
     ASSERT_TRUE(parseControlLaw(name, cfg.law));
     ASSERT_TRUE(parseFrictionHandling(friction, cfg.friction));
     OperationalSpaceController ctl(model, cfg);
+    JointObserver observer(model, frictionFor(cfg));
     RegionDetectorConfig rcfg;
     rcfg.model = kind;
     auto detector = makeSingularityModel(model, rcfg);
@@ -34,7 +36,7 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
     TaskReference ref;
     GeneratorStatus gs;
     ControllerStatus cs;
-    VectorX q(6), qd(6), tau(6);
+    VectorX q(6), qd(6), tau = VectorX::Zero(6);
     q << 0.43, 0.95, -2.45, 0.0, 0.05, 0.0;  // inside the wrist region
     qd << 0.01, 0.02, -0.02, 0.1, -0.05, 0.03;
     computeModelState(model, data, q, qd, frame, Vector3d::Zero(), ms);
@@ -48,14 +50,15 @@ TEST(RealTime, AControlCycleOfEveryLawDoesNotAllocate) {
     for (int k = 0; k < 200; ++k) {
       q[4] = 0.05 + 0.001 * k;  // leaves the region on the way: exit handling runs too
       computeModelState(model, data, q, qd, frame, Vector3d::Zero(), ms);
+      observer.update(k * 1e-3, tau, ms);  // the torque of the last cycle, as applied
       detector->update(ms, rs);
       gen.update(k * 1e-3, ms, rs, ref, gs);
       ctl.update(k * 1e-3, ms, rs, ref, tau, cs);
-      ctl.recordSent(tau);
     }
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_EQ(testing::newCalls() - before, 0) << name;
     EXPECT_TRUE(tau.allFinite()) << name;
+    EXPECT_TRUE(ms.observed) << name;
   }
 }
 

@@ -1,10 +1,11 @@
-// The friction handling, the disturbance observer and the controller's rate observer
-// (friction.hpp), on synthetic signals with known answers: the Coulomb levels of the URDF, an
-// injected disturbance torque on an analytic joint trajectory (its torque from the model's inverse
-// dynamics, its rate the analytic derivative), the integral action's asymptotic rate derived by
-// hand, the rate limit's bound, and encoder noise at rest.
+// The friction handling (friction.hpp) and the arm's joint observer, its disturbance and rate
+// estimates (joint_observer.hpp), on synthetic signals with known answers: the Coulomb levels of
+// the URDF, an injected disturbance torque on an analytic joint trajectory (its torque from the
+// model's inverse dynamics, its rate the analytic derivative), the integral action's asymptotic
+// rate derived by hand, the rate limit's bound, and encoder noise at rest.
 #include "singularis/control/controller.hpp"
 #include "singularis/control/friction.hpp"
+#include "singularis/control/joint_observer.hpp"
 #include "singularis/model/sensors.hpp"
 
 #include <gtest/gtest.h>
@@ -44,15 +45,39 @@ FrictionConfig preset(const char* name) {
   return f;
 }
 
-// One cycle of the compensator alone: the law's torque g + demand at the state ms, at time t;
-// returns what it adds (the torque sent minus the law's).
-VectorX cycle(FrictionCompensator& fc, double t, const ModelState& ms, const VectorX& demand) {
-  Eigen::LLT<MatrixX> llt(ms.A);
-  fc.observe(t, ms, llt);
+// The arm's observer and one controller's compensation, as the joint-state path and a controller
+// run them; `applied` is the torque applied over the last interval (the plant's tau_applied).
+struct Handling {
+  explicit Handling(const FrictionConfig& cfg) : observer(puma(), cfg), comp(puma(), cfg), applied(VectorX::Zero(6)) {}
+  JointObserver observer;
+  FrictionCompensator comp;
+  VectorX applied;
+  // The model state as the controller sees it this cycle (after observe()).
+  ModelState ms;
+  // Start of a cycle at time t on the measured state: the observer's update.
+  void observe(double t, const ModelState& measured) {
+    ms = measured;
+    observer.update(t, applied, ms);
+  }
+  // The rate the law damps with.
+  const VectorX& rate() const { return comp.usesObservedRate(ms) ? ms.qd_observed : ms.qd; }
+  // Adds the friction handling to tau (the law's torque) at time t; the result is applied.
+  void compensate(double t, VectorX& tau) {
+    ModelState law_state = ms;
+    law_state.qd = rate();
+    const Eigen::LLT<MatrixX> llt(ms.A);
+    comp.compensate(t, law_state, llt, tau);
+    applied = tau;
+  }
+};
+
+// One cycle: the law's torque g + b + demand at the state ms, at time t; returns what the handling
+// adds (the torque applied minus the law's).
+VectorX cycle(Handling& h, double t, const ModelState& ms, const VectorX& demand) {
+  h.observe(t, ms);
   VectorX tau = ms.g + ms.b + demand;
   const VectorX law = tau;
-  fc.compensate(ms, llt, tau);
-  fc.record(tau);
+  h.compensate(t, tau);
   return tau - law;
 }
 
@@ -84,7 +109,7 @@ TEST(Friction, TheOldCompensationFlipsWithinACycleTheNewOnesDoNot) {
   auto largestStep = [&](const char* name, double& mean_abs) {
     FrictionConfig cfg = preset(name);
     cfg.coulomb_demand_threshold = 0.01;  // the rate-limited sign follows even this small demand
-    FrictionCompensator fc(puma(), cfg);
+    Handling fc(cfg);
     VectorX prev;
     double worst = 0.0, sum = 0.0;
     for (int k = 0; k < 400; ++k) {
@@ -107,7 +132,7 @@ TEST(Friction, TheOldCompensationFlipsWithinACycleTheNewOnesDoNot) {
 }
 
 // At rest (stiction holds the joint: no motion whatever the torque) a constant demand c on a joint:
-// the observer's measurement is m = g − (τ sent − feed-forward) = −c + d2, and its two stages
+// the observer's measurement is m = g − (τ applied − feed-forward) = −c + d2, and its two stages
 // (k = K_rest dt; the second stage takes the first's new value) give, with u = d1 − d2,
 // d1 ← d1 − k (c + u), d2 ← d2 + k (1 − k) u − k² c, so u → −c (1 − k)/(2 − k) and d2 falls by
 // k c/(2 − k) per cycle: the compensation −d2 grows at K_rest c/(2 − K_rest dt) per second (an
@@ -117,7 +142,7 @@ TEST(Friction, AtRestTheObserverIsABoundedIntegralOfTheDemand) {
   const FrictionConfig cfg;
   const double dt = 1e-3, c = 2.0;
   const ModelState ms = stateAt(pose(), VectorX::Zero(6));
-  FrictionCompensator fc(puma(), cfg);
+  Handling fc(cfg);
   VectorX demand = VectorX::Zero(6);
   demand[1] = c;
   double before = 0.0, after = 0.0;
@@ -132,27 +157,28 @@ TEST(Friction, AtRestTheObserverIsABoundedIntegralOfTheDemand) {
   // Bounded: after long enough it stops at the bound, and stays finite.
   for (int k = 401; k < 20000; ++k) cycle(fc, k * dt, ms, demand);
   const double bound = std::max(coulombPlus(1), coulombMinus(1)) + cfg.observer_load_fraction * puma().bodies[1].effort;
-  EXPECT_NEAR(-fc.disturbance()[1], bound, 1e-9);
+  EXPECT_NEAR(-fc.observer.disturbance()[1], bound, 1e-9);
   // At a joint stop: joint 2 at its lower limit, the law pushing it down: nothing is added downwards.
   VectorX q = pose();
   q[1] = puma().bodies[1].lower + 0.005;
   const ModelState at_stop = stateAt(q, VectorX::Zero(6));
-  FrictionCompensator fs(puma(), cfg);
+  Handling fs(cfg);
   demand[1] = -c;
   for (int k = 0; k < 2000; ++k) cycle(fs, k * dt, at_stop, demand);
-  EXPECT_GE(-fs.disturbance()[1], 0.0);
+  EXPECT_GE(-fs.observer.disturbance()[1], 0.0);
 }
 
 // A moving arm (every joint on q = q0 + v0 t + a sin(ωt), never at rest) that receives, besides the
-// torque sent, an unknown constant disturbance d: the sent torque is the model's inverse dynamics
-// of the analytic trajectory minus d. The encoders quantise (4000 counts per motor turn). The
+// torque applied, an unknown constant disturbance d: the applied torque is the model's inverse
+// dynamics of the analytic trajectory minus d. The encoders quantise (4000 counts per motor turn). The
 // disturbance estimate converges to d, and the rate observer's estimate to the analytic rate,
 // closer than the sensor chain's tracking filter (which lags on the changing rate).
 TEST(Friction, TheObserversFindAnInjectedTorqueAndTheRateOfAMovingArm) {
   const Model& m = puma();
   FrictionConfig cfg = preset("observer");
-  cfg.viscous = false;  // nothing fed forward: the sent torque is exactly the test's
-  FrictionCompensator fc(m, cfg);
+  cfg.viscous = false;  // nothing fed forward: the applied torque is exactly the test's
+  JointObserver fc(m, cfg);
+  VectorX applied = VectorX::Zero(6);
   SensorConfig scfg;
   JointSensors sensors(m, scfg, 1e-3);
   VectorX d(6);
@@ -177,9 +203,8 @@ TEST(Friction, TheObserversFindAnInjectedTorqueAndTheRateOfAMovingArm) {
       sensors.reset(q, qd);
     else
       sensors.measure(q, qd);
-    const ModelState ms = stateAt(sensors.q(), sensors.qd());
-    Eigen::LLT<MatrixX> llt(ms.A);
-    fc.observe(t, ms, llt);
+    ModelState ms = stateAt(sensors.q(), sensors.qd());
+    fc.update(t, applied, ms);
     if (k >= 1000) {
       for (int i = 0; i < 6; ++i) {
         sq_obs += std::pow(fc.rate()[i] - qd[i], 2);
@@ -188,8 +213,6 @@ TEST(Friction, TheObserversFindAnInjectedTorqueAndTheRateOfAMovingArm) {
       }
       ++n;
     }
-    VectorX dummy = ms.g;
-    fc.compensate(ms, llt, dummy);
     // The torque that moves the true arm along the trajectory over the next interval, minus d
     // (the sample's acceleration at the interval's midpoint).
     const double tm = t + 0.5 * dt;
@@ -200,7 +223,7 @@ TEST(Friction, TheObserversFindAnInjectedTorqueAndTheRateOfAMovingArm) {
       qddm[i] = -amp[i] * w * w * std::sin(w * tm);
     }
     inverseDynamics(m, data, qm, qdm, qddm, tau);
-    fc.record(tau - d);
+    applied = tau - d;
   }
   for (int i = 0; i < 6; ++i)
     EXPECT_NEAR(fc.disturbance()[i], d[i], 0.02 * d.cwiseAbs().maxCoeff()) << "joint " << i + 1;
@@ -217,7 +240,7 @@ TEST(Friction, TheObserversFindAnInjectedTorqueAndTheRateOfAMovingArm) {
 TEST(Friction, EncoderNoiseAtRestDoesNotReachTheCompensation) {
   const Model& m = puma();
   auto worstStep = [&](const char* name) {
-    FrictionCompensator fc(m, preset(name));
+    Handling fc(preset(name));
     SensorConfig scfg;
     scfg.noise_counts = 1.0;
     scfg.seed = 5;
@@ -231,12 +254,10 @@ TEST(Friction, EncoderNoiseAtRestDoesNotReachTheCompensation) {
       const ModelState ms = stateAt(sensors.q(), sensors.qd());
       // The law at rest: a stiff PD on the measured angles (Kp 400/s², Kv 40/s through A): its
       // demand carries the noise of the angles and of the rate, as the task law does.
-      Eigen::LLT<MatrixX> llt(ms.A);
-      fc.observe(k * 1e-3, ms, llt);
+      fc.observe(k * 1e-3, ms);
       VectorX tau = ms.g + ms.b + ms.A * (400.0 * (q - ms.q) - 40.0 * fc.rate());
       const VectorX law = tau;
-      fc.compensate(ms, llt, tau);
-      fc.record(tau);
+      fc.compensate(k * 1e-3, tau);
       const VectorX added = tau - law;
       if (k > 100) worst = std::max(worst, (added - prev).cwiseAbs().maxCoeff());
       prev = added;
@@ -251,37 +272,22 @@ TEST(Friction, EncoderNoiseAtRestDoesNotReachTheCompensation) {
 }
 
 TEST(Friction, NonFiniteInputsNeverReachTheEstimates) {
-  FrictionCompensator fc(puma(), FrictionConfig{});
+  Handling fc{FrictionConfig{}};
   ModelState ms = stateAt(pose(), VectorX::Zero(6));
   VectorX demand = VectorX::Zero(6);
   demand[0] = 1.0;
   for (int k = 0; k < 50; ++k) cycle(fc, k * 1e-3, ms, demand);
   ms.q[2] = std::nan("");
   ms.qd[1] = std::numeric_limits<double>::infinity();
-  Eigen::LLT<MatrixX> llt(stateAt(pose(), VectorX::Zero(6)).A);
-  fc.observe(0.05, ms, llt);
-  VectorX bad = VectorX::Constant(6, std::nan(""));
-  fc.record(bad);
-  EXPECT_TRUE(fc.disturbance().allFinite());
+  fc.applied = VectorX::Constant(6, std::nan(""));
+  fc.observe(0.05, ms);
+  EXPECT_TRUE(fc.observer.disturbance().allFinite());
+  EXPECT_TRUE(fc.ms.disturbance.allFinite());
   const ModelState good = stateAt(pose(), VectorX::Zero(6));
   const VectorX added = cycle(fc, 0.051, good, demand);
   EXPECT_TRUE(added.allFinite());
-  EXPECT_TRUE(fc.rate().allFinite());
-}
-
-// A take-over: the disturbance estimate is preloaded with d (within its bounds), so the next
-// cycle's torque moves by −d; what exceeds a bound is returned.
-TEST(Friction, APreloadMovesTheNextTorqueByItAndReturnsWhatDidNotFit) {
-  const ModelState ms = stateAt(pose(), VectorX::Zero(6));
-  const VectorX demand = VectorX::Zero(6);
-  FrictionCompensator a(puma(), FrictionConfig{}), b(puma(), FrictionConfig{});
-  VectorX d(6), rest(6);
-  d << 5.0, -3.0, 2.0, 0.5, -1e6, 0.1;
-  b.preload(d, rest);
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(rest[i], i == 4 ? d[i] - b.disturbance()[i] : 0.0) << i;
-  const VectorX ta = cycle(a, 0.0, ms, demand), tb = cycle(b, 0.0, ms, demand);
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(tb[i] - ta[i], -b.disturbance()[i], 1e-12) << i;
-  EXPECT_NEAR(b.disturbance()[0], 5.0, 1e-12);
+  EXPECT_TRUE(fc.observer.rate().allFinite());
+  EXPECT_TRUE(fc.observer.disturbance().allFinite());
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // through ComponentHarness computes what its pure library computes on the same inputs.
 #include "singularis/control/controller.hpp"
 #include "singularis/control/generator.hpp"
+#include "singularis/control/joint_observer.hpp"
 #include "singularis/control/regions.hpp"
 #include "singularis/control/scenario.hpp"
 #include "singularis/framework/registry.hpp"
@@ -84,6 +85,7 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
   ASSERT_TRUE(parseController(law, ccfg));
   ccfg.friction_compensation = sc.friction;
   OperationalSpaceController controller(model, ccfg);
+  JointObserver observer(model, frictionFor(ccfg));
   TrajectoryGenerator generator(replanConfigFor(ccfg));
   JointSensors sensors(model, sc.sensors, sc.dt);
   sensors.reset(plant.output().q, plant.output().qd);
@@ -118,6 +120,7 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
     const PlantOutput& out = plant.output();
     if (k > 0) sensors.measure(out.q, out.qd);
     computeModelState(model, data, sensors.q(), sensors.qd(), frame, sc.offset, ms);
+    observer.update(t, out.tau_applied, ms);
     detector->update(ms, rs);
     generator.update(t, ms, rs, ref, gs);
     controller.update(t, ms, rs, ref, tau, cs);
@@ -130,6 +133,7 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
     for (int i = 0; i < n; ++i) {
       ASSERT_NEAR(js.q()[i], sensors.q()[i], kTol);
       ASSERT_NEAR(js.qd()[i], sensors.qd()[i], kTol);
+      ASSERT_NEAR(js.tau_applied()[i], out.tau_applied[i], kTol);
     }
     // kinematics
     kin.push("state", js);
@@ -150,7 +154,11 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
       ASSERT_NEAR(mm.b()[r], ms.b[r], kTol);
       ASSERT_NEAR(mm.g()[r], ms.g[r], kTol);
       for (int c = 0; c < n; ++c) ASSERT_NEAR(mm.A()[r][c], ms.A(r, c), kTol);
+      // The joint observer's estimates, as the library's observer has them.
+      ASSERT_NEAR(mm.qd_observed()[r], ms.qd_observed[r], kTol);
+      ASSERT_NEAR(mm.disturbance()[r], ms.disturbance[r], kTol);
     }
+    ASSERT_TRUE(mm.observed());
     // region_detector
     det.push("model", mm);
     ASSERT_EQ(det.update(k, t), UpdateCode::kOk);
@@ -287,6 +295,70 @@ TEST(RobotComponents, TrajectoryFollowsTheActiveControllersReplanning) {
   const auto switched = replansAcrossPolicyChange(registry, "shoulder-crossing", "dls", "blend", 1);
   EXPECT_EQ(switched.first, 0);
   EXPECT_GT(switched.second, 0) << "after the switch to blend's policy the trajectory did not re-plan";
+}
+
+// One joint observer per arm, in the joint-state path: a controller activated in the middle of a
+// run (loaded for a switch, idle until then) commands at once, to the last bit, what a controller of
+// the same law running since the start commands. Nothing of the friction handling (the joint rate,
+// the disturbance estimate) lives in a controller to be handed over at a switch. The estimate the
+// two apply is not small (the check would be empty otherwise).
+TEST(RobotComponents, AControllerActivatedMidRunCommandsWhatTheOneRunningSinceTheStartDoes) {
+  ComponentRegistry registry;
+  ASSERT_NO_FATAL_FAILURE(loadComponents(registry));
+  const std::string scenario = "wrist-crossing";
+  const Scenario sc = loadScenario(scenario);
+  ComponentHarness kin(registry, "kinematics"), det(registry, "region_detector"), trj(registry, "trajectory"),
+      plt(registry, "ode_plant"), running(registry, "osc_controller"), late(registry, "osc_controller");
+  for (ComponentHarness* h : {&kin, &det, &trj, &plt, &running, &late}) h->set("scenario", scenario);
+  for (ComponentHarness* h : {&running, &late}) {
+    h->set("law", "dls");
+    h->set("transfer_time", "0");  // no take-over fade: the law's own torque from the first cycle
+  }
+  for (ComponentHarness* h : {&kin, &det, &trj, &plt, &running, &late}) h->configure();
+  for (ComponentHarness* h : {&kin, &det, &trj, &plt, &running}) h->activate();
+  const std::uint64_t activate_at = 1500, cycles = 3000;
+  ASSERT_LT(cycles, static_cast<std::uint64_t>(std::lround(sc.runDuration() / sc.dt)));
+  double worst = 0.0, largest_estimate = 0.0;
+  int compared = 0;
+  for (std::uint64_t k = 0; k < cycles; ++k) {
+    SCOPED_TRACE("cycle " + std::to_string(k));
+    const double t = static_cast<double>(k) * sc.dt;
+    kin.push("state", plt.written<msg::JointState>("state").back());
+    plt.clearWritten();
+    ASSERT_EQ(kin.update(k, t), UpdateCode::kOk);
+    const msg::ModelState mm = kin.written<msg::ModelState>("model").back();
+    det.push("model", mm);
+    ASSERT_EQ(det.update(k, t), UpdateCode::kOk);
+    const msg::RegionState mr = det.written<msg::RegionState>("regions").back();
+    trj.push("model", mm);
+    trj.push("regions", mr);
+    ASSERT_EQ(trj.update(k, t), UpdateCode::kOk);
+    const msg::TaskReference mt = trj.written<msg::TaskReference>("ref").back();
+    if (k == activate_at) late.activate();
+    for (ComponentHarness* h : {&running, &late}) {
+      if (h == &late && k < activate_at) continue;
+      h->push("model", mm);
+      h->push("regions", mr);
+      h->push("ref", mt);
+      ASSERT_EQ(h->update(k, t), UpdateCode::kOk);
+    }
+    const msg::JointTorqueCommand cmd = running.written<msg::JointTorqueCommand>("cmd").back();
+    if (k >= activate_at) {
+      const msg::JointTorqueCommand other = late.written<msg::JointTorqueCommand>("cmd").back();
+      for (int i = 0; i < cmd.dof(); ++i) {
+        worst = std::max(worst, std::abs(other.tau()[i] - cmd.tau()[i]));
+        largest_estimate = std::max(largest_estimate, std::abs(mm.disturbance()[i]));
+      }
+      ++compared;
+    }
+    for (ComponentHarness* h : {&kin, &det, &trj, &running, &late}) h->clearWritten();
+    trj.push("command", cmd);
+    plt.push("cmd", cmd);
+    ASSERT_EQ(plt.update(k, t), UpdateCode::kOk);
+  }
+  EXPECT_EQ(compared, static_cast<int>(cycles - activate_at));
+  EXPECT_EQ(worst, 0.0);
+  EXPECT_GT(largest_estimate, 5.0) << "the disturbance estimate is small: the test covers too little";
 }
 
 // A <budget> is checked by validate against the counters a component declares: the plant

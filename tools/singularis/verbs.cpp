@@ -45,7 +45,7 @@ std::vector<OptionSpec> conditions() {
       value("friction", "on|off", "joint friction in the plant (and its compensation; default on)"),
       value("friction-compensation", "on|off", "the controller's friction feed-forward (default on)"),
       value("friction-handling", "NAME", "observer (default), intent (the old compensation), rate-limited, "
-                                         "rate-limited+observer, intent+observer, observer-sensor-rate, off"),
+                                         "observer-sensor-rate, off"),
       value("friction-set", "NAME=V,...", "constants of the friction handling (FrictionConfig field names)"),
       value("velocity", "estimated|difference|exact", "what the controller sees as qd (default estimated)"),
       value("encoder-counts", "N", "encoder counts per joint revolution (0: no quantisation)"),

@@ -33,19 +33,6 @@ inline double smoothstepSecondDerivative(double x) {
   return 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x);
 }
 
-// The friction handling a configuration asks for: without the friction feed-forward (a frictionless
-// plant, or the ablation) neither the viscous nor the Coulomb part is added and no joint is taken
-// as held by stiction; the observers stay.
-FrictionConfig effectiveFriction(const ControllerConfig& cfg) {
-  FrictionConfig f = cfg.friction;
-  if (!cfg.friction_compensation) {
-    f.viscous = false;
-    f.coulomb = CoulombCompensation::None;
-    f.observer_rest_rate = 0.0;  // no stiction to hold a joint at rest
-  }
-  return f;
-}
-
 bool usesRegions(ControlLaw law) { return law != ControlLaw::Osc && law != ControlLaw::Dls; }
 bool usesNullMotion(ControlLaw law) {
   return law == ControlLaw::ReducedNull || law == ControlLaw::Paper || law == ControlLaw::Blend;
@@ -57,6 +44,16 @@ const char* controlLawName(ControlLaw law) {
   for (const auto& l : kLaws)
     if (l.law == law) return l.name;
   return "?";
+}
+
+FrictionConfig frictionFor(const ControllerConfig& cfg) {
+  FrictionConfig f = cfg.friction;
+  if (!cfg.friction_compensation) {
+    f.viscous = false;
+    f.coulomb = CoulombCompensation::None;
+    f.observer_rest_rate = 0.0;  // no stiction to hold a joint at rest
+  }
+  return f;
 }
 
 bool parseControlLaw(const std::string& name, ControlLaw& law) {
@@ -144,7 +141,7 @@ OperationalSpaceController::OperationalSpaceController(const Model& model, const
       Ainv_Jt_(MatrixX6::Zero(model.dof(), 6)),
       Linv_(Matrix6::Zero()),
       qr_(6, 6),
-      friction_(model, effectiveFriction(cfg)),
+      friction_(model, frictionFor(cfg)),
       ms_rate_(model.dof()),
       tau_a_(VectorX::Zero(model.dof())),
       tau_b_(VectorX::Zero(model.dof())),
@@ -224,13 +221,12 @@ void OperationalSpaceController::update(double t, const ModelState& measured, co
   status = ControllerStatus{};
   tau.resize(n_);
   A_llt_.compute(measured.A);
-  // The joint rate the law damps with: the controller's own estimate (friction.hpp) or the sensor
+  // The joint rate the law damps with: the arm observer's (joint_observer.hpp) or the sensor
   // chain's; the twist follows it.
-  friction_.observe(t, measured, A_llt_);
-  const bool own_rate = friction_.config().rate_observer;
+  const bool own_rate = friction_.usesObservedRate(measured);
   if (own_rate) {
     ms_rate_ = measured;
-    ms_rate_.qd = friction_.rate();
+    ms_rate_.qd = measured.qd_observed;
     ms_rate_.twist.noalias() = measured.J * ms_rate_.qd;
   }
   const ModelState& ms = own_rate ? ms_rate_ : measured;
@@ -345,7 +341,7 @@ void OperationalSpaceController::update(double t, const ModelState& measured, co
     status.blend = band_alpha;
   }
 
-  friction_.compensate(ms, A_llt_, tau);
+  friction_.compensate(t, ms, A_llt_, tau);
   if (!tau.allFinite()) {
     tau = ms.g - cfg_.hold_damping * ms.qd;
     status.held = true;
@@ -359,7 +355,6 @@ void OperationalSpaceController::update(double t, const ModelState& measured, co
       }
     }
   }
-  friction_.record(tau);
 }
 
 }  // namespace singularis

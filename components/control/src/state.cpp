@@ -8,7 +8,9 @@ ModelState::ModelState(int n)
       J(Matrix6X::Zero(6, n)),
       A(MatrixX::Identity(n, n)),
       b(VectorX::Zero(n)),
-      g(VectorX::Zero(n)) {
+      g(VectorX::Zero(n)),
+      qd_observed(VectorX::Zero(n)),
+      disturbance(VectorX::Zero(n)) {
   axis_W.fill(Vector3d::UnitZ());
   origin_W.fill(Vector3d::Zero());
 }

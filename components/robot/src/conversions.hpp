@@ -52,6 +52,9 @@ inline void toMsg(const ModelState& s, msg::ModelState& m) {
       m.origin_W()[r][k] = s.origin_W[r][k];
     }
   }
+  m.observed(s.observed);
+  toArray(s.qd_observed, m.qd_observed());
+  toArray(s.disturbance, m.disturbance());
 }
 
 // `s` must be ModelState(dof).
@@ -77,6 +80,9 @@ inline void fromMsg(const msg::ModelState& m, ModelState& s) {
       s.origin_W[r][k] = m.origin_W()[r][k];
     }
   }
+  s.observed = m.observed();
+  fromArray(m.qd_observed(), s.qd_observed);
+  fromArray(m.disturbance(), s.disturbance);
 }
 
 // ---- RegionState ----

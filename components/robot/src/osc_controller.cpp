@@ -2,20 +2,18 @@
 // (OperationalSpaceController with the law named by the `law` parameter).
 //
 // Taking over at a switch (bumpless transfer): the law's memory of the regions (exit damping, entry
-// times) and its observers (joint rate, disturbance: friction.hpp) are reset by onActivate and
-// rebuilt from the live state at the first update. What would jump is the torque: two laws give
-// different torques at the same state (inside a singular region they differ by design), and the
-// outgoing controller's disturbance estimate is not known here. So at a take-over the controller
-// reads the torque the plant applied in the last step (`state`: the plant's joint state,
+// times) is reset by onActivate and rebuilt from the live state at the first update. The friction
+// handling's estimates (the joint rate, the disturbance estimate) are not the controller's: they
+// are the arm's joint observer's, in the model state (kinematics), the same for every controller,
+// so nothing of them is handed over. What would jump is the torque: two laws give different
+// torques at the same state (inside a singular region they differ by design). So at a take-over the
+// controller reads the torque the plant applied in the last step (`state`: the plant's joint state,
 // tau_applied) and starts from it (industrial bumpless transfer: the incoming controller starts
-// from the actuator's value; for a PI law, by initialising the integrator). The difference
-// d0 = tau_applied - tau_law(k) is loaded into the disturbance observer (the integrator), as far as
-// its bounds allow: it is then corrected by the observer itself (towards the arm's true
-// disturbance, so the estimate is carried across the switch), and what did not fit (all of it when
-// the observer is off) is added to the output and faded out over `transfer_time` with a quintic
-// smoothstep (zero slope and curvature at both ends). tau(k) = tau_applied either way. Without
-// `state` bound, or with transfer_time 0, the new law's torque is used at once.
-// A controller activated when the deployment starts does not fade: there is nothing to take over.
+// from the actuator's value): the difference d0 = tau_applied - tau_law(k) is added to the output
+// and faded out over `transfer_time` with a quintic smoothstep (zero slope and curvature at both
+// ends), so tau(k) = tau_applied. Without `state` bound, or with transfer_time 0, the new law's
+// torque is used at once. A controller activated when the deployment starts does not fade: there
+// is nothing to take over.
 #include "conversions.hpp"
 #include "robot_component.hpp"
 
@@ -51,7 +49,8 @@ class OscController final : public RobotComponent {
     declareParameter(kv_orientation_, "kv_orientation", d.kv_orientation.x(), "orientation damping, 1/s", damping);
     declareParameter(null_damping_, "null_damping", d.null_damping, "null-space joint damping, 1/s", damping);
     declareParameter(friction_compensation_, "friction_compensation", d.friction_compensation,
-                     "feed the modelled joint friction forward");
+                     "feed the modelled joint friction forward (with a scenario: by default when its plant has "
+                     "friction, as the kinematics' joint observer assumes)");
     declareParameter(friction_handling_, "friction_handling", frictionHandlingName(d.friction),
                      frictionHandlingNames(), "friction handling and disturbance observer (docs/method.md)");
     declareParameter(torque_limit_fraction_, "torque_limit_fraction", d.torque_limit_fraction,
@@ -71,7 +70,8 @@ class OscController final : public RobotComponent {
     cfg.kp_orientation = Vector3d::Constant(*kp_orientation_);
     cfg.kv_orientation = Vector3d::Constant(*kv_orientation_);
     cfg.null_damping = *null_damping_;
-    cfg.friction_compensation = *friction_compensation_;
+    cfg.friction_compensation =
+        friction_compensation_.isSet() || !scenario() ? *friction_compensation_ : scenario()->friction;
     if (!parseFrictionHandling(friction_handling_.value(), cfg.friction))
       throw std::invalid_argument("unknown friction_handling '" + friction_handling_.value() + "'");
     cfg.torque_limit_fraction = *torque_limit_fraction_;
@@ -120,7 +120,6 @@ class OscController final : public RobotComponent {
         tau_ += w * offset_;
       }
     }
-    controller_->recordSent(tau_);
     toMsg(tau_, cs_, cmd_out_.sample());
     return cmd_out_.write() ? UpdateCode::kOk : UpdateCode::kError;
   }

@@ -1,6 +1,7 @@
 #include "singularis/sim/simulation.hpp"
 
 #include "singularis/control/generator.hpp"
+#include "singularis/control/joint_observer.hpp"
 #include "singularis/control/regions.hpp"
 #include "singularis/model/sensors.hpp"
 
@@ -61,6 +62,9 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name, const C
   Data data(model);
   const int frame = model.frameIndex(sc.frame);
   auto detector = makeSingularityModel(model, sc.regions);
+  // The arm's joint observer, as the kinematics component runs it: on the measured angles and the
+  // torque the plant applied over the last step.
+  JointObserver observer(model, frictionFor(cfg));
   OperationalSpaceController controller(model, cfg);
   TrajectoryGenerator generator(replanConfigFor(cfg));
   ModelState ms(model.dof());
@@ -86,6 +90,7 @@ SimResult runSimulation(const Scenario& sc, const std::string& law_name, const C
     const PlantOutput& out = plant.output();
     if (k > 0) sensors.measure(out.q, out.qd);
     computeModelState(model, data, sensors.q(), sensors.qd(), frame, sc.offset, ms);
+    observer.update(t, out.tau_applied, ms);
     detector->update(ms, rs);
     generator.update(t, ms, rs, ref, gs);
     controller.update(t, ms, rs, ref, tau, cs);

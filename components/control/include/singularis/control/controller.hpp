@@ -102,7 +102,8 @@ struct ControllerConfig {
                                      // direction over this time after the entry
   // Friction handling (friction.hpp, docs/method.md): `friction_compensation` switches the model's
   // friction feed-forward (viscous and Coulomb parts of `friction`; off for a frictionless plant);
-  // the disturbance observer (the integral action) is `friction.observer`, independent of it.
+  // applying the disturbance estimate (the integral action) is `friction.observer`, independent
+  // of it. The arm's JointObserver must run with frictionFor(cfg).
   bool friction_compensation = true;
   FrictionConfig friction;
   double hold_damping = 20.0;        // N m s/rad, the hold used if the law produced a non-finite torque
@@ -121,6 +122,12 @@ struct ControllerStatus {
   Vector6 error = Vector6::Zero();  // e = [p_d − p; orientation error], W frame
 };
 
+// The friction handling a configuration applies, which is also the configuration of the arm's
+// joint observer it expects (joint_observer.hpp): without the friction feed-forward (a frictionless
+// plant, or the ablation) neither the viscous nor the Coulomb part is added, and no joint is taken
+// as held by stiction; the observers stay.
+FrictionConfig frictionFor(const ControllerConfig& cfg);
+
 class OperationalSpaceController {
  public:
   OperationalSpaceController(const Model& model, const ControllerConfig& cfg);
@@ -128,18 +135,11 @@ class OperationalSpaceController {
   // Forget the exit-damping memory (call before a new run, or when taking over the command path).
   void reset();
   // Real-time: no allocation, no throw. tau has model.dof() entries on return, always finite.
-  // The controller remembers tau as the torque sent (for its disturbance observer).
+  // The friction handling reads the arm observer's estimates in ms (ms.observed: run a
+  // JointObserver on the same arm before; without them the law damps with ms.qd and nothing is
+  // integrated).
   void update(double t, const ModelState& ms, const RegionState& rs, const TaskReference& ref, VectorX& tau,
               ControllerStatus& status);
-
-  // The torque actually sent this cycle when it differs from update()'s (a take-over's offset added
-  // by the caller): the disturbance observer must see what the plant got. Real-time.
-  void recordSent(const VectorX& tau) { friction_.record(tau); }
-  // The disturbance observer's estimate of the joint torque disturbance, N m (zero when off).
-  const VectorX& disturbance() const { return friction_.disturbance(); }
-  // A take-over (osc_controller): the disturbance estimate is set to d (clamped at its bounds) so
-  // that this cycle's torque moves by −d; `rest` is the part that did not fit. Real-time.
-  void preloadDisturbance(const VectorX& d, VectorX& rest) { friction_.preload(d, rest); }
 
   const ControllerConfig& config() const { return cfg_; }
 
@@ -166,7 +166,7 @@ class OperationalSpaceController {
   Vector6 exit_rate_ = Vector6::Zero();
   Vector6 exit_accel_ = Vector6::Zero();
   FrictionCompensator friction_;
-  ModelState ms_rate_;  // the measured state with the controller's own joint rate
+  ModelState ms_rate_;  // the measured state with the observer's joint rate
   VectorX tau_a_, tau_b_, qdd0_;
 };
 

@@ -20,6 +20,12 @@ struct ModelState {
   VectorX b, g;                    // Coriolis/centrifugal and gravity torques, N m
   std::array<Vector3d, kMaxDof> axis_W;    // joint axes in W
   std::array<Vector3d, kMaxDof> origin_W;  // joint frame origins in W, m
+  // The arm's joint observer (joint_observer.hpp: run in the joint-state path on the measured angles
+  // and the torque the drives applied; not by computeModelState): its joint rate, rad/s, and its
+  // estimate of the joint disturbance torque, N m (the friction beyond the viscous model, unmodelled
+  // loads; the controllers subtract it). `observed` is false where no observer ran.
+  VectorX qd_observed, disturbance;
+  bool observed = false;
 
   ModelState() = default;
   explicit ModelState(int n);
