@@ -6,8 +6,12 @@
 // the plant (every command that reached it, per cycle, and its source) and the metrics component,
 // not by the switching code: zero cycles without a command, zero with two, every switch seen by the
 // plant at the cycle the reply gives, the switch latency in cycles (request received to the new
-// controller's first command), and ‖Δτ‖∞ at each switch against the median of the 100 cycles
-// around it (at most 2).
+// controller's first command), ‖Δτ‖∞ at each switch against the median of the 100 cycles
+// around it (at most 2), and the largest distance of the controlled point from its path over the
+// run (at most 6 mm: 10 isolated runs gave 1.4-2.2 mm with the disturbance observer in the
+// joint-state path, one per arm; with one observer per controller, which restarted at each switch,
+// 55-108 mm, and 2 runs in 3 of the full suite ran 0.2 m off until the safety monitor stopped them;
+// with the old friction compensation 4.1-5.1 mm).
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/runtime.hpp"
@@ -129,11 +133,14 @@ TEST(SwitchSoak, ThousandRandomSwitchesInLockstep) {
       max_after = std::max(max_after, s.at("max_torque_jump_ratio_after").get<double>());
   }
   EXPECT_LE(max_latency_cycles, 2u);
+  const double max_error_mm = m.at("max_position_error_mm").get<double>();
+  EXPECT_LE(max_error_mm, 6.0) << "the switches walked the arm off its path";
   std::printf("SOAK lockstep: switches 1000 (seen by the plant: %zu), cycles without command %d, with two %d, "
-              "max latency %llu cycles (%.3f ms wall), max torque jump ratio %.4f (over the 50 cycles after a switch: %.3f), %llu cycles\n",
+              "max latency %llu cycles (%.3f ms wall), max torque jump ratio %.4f (over the 50 cycles after a switch: %.3f), "
+              "max path error %.3f mm, %llu cycles\n",
               switches.size(), m.at("cycles_without_command").get<int>(), m.at("cycles_with_two_commands").get<int>(),
               static_cast<unsigned long long>(max_latency_cycles), max_latency_s * 1e3, max_ratio, max_after,
-              static_cast<unsigned long long>(made.back().effective));
+              max_error_mm, static_cast<unsigned long long>(made.back().effective));
 }
 
 }  // namespace
