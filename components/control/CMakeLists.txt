@@ -14,6 +14,7 @@ add_library(singularis_control
   src/path_check.cpp
   src/families.cpp
   src/singularity_type.cpp
+  src/tuning.cpp
 )
 add_library(singularis::control ALIAS singularis_control)
 target_include_directories(singularis_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

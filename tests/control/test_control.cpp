@@ -7,6 +7,7 @@
 #include "singularis/control/regions.hpp"
 #include "singularis/control/scenario.hpp"
 #include "singularis/control/trajectory.hpp"
+#include "singularis/control/tuning.hpp"
 #include "singularis/model/singularity.hpp"
 
 #include <gtest/gtest.h>
@@ -290,6 +291,108 @@ TEST(Regions, GenericModelGradientDirectionRateAndJacobianDerivativeMatchFiniteD
                   .cwiseAbs()
                   .maxCoeff(),
               1e-9);
+  }
+}
+
+// The PUMA shoulder handled as type 2 (RegionDetectorConfig::shoulder_type = 2): its null motion is
+// what the reduced task cannot see (P J v = 0, checked by the reduced task's own Jacobian), and the
+// rate at which the singular direction turns along it matches a central difference of the
+// direction at q ± h v; with the default it stays type 1 with no null motion of its own.
+TEST(Regions, ThePumaShoulderAsTypeTwoHasTheReducedTasksNullMotionAndItsDirectionRate) {
+  const VectorX q_s = singularPoses()[2].q;
+  RegionDetectorConfig cfg;
+  cfg.shoulder_type = 2;
+  const PumaGeometry g = pumaGeometryFromModel(puma());
+  for (double dq : {0.0, 0.01, -0.02}) {
+    VectorX q = q_s;
+    q[2] += dq;
+    q[0] += 0.3 * dq;
+    const ModelState ms = stateAt(q, VectorX::Zero(6));
+    RegionState rs;
+    PumaSingularityModel(g, cfg).update(ms, rs);
+    const Region& r = rs.regions[2];
+    EXPECT_EQ(r.type, 2);
+    EXPECT_NEAR(r.null_motion.norm(), 1.0, 1e-12);
+    TaskDirections D(6, 1);
+    D.col(0) = r.direction;
+    ReducedTask rt;
+    reducedTask(ms, D, rt);
+    EXPECT_LT((rt.Jr * r.null_motion).cwiseAbs().maxCoeff(), 1e-9) << dq;
+    const double h = 1e-6;
+    RegionState a, b;
+    PumaSingularityModel(g, cfg).update(stateAt(q + h * r.null_motion, VectorX::Zero(6)), a);
+    PumaSingularityModel(g, cfg).update(stateAt(q - h * r.null_motion, VectorX::Zero(6)), b);
+    const Vector6 fd = (a.regions[2].direction - b.regions[2].direction) / (2 * h);
+    EXPECT_LT((r.direction_rate - fd).cwiseAbs().maxCoeff(), 1e-7) << dq;
+    EXPECT_GT(r.direction_rate.norm(), 1e-3) << dq;  // the null motion does turn it
+    RegionState d;
+    PumaSingularityModel(g, RegionDetectorConfig{}).update(ms, d);
+    EXPECT_EQ(d.regions[2].type, 1);
+    EXPECT_EQ(d.regions[2].null_motion.squaredNorm(), 0.0);
+  }
+}
+
+// The paper's two readings of the type-1 exit: paper re-plans only ahead (Case 2; Case 1 is the
+// exit damping's, §4.2), paper-replan at every type-1 exit (§3.2.1); both keep the exit damping.
+TEST(Controller, ThePapersTwoReadingsDifferOnlyInTheCaseOneReplan) {
+  ControllerConfig a, b;
+  ASSERT_TRUE(parseController("paper", a));
+  ASSERT_TRUE(parseController("paper-replan", b));
+  EXPECT_EQ(a.law, ControlLaw::Paper);
+  EXPECT_EQ(b.law, ControlLaw::Paper);
+  EXPECT_TRUE(a.handling->exit_damping && b.handling->exit_damping);
+  EXPECT_FALSE(a.handling->band || a.handling->slide || a.handling->bounded_type2 || a.handling->anchored_replan);
+  EXPECT_FALSE(b.handling->band || b.handling->slide || b.handling->bounded_type2 || b.handling->anchored_replan);
+  const ReplanConfig ra = replanConfigFor(a), rb = replanConfigFor(b);
+  EXPECT_TRUE(ra.enabled && rb.enabled);
+  EXPECT_TRUE(ra.only_when_ahead);
+  EXPECT_FALSE(rb.only_when_ahead);
+  EXPECT_EQ(ra.anchor, ReplanConfig::Anchor::Measured);
+  EXPECT_EQ(rb.anchor, ReplanConfig::Anchor::Measured);
+}
+
+// --law-set's setter: each field by name, a value out of range and an unknown name refused.
+TEST(Controller, ConstantsAreSetByNameAndBadOnesRefused) {
+  ControllerConfig c;
+  std::string err;
+  EXPECT_TRUE(setControllerConstant(c, "type2_gain", 400.0, err));
+  EXPECT_EQ(c.type2_gain, 400.0);
+  EXPECT_TRUE(setControllerConstant(c, "exit_damping_time", 0.4, err));
+  EXPECT_EQ(c.exit_damping_time, 0.4);
+  EXPECT_TRUE(setControllerConstant(c, "dls_lambda_max2", 0.04, err));
+  EXPECT_EQ(c.dls_lambda_max2, 0.04);
+  EXPECT_FALSE(setControllerConstant(c, "blend_width", 1.5, err));
+  EXPECT_NE(err.find("blend_width"), std::string::npos);
+  EXPECT_EQ(c.blend_width, ControllerConfig{}.blend_width);
+  EXPECT_FALSE(setControllerConstant(c, "type3_gain", 1.0, err));
+  EXPECT_NE(err.find("type1_gain"), std::string::npos);  // lists the valid names
+}
+
+// The tuned constants (docs/tuning.md): every row names a shipped robot and a controller, and
+// applying them sets exactly those fields; another robot keeps the defaults.
+TEST(Tuning, EveryTunedConstantAppliesToItsRobotAndControllerOnly) {
+  ASSERT_FALSE(tunedConstants().empty());
+  auto fields = [](const ControllerConfig& c) {
+    return std::vector<double>{c.type1_gain,   c.type1_exit_margin, c.type2_gain,   c.type2_max_rate,
+                               c.type2_max_acceleration, c.exit_damping_time, c.dls_epsilon, c.dls_lambda_max2,
+                               c.blend_width,  c.slide_ramp_time,   c.null_damping};
+  };
+  for (const TunedConstant& t : tunedConstants()) {
+    EXPECT_TRUE(std::string(t.robot) == "puma560" || std::string(t.robot) == "ur5e") << t.robot;
+    ControllerConfig c, expected;
+    ASSERT_TRUE(parseController(t.controller, c)) << t.controller;
+    expected = c;
+    for (const TunedConstant& u : tunedConstants()) {
+      if (std::string(u.robot) != t.robot || std::string(u.controller) != t.controller) continue;
+      std::string err;
+      ASSERT_TRUE(setControllerConstant(expected, u.name, u.value, err)) << err;
+    }
+    applyTunedConstants(t.robot, t.controller, c);
+    EXPECT_EQ(fields(c), fields(expected)) << t.robot << " / " << t.controller;
+    ControllerConfig other;
+    ASSERT_TRUE(parseController(t.controller, other));
+    applyTunedConstants("no-such-robot", t.controller, other);
+    EXPECT_EQ(fields(other), fields(ControllerConfig{}));
   }
 }
 

@@ -61,6 +61,8 @@ void applyConditions(const Args& args, Scenario& sc) {
     // A payload at the flange: an arm of this class carries kilograms, 1000 kg is beyond every arm.
     sc.payload_mass = parseNumberIn(args.get("payload"), "payload", 0.0, 1000.0, "a mass, kg");
   }
+  if (args.has("shoulder-type"))  // the PUMA model's shoulder handled as type 1 (default) or 2
+    sc.regions.shoulder_type = parseChoice(args.get("shoulder-type"), {"1", "2"}, "--shoulder-type") == "2" ? 2 : 1;
   if (args.has("s0-scale")) {
     const double f = parseNumberIn(args.get("s0-scale"), "s0-scale", 0.0, 100.0, "a factor", true);
     sc.regions.wrist *= f;
@@ -87,6 +89,16 @@ ControllerConfig configFor(const Args& args, const std::string& law, const Scena
       std::string error;
       if (!setFrictionConstant(cfg.friction, kv.substr(0, eq), parseNumber(kv.substr(eq + 1), "--friction-set"), error))
         throw UsageError("--friction-set: " + error);
+    }
+  }
+  if (args.has("law-set")) {  // NAME=VALUE,... (controller.hpp's law constants, for the tuning sweep)
+    std::stringstream ss(args.get("law-set"));
+    for (std::string kv; std::getline(ss, kv, ',');) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw UsageError("--law-set: expected NAME=VALUE, got '" + kv + "'");
+      std::string error;
+      if (!setControllerConstant(cfg, kv.substr(0, eq), parseNumber(kv.substr(eq + 1), "--law-set"), error))
+        throw UsageError("--law-set: " + error);
     }
   }
   return cfg;
@@ -152,6 +164,7 @@ int runFamilies(const Args& args, int argc, char** argv) {
   {
     const Scenario probe = loadScenario(familyByName(req.families.front()).base);
     for (const auto& c : req.controllers) controllerConfigFor(c, probe);  // unknown names: exit 2 before running
+    for (const auto& c : req.controllers) configFor(args, c, probe);      // so are bad --friction-set/--law-set
   }
   req.conditions = [&args](Scenario& sc) { applyConditions(args, sc); };
   req.config = [&args](const std::string& law, const Scenario& sc) { return configFor(args, law, sc); };

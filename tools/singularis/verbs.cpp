@@ -47,12 +47,14 @@ std::vector<OptionSpec> conditions() {
       value("friction-handling", "NAME", "observer (default), intent (the old compensation), rate-limited, "
                                          "observer-sensor-rate, off"),
       value("friction-set", "NAME=V,...", "constants of the friction handling (FrictionConfig field names)"),
+      value("law-set", "NAME=V,...", "constants of the laws (ControllerConfig field names, over the tuned ones)"),
       value("velocity", "estimated|difference|exact", "what the controller sees as qd (default estimated)"),
       value("encoder-counts", "N", "encoder counts per joint revolution (0: no quantisation)"),
       value("noise", "COUNTS", "encoder noise, standard deviation in counts"),
       value("seed", "N", "seed of the noise"),
       value("payload", "KG", "a payload at the flange, kg >= 0"),
       value("s0-scale", "F", "scale the singular-region threshold s0 by F > 0"),
+      value("shoulder-type", "1|2", "the PUMA model's shoulder handled as type 1 (default) or type 2"),
   };
 }
 

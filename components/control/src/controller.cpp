@@ -88,9 +88,21 @@ const std::vector<std::string>& ablationNames() {
   return names;
 }
 
+const std::vector<std::string>& readingNames() {
+  static const std::vector<std::string> names = {"paper-replan"};
+  return names;
+}
+
 bool parseController(const std::string& name, ControllerConfig& cfg) {
   if (parseControlLaw(name, cfg.law)) {
     cfg.handling = handlingFor(cfg.law);
+    return true;
+  }
+  if (name == "paper-replan") {
+    RegionHandling h = handlingFor(ControlLaw::Paper);
+    h.replan_behind = true;
+    cfg.law = ControlLaw::Paper;
+    cfg.handling = h;
     return true;
   }
   const std::string base = "paper+";
@@ -111,6 +123,42 @@ bool parseController(const std::string& name, ControllerConfig& cfg) {
   cfg.law = ControlLaw::Paper;
   cfg.handling = h;
   return true;
+}
+
+bool setControllerConstant(ControllerConfig& cfg, const std::string& name, double value, std::string& error) {
+  struct Field {
+    const char* name;
+    double ControllerConfig::*member;
+    double lo, hi;
+  };
+  static const Field kFields[] = {
+      {"type1_gain", &ControllerConfig::type1_gain, 0.0, 1e7},
+      {"type1_exit_margin", &ControllerConfig::type1_exit_margin, 0.0, 10.0},
+      {"type2_gain", &ControllerConfig::type2_gain, 0.0, 1e7},
+      {"type2_max_rate", &ControllerConfig::type2_max_rate, 0.0, 100.0},
+      {"type2_max_acceleration", &ControllerConfig::type2_max_acceleration, 0.0, 1e5},
+      {"exit_damping_time", &ControllerConfig::exit_damping_time, 0.0, 10.0},
+      {"dls_epsilon", &ControllerConfig::dls_epsilon, 1e-9, 100.0},
+      {"dls_lambda_max2", &ControllerConfig::dls_lambda_max2, 0.0, 100.0},
+      {"blend_width", &ControllerConfig::blend_width, 0.0, 1.0},
+      {"slide_ramp_time", &ControllerConfig::slide_ramp_time, 0.0, 10.0},
+      {"null_damping", &ControllerConfig::null_damping, 0.0, 1e4},
+  };
+  std::string names;
+  for (const auto& f : kFields) {
+    if (name == f.name) {
+      if (!(value >= f.lo && value <= f.hi)) {
+        error = name + " = " + std::to_string(value) + ": expected a value in [" + std::to_string(f.lo) + ", " +
+                std::to_string(f.hi) + "]";
+        return false;
+      }
+      cfg.*f.member = value;
+      return true;
+    }
+    names += (names.empty() ? "" : ", ") + std::string(f.name);
+  }
+  error = "unknown constant '" + name + "' (valid: " + names + ")";
+  return false;
 }
 
 void reducedTask(const ModelState& ms, const TaskDirections& removed, ReducedTask& out) {

@@ -155,7 +155,7 @@ std::string scenarioToXml(const Scenario& sc, const std::string& description) {
   const RegionDetectorConfig& r = sc.regions;
   o << "  <regions model=\"" << singularityModelName(r.model) << "\" wrist=\"" << num(r.wrist) << "\" elbow=\""
     << num(r.elbow) << "\" shoulder=\"" << num(r.shoulder) << "\" hysteresis=\"" << num(r.hysteresis) << "\" svd=\""
-    << num(r.svd_threshold) << "\"/>\n";
+    << num(r.svd_threshold) << "\"" << (r.shoulder_type == 2 ? " shoulder_type=\"2\"" : "") << "/>\n";
   Eigen::Quaterniond R_prev;
   {
     const Model model = buildModelFromUrdfFile(sc.urdf);

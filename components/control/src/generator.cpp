@@ -11,8 +11,9 @@ ReplanConfig replanConfigFor(const ControllerConfig& cc) {
   cfg.enabled = cc.law == ControlLaw::Paper || cc.law == ControlLaw::Blend;
   if (h.anchored_replan) cfg.anchor = ReplanConfig::Anchor::SingularDirection;
   // The paper re-plans for its Case 2 (the arm leaves ahead of the trajectory); its Case 1 (behind)
-  // is cured by the controller's exit damping. The anchored re-plan serves both.
-  cfg.only_when_ahead = h.exit_damping && !h.anchored_replan;
+  // is cured by the controller's exit damping (§4.2's reading). The anchored re-plan serves both, and
+  // so does the paper's §3.2.1 reading (paper-replan: a new trajectory at every type-1 exit).
+  cfg.only_when_ahead = h.exit_damping && !h.anchored_replan && !h.replan_behind;
   return cfg;
 }
 

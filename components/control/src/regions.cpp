@@ -101,6 +101,17 @@ void PumaSingularityModel::update(const ModelState& ms, RegionState& out) {
   s.grad[2] = -geo_.a3 * S23 - geo_.d4 * C23;
   s.null_motion.setZero(dof_);
   s.direction_rate.setZero();
+  if (cfg_.shoulder_type == 2 && dof_ == 6) {
+    // Handled as type 2: the null motion of the reduced task (the joint motion v with P J v = 0, P
+    // removing the direction u = z1: the right singular vector of (I − u uᵀ) J of the smallest
+    // singular value) and the rate at which u turns along it: z1 is joint 2's axis, turned by joint
+    // 1 only, so du/ds = (z0 × z1) v1. Fixed-size SVD: no allocation.
+    s.type = 2;
+    const Matrix6 M = (Matrix6::Identity() - s.direction * s.direction.transpose()) * ms.J;
+    const Eigen::JacobiSVD<Matrix6> svd(M, Eigen::ComputeFullV);
+    s.null_motion = svd.matrixV().col(5);
+    s.direction_rate << ms.axis_W[0].normalized().cross(z1) * s.null_motion[0], Vector3d::Zero();
+  }
 
   for (int i = 0; i < 3; ++i) {
     Region& r = out.regions[i];
@@ -217,8 +228,8 @@ void type2NullAcceleration(const ModelState& ms, const Region& r, const TaskRefe
     if (delta < -M_PI / 2) delta += M_PI;
     const double fade = mag / (mag + 0.01);  // no target when the motion is (nearly) still
     qdd0[3] += weight * drive(delta, ms.qd[3], fade);
-  } else if (r.kind == Region::Kind::Generic && r.null_motion.size() == qdd0.size()) {
-    // Generic: along v, u(s) ≈ u + s du/ds; uᵀ ẋ_d = 0 at s* = −(uᵀ ẋ_d) / ((du/ds)ᵀ ẋ_d).
+  } else if (r.kind != Region::Kind::Wrist && r.null_motion.size() == qdd0.size() && r.null_motion.squaredNorm() > 0.0) {
+    // Generic (and the PUMA shoulder handled as type 2): along v, u(s) ≈ u + s du/ds; uᵀ ẋ_d = 0 at s* = −(uᵀ ẋ_d) / ((du/ds)ᵀ ẋ_d).
     Vector6 xd;
     xd << ref.v, ref.w;
     const double speed = xd.norm(), slope = r.direction_rate.dot(xd);

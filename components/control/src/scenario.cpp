@@ -237,7 +237,7 @@ Scenario parseScenario(const std::string& xml, const std::string& file) {
         sc.offset = Vector3d(o[0], o[1], o[2]);
       }
     } else if (tag == "regions") {
-      onlyAttributes(c, e, {"model", "wrist", "elbow", "shoulder", "hysteresis", "svd"});
+      onlyAttributes(c, e, {"model", "wrist", "elbow", "shoulder", "hysteresis", "svd", "shoulder_type"});
       if (const char* m = e->Attribute("model"))
         if (!parseSingularityModel(m, sc.regions.model))
           c.fail(e, std::string("<regions> attribute 'model': expected puma|svd, got '") + m + "'");
@@ -246,6 +246,11 @@ Scenario parseScenario(const std::string& xml, const std::string& file) {
       sc.regions.shoulder = number(c, e, "shoulder", false, sc.regions.shoulder, 1e-6, 1.0);
       sc.regions.hysteresis = number(c, e, "hysteresis", false, 0.0, 0.0, 10.0);
       sc.regions.svd_threshold = number(c, e, "svd", false, sc.regions.svd_threshold, 1e-6, 1.0);
+      if (const char* t = e->Attribute("shoulder_type")) {
+        if (std::string(t) != "1" && std::string(t) != "2")
+          c.fail(e, std::string("<regions> attribute 'shoulder_type': expected 1 or 2, got '") + t + "'");
+        sc.regions.shoulder_type = std::string(t) == "2" ? 2 : 1;
+      }
     } else if (tag == "move" || tag == "hold") {
       move_elems.push_back(e);
     } else if (tag == "settle") {

@@ -17,6 +17,8 @@
 #include "conversions.hpp"
 #include "robot_component.hpp"
 
+#include "singularis/control/tuning.hpp"
+
 #include <memory>
 #include <optional>
 
@@ -65,6 +67,7 @@ class OscController final : public RobotComponent {
     model_.emplace(buildRobot());
     ControllerConfig cfg;
     if (!parseControlLaw(law_.value(), cfg.law)) throw std::invalid_argument("unknown law '" + law_.value() + "'");
+    applyTunedConstants(model_->name, law_.value(), cfg);  // as the simulation does (docs/tuning.md)
     cfg.kp_position = Vector3d::Constant(*kp_position_);
     cfg.kv_position = Vector3d::Constant(*kv_position_);
     cfg.kp_orientation = Vector3d::Constant(*kp_orientation_);

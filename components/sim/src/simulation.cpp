@@ -3,6 +3,7 @@
 #include "singularis/control/generator.hpp"
 #include "singularis/control/joint_observer.hpp"
 #include "singularis/control/regions.hpp"
+#include "singularis/control/tuning.hpp"
 #include "singularis/model/sensors.hpp"
 
 #include <chrono>
@@ -18,10 +19,12 @@ ControllerConfig controllerConfigFor(const std::string& law_name, const Scenario
   if (!parseController(law_name, cfg)) {
     std::string list;
     for (const auto& n : controlLawNames()) list += (list.empty() ? "" : ", ") + n;
+    for (const auto& n : readingNames()) list += ", " + n;
     for (const auto& n : ablationNames()) list += ", " + n;
     throw std::invalid_argument("unknown controller '" + law_name + "' (valid: " + list + ")");
   }
   cfg.friction_compensation = sc.friction;
+  applyTunedConstants(buildModelFromUrdfFile(sc.urdf).name, law_name, cfg);  // docs/tuning.md
   return cfg;
 }
 

@@ -62,6 +62,11 @@ const std::vector<std::string>& controlLawNames();
 struct ControllerConfig;
 bool parseController(const std::string& name, ControllerConfig& cfg);
 const std::vector<std::string>& ablationNames();
+// The paper's two readings of the type-1 exit (docs/method.md, "The paper's two readings"):
+// "paper" is §4.2's (re-plan when the arm leaves ahead, Case 2; Case 1, behind, "easily solved by a
+// damping effect": the exit damping), "paper-replan" is §3.2.1's (a new trajectory from the
+// measured state at every type-1 exit, Case 1 and 2; the exit damping stays for type 2).
+const std::vector<std::string>& readingNames();
 
 // What a law does at the singular regions beyond removing the direction, one switch per change:
 // `paper` has exit_damping; `blend` (ours) has the other four instead. The ablation variants
@@ -74,6 +79,7 @@ struct RegionHandling {
   bool bounded_type2 = false;    // the type-2 servo on joint 4 on a bounded rate and acceleration
   bool anchored_replan = false;  // the exit re-plan starts from the desired state moved along the
                                  // singular direction (generator), at every type-1 exit
+  bool replan_behind = false;    // paper-replan (§3.2.1): re-plan at a type-1 exit behind (Case 1) too
 };
 RegionHandling handlingFor(ControlLaw law);
 
@@ -121,6 +127,12 @@ struct ControllerStatus {
   int clamped = 0;             // joints clamped at torque_limit_fraction × effort
   Vector6 error = Vector6::Zero();  // e = [p_d − p; orientation error], W frame
 };
+
+// Sets one of the law constants above by its field name (type1_gain, type1_exit_margin, type2_gain,
+// type2_max_rate, type2_max_acceleration, exit_damping_time, dls_epsilon, dls_lambda_max2,
+// blend_width, slide_ramp_time, null_damping), for sweeps (`singularis sim --law-set`). False with
+// `error` naming the field and the range expected, or the valid names.
+bool setControllerConstant(ControllerConfig& cfg, const std::string& name, double value, std::string& error);
 
 // The friction handling a configuration applies, which is also the configuration of the arm's
 // joint observer it expects (joint_observer.hpp): without the friction feed-forward (a frictionless

@@ -33,6 +33,11 @@ struct RegionDetectorConfig {
   // ‖∇σ‖, else type 2 (held while the region is active).
   double svd_threshold = 0.02;
   double svd_type1_cosine = 0.03;  // at the PUMA's singularities: wrist 0.006, shoulder 0.08, elbow 0.80
+  // PUMA model: the type its shoulder is handled as. 1 (default): the paper's reading (the null
+  // motion moves s, measured c = 0.081: singularity_type.hpp); 2: handled as type 2 (its null motion
+  // turns the singular direction, joint 2's axis, with joint 1: the generic servo along the reduced
+  // task's null motion until the direction is orthogonal to the desired motion; docs/method.md).
+  int shoulder_type = 1;
 };
 
 class SingularityModel {
