@@ -101,22 +101,22 @@ TEST(Claims, OscsWristStepIsTheSingularityNotFriction) {
 }
 
 TEST(Claims, NullMotionAndTheExitDampingCutTheSidewaysWristExitStep) {
-  // 20 mm sideways: reduced 54.9 N·m at the exit (130x its floor), reduced-null 16.7, paper (the
-  // exit damping) 0.61, blend 0.22.
+  // 20 mm sideways: reduced 54.9 N·m at the exit (130x its floor), reduced-null 16.8, paper (the
+  // exit damping) 0.16 (0.32x its floor), blend 0.21 (0.46x).
   const Metrics& r = run("wrist-crossing-sideways", "reduced").m;
   const Metrics& rn = run("wrist-crossing-sideways", "reduced-null").m;
   const Metrics& p = run("wrist-crossing-sideways", "paper").m;
   const Metrics& b = run("wrist-crossing-sideways", "blend").m;
   EXPECT_GE(exitStep(r), 45.0 * floorOf(r));
   EXPECT_GE(exitStep(r), 2.0 * exitStep(rn));  // measured 3.3x
-  EXPECT_GE(exitStep(rn), 9.2 * exitStep(p));  // measured 27x
-  EXPECT_LE(exitStep(p), 2.2 * floorOf(p));    // measured 0.75x
-  EXPECT_LE(exitStep(b), 1.6 * floorOf(b));    // measured 0.55x
+  EXPECT_GE(exitStep(rn), 35.0 * exitStep(p));  // measured 105x
+  EXPECT_LE(exitStep(p), 0.97 * floorOf(p));    // measured 0.32x
+  EXPECT_LE(exitStep(b), 1.38 * floorOf(b));    // measured 0.46x
   // On the paper's 1 mm path no law steps at the exit: every exit step is under half its floor
   // (the old compensation's 7.4 N·m for reduced was its Coulomb flip).
   for (const auto& law : controlLawNames()) {
     const Metrics& m = run("wrist-crossing", law).m;
-    EXPECT_LE(exitStep(m), 1.4 * floorOf(m)) << law;  // measured at most 0.48x (reduced)
+    EXPECT_LE(exitStep(m), 1.4 * floorOf(m)) << law;  // measured at most 0.71x (reduced-null)
   }
 }
 
@@ -130,7 +130,7 @@ TEST(Claims, TheTypeTwoNullMotionTurnsJointFourWhenThePathNeedsIt) {
   const double straight = joint4TurnInside(run("wrist-crossing", "paper"));
   std::printf("joint 4 inside the region: sideways reduced %.3g rad, paper %.3g, blend %.3g; 1 mm path paper %.3g\n",
               without, paper, blend, straight);
-  // Measured: 0.086 rad without, 0.19 (paper) and 0.33 (blend) with; 0.0003 on the 1 mm path.
+  // Measured: 0.086 rad without, 0.18 (paper) and 0.26 (blend) with; 0.0005 on the 1 mm path.
   EXPECT_GT(paper, without);
   EXPECT_GE(paper, 0.062);
   EXPECT_GE(blend, 0.109);
@@ -141,16 +141,16 @@ TEST(Claims, TheTypeTwoNullMotionTurnsJointFourWhenThePathNeedsIt) {
 TEST(Claims, ReplanningRemovesTheElbowExitStep) {
   // The elbow retraction: every handling law leaves the region once (the old compensation's
   // 65-crossing rattle of reduced-null was its Coulomb flip); without re-planning the exit steps
-  // 53 N·m (170x the floor), paper 0.86 and blend 0.92.
+  // 72 N·m (250x the floor), paper 0.86 and blend 1.69.
   for (const char* law : {"reduced-null", "paper", "blend"})
     EXPECT_EQ(run("elbow-retraction", law).m.boundary_crossings.at("elbow"), 1) << law;
   const Metrics& rn = run("elbow-retraction", "reduced-null").m;
-  EXPECT_GE(exitStep(rn), 57.0 * floorOf(rn));
-  for (const char* law : {"paper", "blend"}) {
-    EXPECT_GE(exitStep(rn), 20.0 * exitStep(run("elbow-retraction", law).m)) << law;  // measured 58x, 62x
-    // ...but neither is clean: 8.6x (blend) and 10x (paper) their floors.
-    EXPECT_GE(exitStep(run("elbow-retraction", law).m), 3.0 * floorOf(run("elbow-retraction", law).m)) << law;
-  }
+  EXPECT_GE(exitStep(rn), 83.0 * floorOf(rn));
+  EXPECT_GE(exitStep(rn), 28.0 * exitStep(run("elbow-retraction", "paper").m));  // measured 84x
+  EXPECT_GE(exitStep(rn), 14.0 * exitStep(run("elbow-retraction", "blend").m));  // measured 43x
+  // ...but neither is clean: 10x (paper) and 18x (blend) their floors.
+  EXPECT_GE(exitStep(run("elbow-retraction", "paper").m), 3.3 * floorOf(run("elbow-retraction", "paper").m));
+  EXPECT_GE(exitStep(run("elbow-retraction", "blend").m), 6.0 * floorOf(run("elbow-retraction", "blend").m));
 }
 
 TEST(Claims, WithoutFrictionHandlingTheTypeOnePotentialCannotBreakStiction) {
@@ -185,43 +185,50 @@ TEST(Claims, PaperReachesTheGoalsItIsClaimedTo) {
 }
 
 TEST(Claims, WhereThePaperFailsBlendDoesNot) {
-  // 20 mm sideways: the stiff joint-4 potential saturates the arm at the entry (35 cycles, 144 N·m);
-  // blend 0.65 N·m, 1.6x its floor.
+  // The boundary graze: switching at the boundary rattles (4 crossings) and saturates (228 cycles,
+  // 123 N·m, with the tuned gains); blend 0.32 N·m, 1.6x its floor, 2 crossings.
+  const Metrics& pg = run("boundary-graze", "paper").m;
+  EXPECT_GE(pg.saturated_cycles, 76);
+  EXPECT_GE(pg.max_torque_jump, 41.0);
+  EXPECT_GE(pg.boundary_crossings.at("wrist"), 4);
+  const Metrics& bg = run("boundary-graze", "blend").m;
+  EXPECT_LE(bg.max_torque_jump, 0.95);
+  EXPECT_EQ(bg.boundary_crossings.at("wrist"), 2);
+}
+
+TEST(Claims, WithTunedGainsThePaperNoLongerSaturatesSidewaysOrInCaseOne) {
+  // 20 mm sideways: with the type-2 gain tuned on train (400, not 6400) paper no longer saturates
+  // (it did for 35 cycles), but its entry still steps 14.1 N·m, 29x its floor; blend 0.73 N·m, 1.6x.
   const Metrics& ps = run("wrist-crossing-sideways", "paper").m;
-  EXPECT_GE(ps.saturated_cycles, 12);
-  EXPECT_GE(ps.max_torque_jump, 48.0);
+  EXPECT_EQ(ps.saturated_cycles, 0);
+  EXPECT_GE(ps.max_torque_jump, 4.7);
+  EXPECT_GE(ps.max_torque_jump, 9.6 * floorOf(ps));
   const Metrics& bs = run("wrist-crossing-sideways", "blend").m;
   EXPECT_LE(bs.max_torque_jump, 3.0 * 0.65);
   EXPECT_LE(bs.max_torque_jump, 3.0 * floorOf(bs));
-  // The boundary graze: switching at the boundary rattles (6 crossings) and saturates (4 cycles,
-  // 829 N·m); blend 0.33 N·m, 1.6x its floor, 2 crossings.
-  const Metrics& pg = run("boundary-graze", "paper").m;
-  EXPECT_GE(pg.saturated_cycles, 2);
-  EXPECT_GE(pg.max_torque_jump, 280.0);
-  EXPECT_GE(pg.boundary_crossings.at("wrist"), 4);
-  const Metrics& bg = run("boundary-graze", "blend").m;
-  EXPECT_LE(bg.max_torque_jump, 0.98);
-  EXPECT_EQ(bg.boundary_crossings.at("wrist"), 2);
-  // Case 1: the damping takes the exit step down from reduced-null's 1,330 N·m to 11.5, but the
-  // catch-up saturates (64 cycles); blend's anchored re-plan does not saturate...
+  // Case 1: with the exit damping time tuned (0.4 s, not 0.2) paper's catch-up no longer saturates
+  // (it did for 64 cycles); its exit step 1.54 N·m (reduced-null's 976, 634x), 38 mm off the path;
+  // the §3.2.1 reading (paper-replan) neither, 16 mm off. blend's anchored re-plan does not
+  // saturate either, but steps 30 N·m at the exit, 27x its floor.
   const Metrics& pc = run("elbow-exit-behind", "paper").m;
-  EXPECT_GE(exitStep(run("elbow-exit-behind", "reduced-null").m), 39.0 * exitStep(pc));  // measured 116x
-  EXPECT_GE(pc.saturated_cycles, 22);
-  EXPECT_EQ(run("elbow-exit-behind", "blend").m.saturated_cycles, 0);
-  // ...but its exit steps 32 N·m, 18x its floor (paper+anchor alone: 1.2 N·m).
+  EXPECT_EQ(pc.saturated_cycles, 0);
+  EXPECT_GE(exitStep(run("elbow-exit-behind", "reduced-null").m), 211.0 * exitStep(pc));
+  EXPECT_EQ(run("elbow-exit-behind", "paper-replan").m.saturated_cycles, 0);
+  EXPECT_LT(run("elbow-exit-behind", "paper-replan").m.max_position_error_mm, pc.max_position_error_mm);
   const Metrics& bc = run("elbow-exit-behind", "blend").m;
-  EXPECT_GE(exitStep(bc), 6.0 * floorOf(bc));
-  EXPECT_GE(exitStep(bc), 11.0);
+  EXPECT_EQ(bc.saturated_cycles, 0);
+  EXPECT_GE(exitStep(bc), 9.0 * floorOf(bc));
+  EXPECT_GE(exitStep(bc), 10.0);
 }
 
 TEST(Claims, TheDisturbanceObserverRemovesTheUnmodelledKilogramsStaticError) {
   // The 1 kg payload 0.1 m out on the tool axis, unmodelled: every law reaches its goal, within
-  // 0.085 mm (the old compensation, without integral action: 5.5 to 6.3 mm short, no law
-  // reached).
+  // 0.09 mm, dls (its tuned damping) within 0.41 mm (the old compensation, without integral action:
+  // 5.5 to 6.3 mm short, no law reached).
   for (const auto& law : controlLawNames()) {
     const Metrics& m = run("wrist-crossing-payload", law).m;
     EXPECT_TRUE(m.time_to_goal_s.has_value()) << law;
-    EXPECT_LT(m.final_position_error_mm, 0.25) << law;
+    EXPECT_LT(m.final_position_error_mm, law == "dls" ? 1.24 : 0.27) << law;
   }
 }
 
@@ -238,15 +245,16 @@ Metrics withHandling(const std::string& scenario, const std::string& law, const 
 }
 
 TEST(Claims, TheDisturbanceObserverRemovesTheCoulombFlipsAndTheNoiseAmplification) {
-  // The flips (no noise): the largest step, old → new: blend's inside the shoulder region 27.5 →
-  // 2.66 N·m, paper's elbow exit 22.5 → 0.86, blend's inside the UR5e wrist 8.7 → 0.83.
+  // The flips (no noise): the largest step, old → new: blend's inside the shoulder region 42.7 →
+  // 3.12 N·m, paper's elbow exit 22.5 → 0.86, blend's inside the UR5e wrist 4.25 → 0.37 (with the
+  // tuned constants, both handlings).
   struct Case {
     const char* scenario;
     const char* law;
     double ratio;  // old / new, a third of the measured
   };
-  for (const Case& c : {Case{"shoulder-crossing", "blend", 3.4}, Case{"elbow-retraction", "paper", 8.7},
-                        Case{"ur5e-wrist-crossing", "blend", 3.5}}) {
+  for (const Case& c : {Case{"shoulder-crossing", "blend", 4.5}, Case{"elbow-retraction", "paper", 8.7},
+                        Case{"ur5e-wrist-crossing", "blend", 3.8}}) {
     const Metrics old_h = withHandling(c.scenario, c.law, "intent", 0.0);
     const Metrics new_h = withHandling(c.scenario, c.law, "observer", 0.0);
     std::printf("%s / %s: worst step old %.3g N m (floor %.3g), new %.3g (floor %.3g)\n", c.scenario, c.law,
@@ -258,7 +266,7 @@ TEST(Claims, TheDisturbanceObserverRemovesTheCoulombFlipsAndTheNoiseAmplificatio
   struct Noisy {
     double noise, old_floor_min, new_floor_max, new_worst_max;  // a third / 3x of the measured
   };
-  for (const Noisy& n : {Noisy{0.5, 2.55, 0.63, 1.11}, Noisy{1.0, 4.5, 0.73, 1.33}}) {
+  for (const Noisy& n : {Noisy{0.5, 2.55, 0.63, 1.10}, Noisy{1.0, 4.5, 0.73, 1.34}}) {
     const double noise = n.noise;
     const Metrics old_h = withHandling("wrist-crossing", "blend", "intent", noise);
     const Metrics new_h = withHandling("wrist-crossing", "blend", "observer", noise);
@@ -273,17 +281,22 @@ TEST(Claims, TheDisturbanceObserverRemovesTheCoulombFlipsAndTheNoiseAmplificatio
 
 // The ablation (docs/method.md): each of blend's changes alone, on top of the paper's law.
 TEST(Claims, EachOfBlendsChangesAloneFixesItsOwnFailure) {
-  // The band alone removes the boundary-graze rattle (1.27 N·m, none saturated).
-  EXPECT_LE(run("boundary-graze", "paper+band").m.max_torque_jump, 3.0 * 1.27);
+  // The band alone removes the boundary-graze rattle (1.22 N·m, none saturated).
+  EXPECT_LE(run("boundary-graze", "paper+band").m.max_torque_jump, 3.0 * 1.22);
   EXPECT_EQ(run("boundary-graze", "paper+band").m.saturated_cycles, 0);
   EXPECT_EQ(run("boundary-graze", "paper+band").m.boundary_crossings.at("wrist"), 2);
-  // The bounded servo alone removes the sideways crossing's saturation (6.2 N·m step, 7.6x floor).
+  // The bounded servo alone more than halves the sideways crossing's entry step (6.2 N·m, 14x its
+  // floor, against the tuned paper's 14.1; none saturated).
   EXPECT_EQ(run("wrist-crossing-sideways", "paper+servo").m.saturated_cycles, 0);
   EXPECT_GE(run("wrist-crossing-sideways", "paper+servo").m.max_torque_jump, 2.1);
-  // The anchored re-plan alone removes Case 1's saturation and halves the elbow exit step
-  // (0.37 against paper's 0.86 N·m).
+  EXPECT_LT(run("wrist-crossing-sideways", "paper+servo").m.max_torque_jump,
+            run("wrist-crossing-sideways", "paper").m.max_torque_jump);
+  // The anchored re-plan alone keeps Case 1 closer to its path (15.9 mm against the tuned paper's
+  // 37.9; neither saturates) and halves the elbow exit step (0.37 against paper's 0.86 N·m).
   EXPECT_EQ(run("elbow-exit-behind", "paper+anchor").m.saturated_cycles, 0);
-  EXPECT_LE(exitStep(run("elbow-exit-behind", "paper+anchor").m), 3.6);  // measured 1.2
+  EXPECT_LT(run("elbow-exit-behind", "paper+anchor").m.max_position_error_mm,
+            run("elbow-exit-behind", "paper").m.max_position_error_mm);
+  EXPECT_LE(exitStep(run("elbow-exit-behind", "paper+anchor").m), 3.45);  // measured 1.15
   EXPECT_LE(exitStep(run("elbow-retraction", "paper+anchor").m),
             exitStep(run("elbow-retraction", "paper").m) / 1.5);  // measured 2.3x
 }
@@ -306,13 +319,15 @@ TEST(Claims, SensitivityToTheThresholds) {
       for (const char* s : {"wrist-crossing", "wrist-crossing-sideways", "elbow-retraction", "shoulder-crossing"})
         EXPECT_EQ(scaled(s, f, "blend").saturated_cycles, 0) << s;
     }
-    // The paper's sideways crossing saturates at every s0 (92 cycles at 0.5 s0 to 14 at 2 s0).
-    EXPECT_GE(scaled("wrist-crossing-sideways", f, "paper").saturated_cycles, 5);
+    // The paper's sideways crossing steps at every s0 (9.7 to 37 N·m, 27x to 65x its floor).
+    const Metrics ps = scaled("wrist-crossing-sideways", f, "paper");
+    EXPECT_GE(ps.max_torque_jump, 8.9 * floorOf(ps));
   }
-  // At 0.5 s0 the sideways crossing saturates blend too (73 cycles); at 2 s0 the shoulder path
-  // saturates paper (100 cycles), not blend.
+  // It saturates only at 0.5 s0 (12 cycles), and so does blend there (41 cycles); at 2 s0 the
+  // paper's shoulder error grows to 36 mm (5.7 mm at the shipped s0), blend does not saturate.
+  EXPECT_GE(scaled("wrist-crossing-sideways", 0.5, "paper").saturated_cycles, 4);
   EXPECT_GE(scaled("wrist-crossing-sideways", 0.5, "blend").saturated_cycles, 25);
-  EXPECT_GE(scaled("shoulder-crossing", 2.0, "paper").saturated_cycles, 34);
+  EXPECT_GE(scaled("shoulder-crossing", 2.0, "paper").max_position_error_mm, 12.0);
   // From the shipped s0 up the elbow error grows with the region (0.9 → 1.9 → 3.5 mm, both laws).
   for (const char* law : {"paper", "blend"}) {
     double before = 0.0;
@@ -347,56 +362,62 @@ TEST(Claims, TheGenericSingularityModelOnThePuma) {
               e.boundary_crossings.at("svd"), e.final_position_error_mm, e.saturated_cycles, e.max_torque_jump);
   EXPECT_EQ(e.boundary_crossings.at("svd"), 1);
   EXPECT_TRUE(e.time_to_goal_s.has_value());
-  EXPECT_LT(e.final_position_error_mm, 0.022);  // measured 0.0074 mm
-  // ...but it saturates on the way out (110 cycles): not a clean exit.
-  EXPECT_GE(e.saturated_cycles, 37);
+  EXPECT_LT(e.final_position_error_mm, 0.021);  // measured 0.0072 mm
+  // ...but it saturates on the way out (18 cycles with the tuned gains): not a clean exit.
+  EXPECT_GE(e.saturated_cycles, 6);
 }
 
 // The UR5e (generic singularity model) through its wrist singularity.
-TEST(Claims, OnTheUr5eWristOscAndPaperSaturateAndBlendDoesNot) {
-  // osc 180 saturated cycles and 39 mm; paper 11 cycles (183 N·m); blend none, 6.1 mm at most,
-  // its largest step 0.83 N·m (3.1x its floor), its exit step 0.026 N·m.
+TEST(Claims, OnTheUr5eWristOscSaturatesPaperStepsAndBlendDoesNeither) {
+  // osc 180 saturated cycles and 39 mm; paper (type-2 gain tuned: 400) no saturated cycle, but a
+  // 14.7 N·m step, 54x its floor; blend none, 5.9 mm at most, its largest step 0.37 N·m (1.5x its
+  // floor), its exit step 0.15 N·m (0.62x).
   EXPECT_GE(run("ur5e-wrist-crossing", "osc").m.saturated_cycles, 60);
   EXPECT_GE(run("ur5e-wrist-crossing", "osc").m.max_position_error_mm, 13.0);
-  EXPECT_GE(run("ur5e-wrist-crossing", "paper").m.saturated_cycles, 4);
+  const Metrics& p = run("ur5e-wrist-crossing", "paper").m;
+  EXPECT_EQ(p.saturated_cycles, 0);
+  EXPECT_GE(p.max_torque_jump, 18.0 * floorOf(p));
   const Metrics& b = run("ur5e-wrist-crossing", "blend").m;
-  expectReachesCleanly(b, "ur5e-wrist-crossing / blend", 0.0139);  // measured 0.0046 mm
-  EXPECT_LE(b.max_torque_jump, 2.49);
-  EXPECT_LE(exitStep(b), 0.29 * floorOf(b));  // measured 0.098x
-  EXPECT_LT(b.max_position_error_mm, run("ur5e-wrist-crossing", "paper").m.max_position_error_mm);
+  expectReachesCleanly(b, "ur5e-wrist-crossing / blend", 0.026);  // measured 0.0084 mm
+  EXPECT_LE(b.max_torque_jump, 1.11);
+  EXPECT_LE(b.max_torque_jump, 3.0 * floorOf(b));
+  EXPECT_LE(exitStep(b), 1.86 * floorOf(b));
   EXPECT_EQ(b.boundary_crossings.at("svd"), 2);
 }
 
 // The UR5e's elbow singularity (type 1 by the generic model).
-TEST(Claims, AtTheUr5eElbowOscIsBestAndTheHandlingLawsPayInError) {
-  // osc 0.82 mm at most, no saturated cycle; every other law 10 mm or more; reduced-null
-  // saturates (19 cycles); paper and blend reach the goal without saturating, 42 mm off the path.
+TEST(Claims, AtTheUr5eElbowOscAndTheTunedPaperTrackAndBlendPaysInError) {
+  // osc 0.82 mm at most, no saturated cycle; paper with its tuned type-1 gain (6400, 4x) as close,
+  // 0.82 mm (42 mm with 1600); dls, reduced, reduced-null and blend 4.4 mm or more (blend 44 mm:
+  // its type-1 gain tuned at 1600); reduced-null steps 33 N·m at the exit (312x its floor).
   const Metrics& osc = run("ur5e-elbow-retraction", "osc").m;
   expectReachesCleanly("ur5e-elbow-retraction", "osc", 0.0098);
-  EXPECT_LE(osc.max_position_error_mm, 2.45);
-  for (const char* law : {"dls", "reduced", "reduced-null", "paper", "blend"})
-    EXPECT_GT(run("ur5e-elbow-retraction", law).m.max_position_error_mm, 4.2 * osc.max_position_error_mm) << law;
-  EXPECT_GE(run("ur5e-elbow-retraction", "reduced-null").m.saturated_cycles, 7);
-  for (const char* law : {"paper", "blend"}) {
-    expectReachesCleanly("ur5e-elbow-retraction", law, 0.025);
-    EXPECT_GE(run("ur5e-elbow-retraction", law).m.max_position_error_mm, 14.0) << law;
-  }
+  EXPECT_LE(osc.max_position_error_mm, 2.47);
+  const Metrics& paper = run("ur5e-elbow-retraction", "paper").m;
+  expectReachesCleanly(paper, "ur5e-elbow-retraction / paper", 0.126);  // measured 0.042 mm
+  EXPECT_LE(paper.max_position_error_mm, 2.47);
+  for (const char* law : {"dls", "reduced", "reduced-null", "blend"})
+    EXPECT_GT(run("ur5e-elbow-retraction", law).m.max_position_error_mm, 1.77 * osc.max_position_error_mm) << law;
+  const Metrics& rn = run("ur5e-elbow-retraction", "reduced-null").m;
+  EXPECT_GE(exitStep(rn), 104.0 * floorOf(rn));
+  expectReachesCleanly("ur5e-elbow-retraction", "blend", 0.023);  // measured 0.0075 mm
+  EXPECT_GE(run("ur5e-elbow-retraction", "blend").m.max_position_error_mm, 14.6);
 }
 
 // The UR5e's shoulder singularity (c2 a2 + c23 a3 + s234 d5 = 0).
 TEST(Claims, AtTheUr5eShoulderTheLawsWithoutExitHandlingStepAtTheExit) {
   // Every law reaches the goal without saturating; reduced and reduced-null step at the exit
-  // (11.7 and 11.4 N·m, 127x and 125x their floors); paper's damping 0.40 (3.6x), blend 0.065
-  // (0.8x).
+  // (11.7 and 22.1 N·m, 127x and 221x their floors); paper's damping 0.85 (5.3x), blend 0.055
+  // (0.69x).
   const char* s = "ur5e-shoulder-crossing";
   for (const auto& law : controlLawNames()) {
     expectReachesCleanly(s, law, 0.07);  // measured at most 0.023 mm
     EXPECT_EQ(run(s, law).m.boundary_crossings.at("svd"), 2) << law;
   }
-  for (const char* law : {"reduced", "reduced-null"})
-    EXPECT_GE(exitStep(run(s, law).m), 42.0 * floorOf(run(s, law).m)) << law;
+  EXPECT_GE(exitStep(run(s, "reduced").m), 42.0 * floorOf(run(s, "reduced").m));
+  EXPECT_GE(exitStep(run(s, "reduced-null").m), 74.0 * floorOf(run(s, "reduced-null").m));
   EXPECT_LE(exitStep(run(s, "paper").m), 10.8 * floorOf(run(s, "paper").m));
-  EXPECT_LE(exitStep(run(s, "blend").m), 2.4 * floorOf(run(s, "blend").m));
+  EXPECT_LE(exitStep(run(s, "blend").m), 2.06 * floorOf(run(s, "blend").m));
 }
 
 // The velocity estimator in closed loop (paper on the wrist crossing, joints 2, 3 and 5, which
@@ -476,13 +497,15 @@ Subset subset(const std::string& family) {
   return s;
 }
 
-TEST(Claims, BenchmarkPumaWristBlendRarelyFailsWhereOscAndPaperSaturate) {
+TEST(Claims, BenchmarkPumaWristOscSaturatesTheTunedPaperStepsAndBlendRarelyFails) {
   const Subset s = subset("puma-wrist");
-  // osc saturates on 10/10, paper on 9/10 (median worst step 133 N·m, 216x its floor); blend fails
-  // on 1/10 (saturated), its median worst step 1.6x its floor, p95 3.3x.
+  // osc saturates on 10/10; paper, tuned (type-2 gain 400), fails on none but its median worst
+  // step is 12.4 N·m, 28x its floor; blend fails on 1/10 (saturated), its median worst step 1.7x
+  // its floor, p95 3.6x.
   EXPECT_GE(s.law.at("osc").saturated, 4);
-  EXPECT_GE(s.law.at("paper").saturated, 3);
-  EXPECT_GE(s.law.at("paper").worst_step.p50, 44.0);
+  EXPECT_EQ(s.law.at("paper").failures, 0);
+  EXPECT_GE(s.law.at("paper").worst_step.p50, 4.2);
+  EXPECT_GE(s.law.at("paper").worst_over_floor.p50, 9.3);
   EXPECT_LE(s.law.at("blend").failures, 3);
   EXPECT_LE(s.law.at("blend").worst_over_floor.p50, 4.8);
   EXPECT_LE(s.law.at("blend").worst_over_floor.p95, 9.9);
@@ -491,37 +514,40 @@ TEST(Claims, BenchmarkPumaWristBlendRarelyFailsWhereOscAndPaperSaturate) {
 
 TEST(Claims, BenchmarkPumaElbowEveryLawReachesButNoneExitsCleanly) {
   const Subset s = subset("puma-elbow");
-  // No failure for any law; blend's and paper's worst steps (the exit) are 4.4x and 5.5x their
+  // No failure for any law; blend's and paper's worst steps (the exit) are 6.8x and 5.5x their
   // floors at the median: the exit of the elbow region is not clean (osc 2.2x).
   for (const char* law : {"osc", "paper", "blend"}) EXPECT_EQ(s.law.at(law).failures, 0) << law;
-  EXPECT_GE(s.law.at("blend").worst_over_floor.p50, 1.5);
+  EXPECT_GE(s.law.at("blend").worst_over_floor.p50, 2.3);
   EXPECT_GE(s.law.at("paper").worst_over_floor.p50, 1.85);
   EXPECT_EQ(s.law.at("blend").clean, 0);
 }
 
 TEST(Claims, BenchmarkPumaShoulderOscPaperAndBlendFailOften) {
   const Subset s = subset("puma-shoulder");
-  // The shoulder family defeats osc (10/10), paper and blend (6/10; blend: 4 saturated, 5
-  // stalled). (dls, not run here, fails on 1 % of the 200 test paths: docs/benchmark.md.)
+  // The shoulder family defeats osc (10/10), paper and blend (5/10 each; blend: 3 saturated, 4
+  // stalled). (dls, not run here: docs/benchmark.md.)
   EXPECT_GE(s.law.at("osc").failures, 4);
   EXPECT_GE(s.law.at("paper").failures, 2);
   EXPECT_GE(s.law.at("blend").failures, 2);
 }
 
-TEST(Claims, BenchmarkUr5eWristBlendNeverFails) {
+TEST(Claims, BenchmarkUr5eWristBlendNeverFailsAndIsCleanWhereTheTunedPaperSteps) {
   const Subset s = subset("ur5e-wrist");
-  // osc saturates on 7/10, paper on 9/10 (median worst step 178 N·m); blend on none, its worst
-  // step at most 1.3 N·m (p95 5.3x its floor).
+  // osc saturates on 7/10; paper, tuned, on none, but its median worst step is 15.9 N·m, 74x its
+  // floor (clean on 0/10); blend fails on none and is clean on 10/10 (p95 2.5x its floor).
   EXPECT_GE(s.law.at("osc").saturated, 3);
-  EXPECT_GE(s.law.at("paper").saturated, 3);
+  EXPECT_EQ(s.law.at("paper").failures, 0);
+  EXPECT_GE(s.law.at("paper").worst_over_floor.p50, 24.6);
+  EXPECT_LE(s.law.at("paper").clean, 3);
   EXPECT_EQ(s.law.at("blend").failures, 0);
-  EXPECT_LE(s.law.at("blend").worst_step.max, 3.9);
-  EXPECT_LE(s.law.at("blend").worst_over_floor.p95, 15.9);
+  EXPECT_GE(s.law.at("blend").clean, 4);
+  EXPECT_LE(s.law.at("blend").worst_step.max, 4.2);
+  EXPECT_LE(s.law.at("blend").worst_over_floor.p95, 7.5);
 }
 
 TEST(Claims, BenchmarkUr5eElbowBlendStalls) {
   const Subset s = subset("ur5e-elbow");
-  // paper fails on none; blend stalls on 4/10 (up to 83 mm from the goal: issue 21's stall);
+  // paper fails on none; blend stalls on 4/10 (up to 82 mm from the goal: issue 21's stall);
   // osc on 1/10.
   EXPECT_EQ(s.law.at("paper").failures, 0);
   EXPECT_GE(s.law.at("blend").stall, 2);
@@ -529,15 +555,15 @@ TEST(Claims, BenchmarkUr5eElbowBlendStalls) {
   EXPECT_LE(s.law.at("osc").failures, 3);
 }
 
-TEST(Claims, BenchmarkUr5eShoulderBlendAndPaperReachAndBlendIsCleaner) {
+TEST(Claims, BenchmarkUr5eShoulderPaperReachesAndBlendIsCleaner) {
   const Subset s = subset("ur5e-shoulder");
-  // paper and blend fail on none; blend is clean on 8/10 (paper 1/10: its exit damping steps,
-  // median 8.2x its floor); osc fails on 4/10.
+  // paper fails on none, blend on 1/10 (129 mm short: with its tuned constants); blend is clean on
+  // 9/10 (paper 1/10: its exit damping steps, median 6.0x its floor); osc fails on 4/10.
   EXPECT_EQ(s.law.at("paper").failures, 0);
-  EXPECT_EQ(s.law.at("blend").failures, 0);
+  EXPECT_LE(s.law.at("blend").failures, 3);
   EXPECT_GE(s.law.at("blend").clean, 3);
   EXPECT_LE(s.law.at("paper").clean, 3);
-  EXPECT_GE(s.law.at("paper").worst_over_floor.p50, 2.8);
+  EXPECT_GE(s.law.at("paper").worst_over_floor.p50, 2.0);
   EXPECT_GE(s.law.at("osc").failures, 2);
 }
 
