@@ -56,7 +56,8 @@ with tempfile.TemporaryDirectory() as tmp:
     base = json.loads(run("--scenario", "wrist-crossing", "--controller", "paper").stdout)
     for extra in (["--friction", "off"], ["--friction-compensation", "off"], ["--velocity", "difference"],
                   ["--velocity", "exact"], ["--encoder-counts", "0"], ["--noise", "1", "--seed", "3"],
-                  ["--s0-scale", "1.5"], ["--friction-handling", "intent"], ["--friction-set", "observer_bandwidth=10"]):
+                  ["--s0-scale", "1.5"], ["--friction-handling", "intent"], ["--friction-set", "observer_bandwidth=10"],
+                  ["--law-set", "type2_gain=6400"]):
         r = run("--scenario", "wrist-crossing", "--controller", "paper", *extra)
         check(r.returncode == 0 and json.loads(r.stdout) != base, "%s: exit %d, unchanged or failed" % (extra, r.returncode))
     r = run("--scenario", "wrist-crossing", "--controller", "paper", "--payload", "1")
@@ -80,10 +81,13 @@ with tempfile.TemporaryDirectory() as tmp:
     bad_csv = os.path.join(tmp, "bad.csv")
     for args, needle in [
         (["--scenario", "nope", "--controller", "paper"], "unknown scenario 'nope' (valid: " + ", ".join(SHIPPED) + ", or a file path)"),
-        (["--scenario", "wrist-hold", "--controller", "pid", "--csv", bad_csv], "unknown controller 'pid' (valid: osc, dls, reduced, reduced-null, paper, blend, paper+band, paper+slide, paper+servo, paper+anchor)"),
+        (["--scenario", "wrist-hold", "--controller", "pid", "--csv", bad_csv], "unknown controller 'pid' (valid: osc, dls, reduced, reduced-null, paper, blend, paper-replan, paper+band, paper+slide, paper+servo, paper+anchor)"),
         (["--scenario", "wrist-hold", "--controller", "paper", "--velocity", "tacho"], "--velocity"),
         (["--scenario", "wrist-hold", "--controller", "paper", "--friction", "maybe"], "--friction"),
         (["--scenario", "wrist-hold", "--controller", "paper", "--noise", "-1"], "--noise: expected counts (standard deviation) in [0, 1000], got '-1'"),
+        (["--scenario", "wrist-hold", "--controller", "paper", "--law-set", "type3_gain=1"], "--law-set: unknown constant 'type3_gain' (valid: type1_gain,"),
+        (["--scenario", "wrist-hold", "--controller", "paper", "--law-set", "blend_width=2"], "--law-set: blend_width = 2.000000: expected a value in [0.000000, 1.000000]"),
+        (["--scenario", "wrist-hold", "--controller", "paper", "--shoulder-type", "3"], "--shoulder-type"),
         (["--compare", "--scenarios", ""], "--scenarios: expected A,B, got an empty value"),
         (["--compare", "--scenarios", ","], "--scenarios: empty scenario name in ','"),
         (["--compare", "--scenarios", "wrist-hold,,wrist-hold"], "--scenarios: empty scenario name in 'wrist-hold,,wrist-hold'"),
