@@ -2,7 +2,7 @@
 """What DDS Security costs (docs/security.md): one topic hop and the start of a deployment, secure
 against plain, reported as ratios and medians.
 
-  figures.py BUILD_BIN DEPLOY_DIR [--runs N] [--domain D]
+  figures.py BUILD_BIN DEPLOY_DIR [--runs N] [--domain D] [--record] [--starts-only]
 
 * Hop: build/bin/bench_hop (two processes, the framework path beside a raw Fast DDS pair in the
   same run) without and with --keystore (the framework path secured, the raw path plain), runs
@@ -14,7 +14,8 @@ against plain, reported as ratios and medians.
 * Start: the lockstep split wrist crossing (three processes), plain and secured, `deploy
   --duration 0.1`, alternating: median wall time from the command to its exit (discovery, the
   handshakes, the match wait, 100 cycles, the stop), and how many secure starts stalled and were
-  made again (docs/security.md, "Limits").
+  made again (docs/security.md, "Limits"). --record: each start with `--record` (the recorder, a
+  fourth participant, running before the processes start). --starts-only: this part alone.
 """
 import argparse
 import os
@@ -32,6 +33,8 @@ ap.add_argument("--runs", type=int, default=3)
 ap.add_argument("--domain", type=int, default=42)
 ap.add_argument("--samples", type=int, default=2000)
 ap.add_argument("--skip-hop", action="store_true")
+ap.add_argument("--record", action="store_true")
+ap.add_argument("--starts-only", action="store_true")
 ap.add_argument("--realtime-seconds", type=float, default=10.0)
 a = ap.parse_args()
 a.deploy = os.path.abspath(a.deploy)
@@ -53,7 +56,7 @@ def hop(extra):
 with tempfile.TemporaryDirectory() as tmp:
     ks = os.path.join(tmp, "hop-ks")
     plain, secure = [], []
-    for i in range(0 if a.skip_hop else a.runs):
+    for i in range(0 if (a.skip_hop or a.starts_only) else a.runs):
         for kind, extra, out in (("plain", [], plain), ("secure", ["--keystore", ks], secure)):
             v = hop(extra)
             if v:
@@ -79,8 +82,9 @@ with tempfile.TemporaryDirectory() as tmp:
     for i in range(a.runs * 2):
         for kind, f in (("plain", src), ("secure", sec)):
             t0 = time.monotonic()
+            rec = ["--record", os.path.join(tmp, "start.mcap"), "--overwrite"] if a.record else []
             r = subprocess.run([os.path.join(a.bin, "singularis"), "deploy", f, "--domain", str(a.domain + 1),
-                                "--duration", "0.1"], capture_output=True, text=True, timeout=300)
+                                "--duration", "0.1", *rec], capture_output=True, text=True, timeout=600)
             dt = time.monotonic() - t0
             n = r.stderr.count("the secure start stalled")
             stalls += n
@@ -92,6 +96,8 @@ with tempfile.TemporaryDirectory() as tmp:
         mp, ms = statistics.median(times["plain"]), statistics.median(times["secure"])
         print("start: median plain %.2f s, secure %.2f s (%.2fx); secure max %.2f s; %d of %d secure starts stalled "
               "and were made again" % (mp, ms, ms / mp, max(times["secure"]), stalls, len(times["secure"])))
+    if a.starts_only:
+        sys.exit(0)
 
     # ---- the realtime loop ----
     miss = {"plain": [], "secure": []}

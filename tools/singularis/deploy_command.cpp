@@ -230,7 +230,7 @@ std::string secondsText(double s) {
 }
 
 // Attempts at starting a secure deployment whose start stalls (docs/security.md).
-constexpr int kSecureStartAttempts = 4;
+constexpr int kSecureStartAttempts = 8;
 
 // Whether a run ended before any component ran a cycle because endpoints did not match or
 // processes did not become ready: the start stalled (with DDS Security, a Fast DDS 2.9
