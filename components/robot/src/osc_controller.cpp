@@ -1,17 +1,19 @@
 // osc_controller: ModelState + RegionState + TaskReference in -> JointTorqueCommand out
 // (OperationalSpaceController with the law named by the `law` parameter).
 //
-// Taking over at a switch (bumpless transfer): the law itself holds no integrator; its memory of
-// the regions (exit damping, entry times) is reset by onActivate and rebuilt from the live region
-// state at the first update. What would still jump is the torque: two laws give different torques
-// at the same state (inside a singular region they differ by design). So at a take-over the
-// controller reads the torque the plant applied in the last step (`state`: the plant's joint
-// state, tau_applied) and adds the difference d0 = tau_applied - tau_law(k) to its output, faded
-// out over `transfer_time` with a quintic smoothstep: tau(k) = tau_applied, and from there the
-// output moves to the new law's torque with zero slope and curvature at both ends of the fade
-// (industrial bumpless transfer: the incoming controller starts from the actuator's value).
-// Without `state` bound, or with transfer_time 0, the new law's torque is used at once.
-// A controller activated when the deployment starts does not fade: there is nothing to take over.
+// Taking over at a switch (bumpless transfer): the law's memory of the regions (exit damping, entry
+// times) is reset by onActivate and rebuilt from the live state at the first update. The friction
+// handling's estimates (the joint rate, the disturbance estimate) are not the controller's: they
+// are the arm's joint observer's, in the model state (kinematics), the same for every controller,
+// so nothing of them is handed over. What would jump is the torque: two laws give different
+// torques at the same state (inside a singular region they differ by design). So at a take-over the
+// controller reads the torque the plant applied in the last step (`state`: the plant's joint state,
+// tau_applied) and starts from it (industrial bumpless transfer: the incoming controller starts
+// from the actuator's value): the difference d0 = tau_applied - tau_law(k) is added to the output
+// and faded out over `transfer_time` with a quintic smoothstep (zero slope and curvature at both
+// ends), so tau(k) = tau_applied. Without `state` bound, or with transfer_time 0, the new law's
+// torque is used at once. A controller activated when the deployment starts does not fade: there
+// is nothing to take over.
 #include "conversions.hpp"
 #include "robot_component.hpp"
 
@@ -47,7 +49,10 @@ class OscController final : public RobotComponent {
     declareParameter(kv_orientation_, "kv_orientation", d.kv_orientation.x(), "orientation damping, 1/s", damping);
     declareParameter(null_damping_, "null_damping", d.null_damping, "null-space joint damping, 1/s", damping);
     declareParameter(friction_compensation_, "friction_compensation", d.friction_compensation,
-                     "compensate the modelled joint friction");
+                     "feed the modelled joint friction forward (with a scenario: by default when its plant has "
+                     "friction, as the kinematics' joint observer assumes)");
+    declareParameter(friction_handling_, "friction_handling", frictionHandlingName(d.friction),
+                     frictionHandlingNames(), "friction handling and disturbance observer (docs/method.md)");
     declareParameter(torque_limit_fraction_, "torque_limit_fraction", d.torque_limit_fraction,
                      "clamp at this fraction of the effort limits (0: off)", Range<double>::between(0.0, 1.0));
     declareParameter(transfer_time_, "transfer_time", 0.3,
@@ -65,7 +70,10 @@ class OscController final : public RobotComponent {
     cfg.kp_orientation = Vector3d::Constant(*kp_orientation_);
     cfg.kv_orientation = Vector3d::Constant(*kv_orientation_);
     cfg.null_damping = *null_damping_;
-    cfg.friction_compensation = *friction_compensation_;
+    cfg.friction_compensation =
+        friction_compensation_.isSet() || !scenario() ? *friction_compensation_ : scenario()->friction;
+    if (!parseFrictionHandling(friction_handling_.value(), cfg.friction))
+      throw std::invalid_argument("unknown friction_handling '" + friction_handling_.value() + "'");
     cfg.torque_limit_fraction = *torque_limit_fraction_;
     controller_.emplace(*model_, cfg);
     dof_ = model_->dof();
@@ -122,7 +130,7 @@ class OscController final : public RobotComponent {
   Input<msg::TaskReference> ref_in_;
   Input<msg::JointState> state_in_;
   Output<msg::JointTorqueCommand> cmd_out_;
-  EnumParameter law_;
+  EnumParameter law_, friction_handling_;
   Parameter<double> kp_position_, kv_position_, kp_orientation_, kv_orientation_, null_damping_, torque_limit_fraction_;
   Parameter<bool> friction_compensation_;
   Parameter<double> transfer_time_;

@@ -24,6 +24,7 @@
 // The rate of change of P (the singular frame turns with q) is neglected in J̇r q̇ ≈ P J̇ q̇.
 #pragma once
 
+#include "singularis/control/friction.hpp"
 #include "singularis/control/state.hpp"
 
 #include <Eigen/QR>
@@ -99,10 +100,12 @@ struct ControllerConfig {
   double blend_width = 0.5;          // w: the band is s0 (1 − w) ≤ |s| ≤ s0
   double slide_ramp_time = 0.05;     // s, blend: the reference starts sliding along a type-1
                                      // direction over this time after the entry
-  bool friction_compensation = true;  // the modelled joint friction (see friction_* below)
-  double friction_velocity_epsilon = 0.01;  // ε, rad/s: smoothing of the Coulomb sign, tanh(|v|/ε)
-  double friction_intent_time = 0.1;        // T, s: the Coulomb part is evaluated at the intended rate
-                                            // v = q̇ + T q̈_law (q̈_law: what the law asks for)
+  // Friction handling (friction.hpp, docs/method.md): `friction_compensation` switches the model's
+  // friction feed-forward (viscous and Coulomb parts of `friction`; off for a frictionless plant);
+  // applying the disturbance estimate (the integral action) is `friction.observer`, independent
+  // of it. The arm's JointObserver must run with frictionFor(cfg).
+  bool friction_compensation = true;
+  FrictionConfig friction;
   double hold_damping = 20.0;        // N m s/rad, the hold used if the law produced a non-finite torque
   // Torque limits: each joint's command is clamped at this fraction of its URDF effort limit
   // (0: no clamp; the plant saturates at its limits anyway and counts it).
@@ -119,6 +122,12 @@ struct ControllerStatus {
   Vector6 error = Vector6::Zero();  // e = [p_d − p; orientation error], W frame
 };
 
+// The friction handling a configuration applies, which is also the configuration of the arm's
+// joint observer it expects (joint_observer.hpp): without the friction feed-forward (a frictionless
+// plant, or the ablation) neither the viscous nor the Coulomb part is added, and no joint is taken
+// as held by stiction; the observers stay.
+FrictionConfig frictionFor(const ControllerConfig& cfg);
+
 class OperationalSpaceController {
  public:
   OperationalSpaceController(const Model& model, const ControllerConfig& cfg);
@@ -126,6 +135,9 @@ class OperationalSpaceController {
   // Forget the exit-damping memory (call before a new run, or when taking over the command path).
   void reset();
   // Real-time: no allocation, no throw. tau has model.dof() entries on return, always finite.
+  // The friction handling reads the arm observer's estimates in ms (ms.observed: run a
+  // JointObserver on the same arm before; without them the law damps with ms.qd and nothing is
+  // integrated).
   void update(double t, const ModelState& ms, const RegionState& rs, const TaskReference& ref, VectorX& tau,
               ControllerStatus& status);
 
@@ -153,7 +165,9 @@ class OperationalSpaceController {
   Vector6 exit_error_ = Vector6::Zero();
   Vector6 exit_rate_ = Vector6::Zero();
   Vector6 exit_accel_ = Vector6::Zero();
-  VectorX tau_a_, tau_b_, qdd0_, tau_f_, qdd_law_;
+  FrictionCompensator friction_;
+  ModelState ms_rate_;  // the measured state with the observer's joint rate
+  VectorX tau_a_, tau_b_, qdd0_;
 };
 
 }  // namespace singularis
