@@ -271,8 +271,14 @@ def hostile():
                             bad.append(pl[:13])
                             continue
                         sub, ts = struct.unpack("<IQ", pl[1:13])
-                        if not t0 <= ts <= time.time_ns():
-                            bad.append("log time %d outside the run" % ts)
+                        # A time of the run (its reception by the bridge), not a comparison of
+                        # clocks: Fast DDS's reception_timestamp is its own read of the system
+                        # clock, seen once (on a quiet machine) 1 frame ahead of this thread's later
+                        # read; so 0.5 s of slack, and the difference in the message.
+                        now = time.time_ns()
+                        if not t0 <= ts <= now + 500_000_000:
+                            bad.append("log time %d outside the run (%.6f s after t0, %.6f s after now)"
+                                       % (ts, (ts - t0) / 1e9, (ts - now) / 1e9))
                         frames[sub] = frames.get(sub, 0) + 1
                 except (EOFError, OSError):
                     pass
