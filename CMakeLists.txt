@@ -38,6 +38,8 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR}/deploy ${PROJECT_BINARY_DIR}/share/singul
 # singularis_add_idl_types, the function that builds a types library (the framework's and a plugin's).
 set(SINGULARIS_IDL_DIR ${PROJECT_SOURCE_DIR}/idl)
 include(idl/SingularisIdl.cmake)
+# singularis_plugin_manifest, singularis_install_plugin: the build writes each plugin's manifest.
+include(components/framework/SingularisPlugin.cmake)
 
 add_subdirectory(components/model)
 add_subdirectory(components/mcap)

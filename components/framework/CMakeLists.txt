@@ -25,6 +25,11 @@ add_library(singularis_framework SHARED
   src/topic_type.cpp
   src/registry.cpp
   src/plugin_file.cpp
+  src/plugin_load.cpp
+  src/plugin_manifest.cpp
+  src/described_component.cpp
+  src/json_reader.cpp
+  src/sha256.cpp
   src/diagnostics.cpp
   src/stats.cpp
   src/xml_document.cpp
@@ -74,3 +79,10 @@ target_link_libraries(singularis_framework
   PUBLIC singularis::idl fastrtps fastcdr
   PRIVATE LibXml2::LibXml2 OpenSSL::Crypto nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_features(singularis_framework PUBLIC cxx_std_17)
+
+# Writes a component library's manifest beside it at build time (SingularisPlugin.cmake,
+# singularis_plugin_manifest); installed and exported, for plugins built out of tree.
+add_executable(singularis_plugin_manifest tools/plugin_manifest_main.cpp)
+add_executable(singularis::plugin_manifest ALIAS singularis_plugin_manifest)
+set_target_properties(singularis_plugin_manifest PROPERTIES OUTPUT_NAME singularis-plugin-manifest EXPORT_NAME plugin_manifest)
+target_link_libraries(singularis_plugin_manifest PRIVATE singularis_framework)

@@ -34,6 +34,7 @@ target_link_libraries(singularis_components PRIVATE singularis::framework singul
 set_target_properties(singularis_components PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_LIBRARY_OUTPUT_DIRECTORY}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+singularis_plugin_manifest(singularis_components)
 
 # What the robot components share with the tools (singularis analyze): header-only.
 add_library(singularis_robot_common INTERFACE)

@@ -13,6 +13,8 @@ foreach(plugin toy_plugin:singularis_test_toys not_a_plugin:singularis_test_nota
   target_link_libraries(${target} PRIVATE singularis::framework singularis::robot_msgs)
   set_target_properties(${target} PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${fwtest_plugin_dir})
 endforeach()
+# (the others cannot be loaded, so the build cannot describe them: the tests write their manifests)
+singularis_plugin_manifest(singularis_test_toys)
 
 find_program(FWTEST_FASTDDSGEN fastddsgen)
 

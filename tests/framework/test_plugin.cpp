@@ -1,7 +1,9 @@
 // Plugins: a component library built in the test tree is found by the name a deployment gives it
 // (or by its path) and its components run; libraries that cannot serve are refused with a
 // message naming them.
+#include "singularis/framework/plugin_manifest.hpp"
 #include "singularis/framework/runtime.hpp"
+#include "singularis/framework/sha256.hpp"
 #include "test_components.hpp"
 
 #include <gtest/gtest.h>
@@ -18,6 +20,19 @@ using namespace singularis::framework;
 
 const std::string kPluginDir = FWTEST_PLUGIN_DIR;
 const std::string kToys = kPluginDir + "/libsingularis_test_toys.so";
+
+// The manifest of a library that the build cannot describe, since it cannot be loaded (it lacks a
+// symbol, or exports another ABI version): its digest and no component, so that what comes after
+// the file checks (dlopen, the symbols) is what refuses it.
+void writeManifestFor(const std::string& lib) {
+  std::ifstream in(lib, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  PluginManifest m;
+  m.library = lib.substr(lib.rfind('/') + 1);
+  m.sha256 = sha256Hex(bytes);
+  m.abi_version = kPluginAbiVersion;
+  std::ofstream(pluginManifestPath(lib), std::ios::trunc) << manifestText(m);
+}
 
 std::string deploymentWithPlugin(const std::string& library) {
   return R"(<deployment domain="97" time_mode="lockstep">
@@ -113,6 +128,7 @@ TEST(Plugin, LibraryWithoutTheNoteIsRefusedUnloaded) {
 
 // The second line, after dlopen: a library with the note must also export the symbols.
 TEST(Plugin, LibraryWithTheNoteButWithoutTheRegistrationSymbolIsRefused) {
+  writeManifestFor(kPluginDir + "/libsingularis_test_noteonly.so");
   ComponentRegistry reg;
   try {
     reg.loadPlugin(kPluginDir + "/libsingularis_test_noteonly.so");
@@ -142,6 +158,7 @@ TEST(Plugin, WrongAbiVersionIsRefused) {
 
 // The second line: the exported version must agree with the note's.
 TEST(Plugin, ExportedAbiVersionOtherThanTheNotesIsRefused) {
+  writeManifestFor(kPluginDir + "/libsingularis_test_mismatchedabi.so");
   ComponentRegistry reg;
   try {
     reg.loadPlugin(kPluginDir + "/libsingularis_test_mismatchedabi.so");
@@ -176,6 +193,7 @@ TEST(Plugin, DlopenFailureCarriesDlerror) {
   for (int i = 32; i < 40; ++i) bytes[static_cast<std::size_t>(i)] = i == 36 ? '\x01' : '\0';
   const std::string copy = std::string(FWTEST_WORK_DIR) + "/bad_phoff_toys.so";
   std::ofstream(copy, std::ios::binary | std::ios::trunc) << bytes;
+  writeManifestFor(copy);
   ComponentRegistry reg;
   try {
     reg.loadPlugin(copy);
@@ -183,7 +201,9 @@ TEST(Plugin, DlopenFailureCarriesDlerror) {
   } catch (const PluginError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("cannot load plugin '" + copy + "': "), std::string::npos) << m;
-    EXPECT_NE(m.find("bad_phoff_toys.so: "), std::string::npos) << m;  // dlerror() names the file
+    // dlerror() names the file (the registry puts its path for the /proc/self/fd name it loaded)
+    EXPECT_NE(m.find("bad_phoff_toys.so: "), std::string::npos) << m;
+    EXPECT_EQ(m.find("/proc/self/fd/"), std::string::npos) << m;
   }
 }
 

@@ -4,3 +4,9 @@
 # DDS domain 182 (100-111 are deploy.equivalence's).
 add_test(NAME fuzz.cli COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_fuzz.py $<TARGET_FILE:singularis> ${PROJECT_SOURCE_DIR} 182)
 set_tests_properties(fuzz.cli PROPERTIES TIMEOUT 300)
+
+# Bad plugin manifests beside a genuine plugin (the toy plugin of tests/framework), each refused by
+# `singularis describe --plugin` with one line naming the manifest, its line and field. No DDS.
+add_test(NAME fuzz.manifest COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_manifest_fuzz.py $<TARGET_FILE:singularis>
+                                    $<TARGET_FILE:singularis_test_toys> 22)
+set_tests_properties(fuzz.manifest PROPERTIES TIMEOUT 300)

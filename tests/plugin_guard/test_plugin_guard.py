@@ -2,21 +2,30 @@
 """No code runs from a library that is not a Singularis component library, offered through the
 command line:
 
-  test_plugin_guard.py EXE EVIL_SO TOYS_SO PROBE_SO PROFILES DOMAIN
+  test_plugin_guard.py EXE EVIL_SO TOYS_SO PROBE_SO PROFILES DOMAIN FORGED_SO
 
 EVIL_SO exports the two plugin symbols by hand but has no Singularis note (not built with
-SINGULARIS_PLUGIN); its ELF constructor writes the file named by SINGULARIS_TEST_MARKER, set for
-every process started here. Checked: `singularis validate` of a file naming it as <plugin library>
-(exit 2, the file named); <plugin_dir> that does not exist or is a file (exit 2); a genuine plugin
-validates; the help and the switch usage state the rule. Then against a running deployment (the probe plugin's source in a switch group, and
+SINGULARIS_PLUGIN); FORGED_SO is the same with a forged note (the 28 bytes), and no manifest.
+Their ELF constructors write the file named by SINGULARIS_TEST_MARKER, set for every process
+started here. Checked: `singularis validate` of a file naming EVIL_SO as <plugin library> (exit 2,
+the file named); FORGED_SO refused by validate and describe for want of a manifest; a copy of
+FORGED_SO with a manifest that states its true digest (a perfect forgery: the probe plugin's
+manifest) validated and described from that manifest with nothing of it run; a copy with another
+library's manifest refused naming both digests; bad manifests refused naming file, line and field;
+`deploy` of a copy of the probe plugin whose bytes changed after its manifest was made refused
+before anything starts, naming the file and both digests; <plugin_dir> that does not exist or is
+a file (exit 2); a genuine plugin validates; the help and the switch usage state the rule. Then against a running deployment (the probe plugin's source in a switch group, and
 singularis_components for the JointState type; one process, realtime, on DOMAIN, with
 <plugin_dir path="plugins"/>): `singularis switch --load --library` with EVIL_SO where it was
 built (not declared: refused unopened, naming the path and the rule), a genuine plugin not declared
 (refused the same way), a symlink in the declared directory to EVIL_SO (realpath outside: refused),
 EVIL_SO copied into the declared directory (refused by the note check, the file named); then
-TOYS_SO copied into the declared directory loads a component, by path and by name. The marker file
+TOYS_SO copied into the declared directory without its manifest (refused, unloaded), then with
+it, loads a component, by path and by name. The marker file
 never appears; the deployment ends cleanly on SIGINT.
 """
+import hashlib
+import json
 import os
 import re
 import shutil
@@ -29,8 +38,14 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from cli_check import CliCheck  # noqa: E402
 
-exe, evil, toys, probe, profiles, domain = sys.argv[1:7]
+exe, evil, toys, probe, profiles, domain, forged = sys.argv[1:8]
 NO_NOTE = "an ELF file without the Singularis component note: not built with SINGULARIS_PLUGIN"
+NO_MANIFEST = "no manifest (the library has none beside it: rebuild or reinstall it)"
+
+
+def sha256(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
 
 DEPLOYMENT = """<?xml version="1.0"?>
 <deployment name="plugin-guard" domain="{domain}" time_mode="realtime" match_timeout="10">
@@ -83,6 +98,76 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 2 and ("plugin '%s' not loaded: %s" % (evil, NO_NOTE)) in r.stderr,
           "validate evil: exit %d, %r" % (r.returncode, r.stderr))
     no_marker("validate")
+    # A forged note and no manifest: refused by validate and describe, nothing of it runs.
+    r = validate(deployment("forged.xml", plugin=forged))
+    check(r.returncode == 2 and ("plugin '%s' not loaded: %s.manifest.json: %s" % (forged, forged, NO_MANIFEST))
+          in r.stderr, "validate forged: exit %d, %r" % (r.returncode, r.stderr))
+    r = subprocess.run([exe, "describe", "--plugin", forged], capture_output=True, text=True)
+    check(r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and
+          ("plugin '%s' not loaded: %s.manifest.json: %s" % (forged, forged, NO_MANIFEST)) in r.stderr,
+          "describe forged: exit %d, %r" % (r.returncode, r.stderr))
+    no_marker("validate and describe of a forged note")
+    # A perfect forgery: the forged library beside a manifest that states its true digest (the
+    # probe plugin's manifest, so that the deployment's types and components are there). validate
+    # and describe read the manifest; nothing of the library runs.
+    forgery = shutil.copy(forged, os.path.join(tmp, "libforgery.so"))
+    manifest = json.load(open(probe + ".manifest.json"))
+    manifest["sha256"] = sha256(forgery)
+    with open(forgery + ".manifest.json", "w") as f:
+        json.dump(manifest, f, indent=2)
+    r = validate(deployment("forgery.xml", plugin=forgery))
+    check(r.returncode == 0 and "ok (1 process, 1 components)" in r.stdout and
+          ("plugin '%s': described by its manifest, not loaded" % forgery) in r.stdout,
+          "validate forgery: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
+    r = subprocess.run([exe, "describe", "--plugin", forgery, "probe_source"], capture_output=True, text=True)
+    check(r.returncode == 0 and r.stdout.startswith("probe_source (libforgery.so):"),
+          "describe forgery: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
+    no_marker("validate and describe of a forged manifest")
+    # Another library's manifest beside it: refused, both digests named.
+    mismatch = shutil.copy(forged, os.path.join(tmp, "libmismatch.so"))
+    shutil.copy(probe + ".manifest.json", mismatch + ".manifest.json")
+    r = validate(deployment("mismatch.xml", plugin=mismatch))
+    check(r.returncode == 2 and ("plugin '%s' not loaded: its bytes are not the ones its manifest describes: %s.manifest.json:"
+                                 % (mismatch, mismatch)) in r.stderr and
+          ("gives SHA-256 %s, the file has %s (rebuild or reinstall it)" % (sha256(probe), sha256(mismatch))) in r.stderr,
+          "validate mismatch: exit %d, %r" % (r.returncode, r.stderr))
+    no_marker("validate of a mismatching manifest")
+    # Bad manifests beside a genuine library: one message naming the manifest's file, line and field.
+    good_text = open(probe + ".manifest.json").read()
+    bad_cases = [
+        ("truncated", good_text[:len(good_text) // 2], r":\d+:\d+: malformed JSON: "),
+        ("missing", good_text.replace('"abi_version"', '"abi_versio"', 1), r":1: field 'abi_version': missing"),
+        ("wrong type", good_text.replace('"bounded": true', '"bounded": "yes"', 1),
+         r":\d+: field 'topic_types\[0\]\.bounded': expected a boolean, got a string"),
+        ("huge", good_text + " " * (4 << 20), r": \d+ bytes, more than the 4194304 a manifest may have"),
+    ]
+    for i, (what, text, pattern) in enumerate(bad_cases):
+        d = os.path.join(tmp, "bad%d" % i)
+        os.mkdir(d)
+        lib = shutil.copy(probe, os.path.join(d, "libprobe_copy.so"))
+        with open(lib + ".manifest.json", "w") as f:
+            f.write(text)
+        r = validate(deployment("bad%d.xml" % i, plugin=lib))
+        lines = [l for l in r.stderr.splitlines() if "not loaded" in l]
+        check(r.returncode == 2 and len(lines) == 1 and re.search(re.escape(lib + ".manifest.json") + "(" + pattern + ")",
+                                                                  lines[0]) is not None,
+              "bad manifest (%s): exit %d, %r" % (what, r.returncode, r.stderr))
+    # deploy: a copy of the probe plugin whose bytes changed after its manifest was made (appended
+    # bytes) is refused before anything starts, naming the file and both digests.
+    changed_dir = os.path.join(tmp, "changed")
+    os.mkdir(changed_dir)
+    changed = shutil.copy(probe, os.path.join(changed_dir, "libprobe_changed.so"))
+    shutil.copy(probe + ".manifest.json", changed + ".manifest.json")
+    with open(changed, "ab") as f:
+        f.write(b"\0" * 64)
+    t0 = time.monotonic()
+    r = subprocess.run([exe, "deploy", deployment("changed.xml", plugin=changed), "--domain", domain, "--duration", "5"],
+                       capture_output=True, text=True, timeout=120)
+    check(r.returncode == 2 and ("plugin '%s' not loaded: its bytes are not the ones its manifest describes: %s.manifest.json:"
+                                 % (changed, changed)) in r.stderr and
+          ("gives SHA-256 %s, the file has %s" % (sha256(probe), sha256(changed))) in r.stderr and
+          "started" not in r.stdout + r.stderr and time.monotonic() - t0 < 30,
+          "deploy changed: exit %d, %.1f s, %r %r" % (r.returncode, time.monotonic() - t0, r.stdout, r.stderr))
     # <plugin_dir> must name a directory.
     r = validate(deployment("nodir.xml", plugin_dir="no_such_dir"))
     check(r.returncode == 2 and "plugin directory 'no_such_dir' (%s) does not exist" % os.path.join(tmp, "no_such_dir")
@@ -143,8 +228,14 @@ with tempfile.TemporaryDirectory() as tmp:
               ("plugin '%s' not loaded: %s" % (os.path.realpath(evil_copy), NO_NOTE)) in r.stderr,
               "evil in the declared directory: exit %d, %r" % (r.returncode, r.stderr))
         no_marker("evil in the declared directory")
-        # A genuine plugin from the declared directory loads, by path, then by name (found there).
-        shutil.copy(toys, os.path.join(plugins, os.path.basename(toys)))
+        # A genuine plugin copied into the declared directory without its manifest: refused, unloaded.
+        toys_copy = shutil.copy(toys, os.path.join(plugins, os.path.basename(toys)))
+        r = load("c1", toys_copy)
+        check(r.returncode == 1 and "load refused" in r.stderr and
+              ("plugin '%s' not loaded: %s.manifest.json: %s" % (toys_copy, toys_copy, NO_MANIFEST)) in r.stderr,
+              "genuine without its manifest: exit %d, %r" % (r.returncode, r.stderr))
+        # With it, it loads, by path, then by name (found there).
+        shutil.copy(toys + ".manifest.json", toys_copy + ".manifest.json")
         r = load("c1", os.path.join(plugins, os.path.basename(toys)))
         check(r.returncode == 0 and "loaded 'c1' (deployment 'plugin-guard', process 'control'), inactive" in r.stdout,
               "genuine in the declared directory: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))

@@ -12,6 +12,7 @@ set(probe_plugin_dir ${CMAKE_CURRENT_BINARY_DIR}/plugins)
 add_library(singularis_test_probe MODULE probe_plugin.cpp)
 target_link_libraries(singularis_test_probe PRIVATE singularis::framework singularis_test_probe_msgs)
 set_target_properties(singularis_test_probe PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${probe_plugin_dir})
+singularis_plugin_manifest(singularis_test_probe)
 
 add_test(NAME plugin_types.record_replay
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin_types.py $<TARGET_FILE:singularis>

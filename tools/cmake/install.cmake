@@ -3,8 +3,10 @@
 # one prefix, with a CMake package so that a component can be built out of tree:
 #
 #   <prefix>/bin/singularis
+#   <prefix>/bin/singularis-plugin-manifest  writes a plugin's manifest (exported: singularis::plugin_manifest)
 #   <prefix>/lib/libsingularis_framework.so, libsingularis_idl.so, libsingularis_robot_msgs.so,
-#                libsingularis_components.so (the plugin, found beside the framework)
+#                libsingularis_components.so (the plugin, found beside the framework) and its
+#                manifest libsingularis_components.so.manifest.json
 #   <prefix>/lib/singularis/plugins/ plugins installed later by singularis_install_plugin (found by name)
 #   <prefix>/lib/cmake/singularis/  singularisConfig.cmake: targets singularis::framework,
 #                singularis::idl, singularis::robot_msgs; SINGULARIS_IDL_DIR, SINGULARIS_PLUGIN_DIR;
@@ -22,6 +24,8 @@ install(TARGETS singularis_framework EXPORT singularisTargets LIBRARY DESTINATIO
 singularis_install_idl_types(singularis_idl EXPORT singularisTargets)
 singularis_install_idl_types(singularis_robot_msgs EXPORT singularisTargets)
 install(TARGETS singularis_components LIBRARY DESTINATION lib)
+singularis_install_plugin_manifest(singularis_components lib)
+install(TARGETS singularis_plugin_manifest EXPORT singularisTargets RUNTIME DESTINATION bin)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/components/framework/include/ DESTINATION include)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/idl/include/ DESTINATION include)

@@ -1,5 +1,6 @@
 // singularis describe: every registered component type with its ports and parameters, read from
-// the registry's declarations (each type constructed once, as the validator does).
+// the plugins' manifests (ComponentRegistry::describePlugin): no plugin is loaded, nothing of one
+// runs.
 //
 //   singularis describe [--plugin LIB]... [--json|--markdown] [TYPE]
 //
@@ -155,13 +156,14 @@ int runDescribeCommand(int argc, char** argv) {
   if (args.has("json") && args.has("markdown")) throw UsageError("give --json or --markdown, not both");
   ComponentRegistry registry;
   if (args.has("plugin")) {
-    loadPlugins(registry, args.getAll("plugin"));
+    describePlugins(registry, args.getAll("plugin"));
   } else {
     // Every component library installed: the plugin directories' files with the Singularis note
-    // (read as files first; a library of another ABI version or without the note is skipped).
+    // (read as files; a library of another ABI version or without the note is skipped), each
+    // described by its manifest.
     for (const std::string& path : ComponentRegistry::installedPlugins()) {
       try {
-        registry.loadPlugin(path);
+        registry.describePlugin(path);
       } catch (const framework::PluginError& e) {
         std::cerr << "singularis describe: warning: " << e.what() << "\n";
       }

@@ -4,7 +4,9 @@
 
 namespace singularis::cli {
 
-void loadPlugins(framework::ComponentRegistry& registry, const std::vector<std::string>& libraries) {
+namespace {
+
+void addPlugins(framework::ComponentRegistry& registry, const std::vector<std::string>& libraries, bool load) {
   for (const std::string& lib : libraries) {
     std::vector<std::string> tried;
     const std::string path = framework::ComponentRegistry::resolvePlugin(lib, ".", {}, &tried);
@@ -14,11 +16,24 @@ void loadPlugins(framework::ComponentRegistry& registry, const std::vector<std::
       throw UsageError("--plugin: plugin '" + lib + "' not found; looked for: " + looked);
     }
     try {
-      registry.loadPlugin(path);
+      if (load)
+        registry.loadPlugin(path);
+      else
+        registry.describePlugin(path);
     } catch (const framework::PluginError& e) {
       throw UsageError(std::string("--plugin: ") + e.what());
     }
   }
+}
+
+}  // namespace
+
+void loadPlugins(framework::ComponentRegistry& registry, const std::vector<std::string>& libraries) {
+  addPlugins(registry, libraries, true);
+}
+
+void describePlugins(framework::ComponentRegistry& registry, const std::vector<std::string>& libraries) {
+  addPlugins(registry, libraries, false);
 }
 
 }  // namespace singularis::cli

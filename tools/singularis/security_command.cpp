@@ -26,7 +26,9 @@ constexpr const char* kUsage =
 
 // The deployment, or nothing when it is not valid (its problems are printed, one line each).
 std::optional<framework::Deployment> readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
-  const framework::ValidationResult v = framework::validateDeployment(path, registry, {});
+  framework::ValidateOptions o;
+  o.plugin_code = framework::ValidateOptions::PluginCode::kNone;  // the keystore needs the graph, no plugin code
+  const framework::ValidationResult v = framework::validateDeployment(path, registry, o);
   if (!v.ok()) {
     std::cerr << v.diagnostics.format();
     return std::nullopt;

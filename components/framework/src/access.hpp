@@ -6,12 +6,19 @@
 
 #include <algorithm>
 #include <optional>
+#include <string>
+#include <utility>
 
 namespace singularis::framework::detail {
 
 struct ComponentAccess {
   static ComponentContext& context(Component& c) { return c.context_; }
   static void setCycle(Component& c, const CycleInfo& info) noexcept { c.cycle_ = info; }
+  // A port of a type known only at run time (a component described by a plugin's manifest).
+  static void addPort(Component& c, PortBase& port, std::string name, std::string description, PortDirection direction,
+                      const TopicType& type, const PortOptions& options) {
+    c.addPort(port, std::move(name), std::move(description), direction, type, options);
+  }
 };
 
 struct PortAccess {

@@ -26,6 +26,16 @@ std::string installedDeployDirectory() {
   return fs::canonical(d, ec).string();
 }
 
+std::string installedDataDirectory() {
+  std::error_code ec;
+  if (const char* env = std::getenv("SINGULARIS_DATA_DIR"); env != nullptr && *env != '\0')
+    return fs::is_directory(fs::path(env) / "deploy", ec) ? std::string(env) : std::string();
+  const std::string plugins = ComponentRegistry::installedPluginDirectory();  // <lib>/singularis/plugins
+  if (plugins.empty()) return {};
+  const fs::path d = fs::path(plugins).parent_path().parent_path().parent_path() / "share" / "singularis";
+  return fs::is_directory(d / "deploy", ec) ? d.string() : std::string();
+}
+
 std::string resolveDataPath(const std::string& base_dir, const std::string& path) {
   if (path.empty() || path[0] == '/') return path;
   const fs::path here = base_dir.empty() ? fs::path(path) : fs::path(base_dir) / path;

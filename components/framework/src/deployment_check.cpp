@@ -64,8 +64,14 @@ void Checker::loadPlugins() {
                       " (set SINGULARIS_PLUGIN_PATH, or name the .so by its path)");
       continue;
     }
+    using Code = ValidateOptions::PluginCode;
+    p.described = options_.plugin_code == Code::kNone ||
+                  (options_.plugin_code == Code::kInstalled && !ComponentRegistry::isInstalledPlugin(p.path));
     try {
-      registry_.loadPlugin(p.path);
+      if (p.described)
+        registry_.describePlugin(p.path);
+      else
+        registry_.loadPlugin(p.path);
     } catch (const PluginError& e) {
       diag_.error(p.where, "", "", e.what());
     }

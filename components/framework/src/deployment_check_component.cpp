@@ -251,7 +251,7 @@ void Checker::checkBindings(const ComponentSpec& c, Component& comp) {
       for (const TopicSpec& t : d_.topics) names.push_back(t.name);
       diag_.error(b.topic_where, c.name, b.port,
                   "topic '" + b.topic + "' is not declared; declared topics: " + joinNames(names));
-    } else if (const TopicType* tt = registry_.findTopicType(topic->type); tt != nullptr && tt != &port->type()) {
+    } else if (const TopicType* tt = registry_.findTopicType(topic->type); tt != nullptr && tt->dds_name != port->type().dds_name) {
       diag_.error(
           b.topic_where, c.name, b.port,
           "bound to topic '" + b.topic + "' of type " + tt->name + ", but the port's type is " + port->type().name);

@@ -107,6 +107,9 @@ fdds::Topic* DdsParticipant::topic(const std::string& name, const TopicType& typ
   const auto it = topics_.find(name);
   if (it != topics_.end()) return it->second;
   if (participant_->find_type(type.dds_name).empty()) {
+    if (type.make_support == nullptr)
+      throw DdsSetupError(where("topic type " + type.dds_name +
+                                " was described from a plugin's manifest, not loaded: it has no type support"));
     fdds::TypeSupport support(type.make_support());
     if (support.register_type(participant_) != ReturnCode_t::RETCODE_OK)
       throw DdsSetupError(where("Fast DDS refused to register type " + type.dds_name));

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -23,13 +24,16 @@ constexpr int kHostMachine = EM_AARCH64;
 constexpr std::uint64_t kMaxSections = 1u << 16;
 constexpr std::uint64_t kMaxNoteSection = 4096;
 constexpr std::uint64_t kMaxNameTable = 1u << 20;
+constexpr std::uint64_t kMaxDynamicEntries = 1u << 12;
 constexpr char kNoNote[] = "an ELF file without the Singularis component note: not built with SINGULARIS_PLUGIN";
 
 class File {
  public:
-  explicit File(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY)) {}
+  explicit File(const std::string& path)
+      : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY)), owned_(true) {}
+  explicit File(int fd) : fd_(fd), owned_(false) {}
   ~File() {
-    if (fd_ >= 0) ::close(fd_);
+    if (owned_ && fd_ >= 0) ::close(fd_);
   }
   File(const File&) = delete;
   File& operator=(const File&) = delete;
@@ -53,6 +57,7 @@ class File {
 
  private:
   int fd_;
+  bool owned_;
 };
 
 std::string kindOf(mode_t mode) {
@@ -98,66 +103,75 @@ PluginNoteResult readNotes(const std::vector<char>& section, int expected) {
   return r;
 }
 
-}  // namespace
+// The section headers and their name table of the ELF shared object `f` (whose size is set), or a
+// reason it is not one for this machine.
+struct Sections {
+  std::vector<Elf64_Shdr> headers;
+  std::vector<char> names;
+  // The section's name, or "" when it has none that fits the table.
+  std::string nameOf(const Elf64_Shdr& s) const {
+    if (s.sh_name >= names.size()) return {};
+    const char* name = names.data() + s.sh_name;
+    const std::size_t room = names.size() - s.sh_name;
+    return strnlen(name, room) == room ? std::string() : std::string(name);
+  }
+};
 
-PluginNoteResult readPluginNote(const std::string& path, int expected) {
+std::string readSections(File& f, Sections& out) {
+  struct stat st {};
+  if (::fstat(f.fd(), &st) != 0) return std::string("cannot be read: ") + std::strerror(errno);
+  if (!S_ISREG(st.st_mode)) return kindOf(st.st_mode) + ", not a library file";
+  f.size = static_cast<std::uint64_t>(st.st_size);
+  if (f.size > kMaxPluginFileSize)
+    return "a file of " + std::to_string(f.size) + " bytes, more than the " + std::to_string(kMaxPluginFileSize) +
+           " a component library may have";
+
+  Elf64_Ehdr eh{};
+  if (f.size < EI_NIDENT || !f.read(0, EI_NIDENT, eh.e_ident) || std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0)
+    return f.size == 0 ? "not an ELF file (it is empty)" : "not an ELF file";
+  if (eh.e_ident[EI_CLASS] != ELFCLASS64) return "a 32-bit ELF file (expected a 64-bit shared object)";
+  if (eh.e_ident[EI_DATA] != ELFDATA2LSB) return "a big-endian ELF file (expected little-endian)";
+  if (!f.read(0, sizeof eh, &eh)) return damaged("its ELF header", f.size);
+  if (eh.e_type != ET_DYN) return "an ELF file of type " + std::to_string(eh.e_type) + ", not a shared object (ET_DYN)";
+  if (eh.e_machine != kHostMachine)
+    return "an ELF file for machine " + std::to_string(eh.e_machine) + ", this one is " + std::to_string(kHostMachine);
+  if (eh.e_shoff == 0) return std::string(kNoNote) + " (it has no section headers)";
+  if (eh.e_shentsize != sizeof(Elf64_Shdr))
+    return "a damaged ELF file: section header size " + std::to_string(eh.e_shentsize) + ", expected " +
+           std::to_string(sizeof(Elf64_Shdr));
+
+  // Section 0 holds the counts when they do not fit the header (extended numbering).
+  Elf64_Shdr first{};
+  if (!f.read(eh.e_shoff, sizeof first, &first)) return damaged("its section header table", f.size);
+  const std::uint64_t count = eh.e_shnum != 0 ? eh.e_shnum : first.sh_size;
+  const std::uint64_t names_index = eh.e_shstrndx != SHN_XINDEX ? eh.e_shstrndx : first.sh_link;
+  if (count == 0 || count > kMaxSections) return "a damaged ELF file: " + std::to_string(count) + " sections";
+  out.headers.resize(count);
+  if (!f.read(eh.e_shoff, count * sizeof(Elf64_Shdr), out.headers.data()))
+    return damaged("its section header table (" + std::to_string(count) + " entries at offset " +
+                       std::to_string(eh.e_shoff) + ")",
+                   f.size);
+  if (names_index == SHN_UNDEF || names_index >= count || out.headers[names_index].sh_type != SHT_STRTAB)
+    return "a damaged ELF file: no section name table";
+  const Elf64_Shdr& names_header = out.headers[names_index];
+  if (names_header.sh_size > kMaxNameTable)
+    return "a damaged ELF file: a section name table of " + std::to_string(names_header.sh_size) + " bytes";
+  out.names.resize(names_header.sh_size);
+  if (!f.read(names_header.sh_offset, out.names.size(), out.names.data()))
+    return damaged("its section name table", f.size);
+  return {};
+}
+
+PluginNoteResult readNote(File& f, int expected) {
   PluginNoteResult r;
   auto refuse = [&](std::string why) {
     r.reason = std::move(why);
     return r;
   };
-  File f(path);
-  if (f.fd() < 0) return refuse(std::string("cannot be opened: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(f.fd(), &st) != 0) return refuse(std::string("cannot be read: ") + std::strerror(errno));
-  if (!S_ISREG(st.st_mode)) return refuse(kindOf(st.st_mode) + ", not a library file");
-  f.size = static_cast<std::uint64_t>(st.st_size);
-  if (f.size > kMaxPluginFileSize)
-    return refuse("a file of " + std::to_string(f.size) + " bytes, more than the " +
-                  std::to_string(kMaxPluginFileSize) + " a component library may have");
-
-  Elf64_Ehdr eh{};
-  if (f.size < EI_NIDENT || !f.read(0, EI_NIDENT, eh.e_ident) || std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0)
-    return refuse(f.size == 0 ? "not an ELF file (it is empty)" : "not an ELF file");
-  if (eh.e_ident[EI_CLASS] != ELFCLASS64) return refuse("a 32-bit ELF file (expected a 64-bit shared object)");
-  if (eh.e_ident[EI_DATA] != ELFDATA2LSB) return refuse("a big-endian ELF file (expected little-endian)");
-  if (!f.read(0, sizeof eh, &eh)) return refuse(damaged("its ELF header", f.size));
-  if (eh.e_type != ET_DYN)
-    return refuse("an ELF file of type " + std::to_string(eh.e_type) + ", not a shared object (ET_DYN)");
-  if (eh.e_machine != kHostMachine)
-    return refuse("an ELF file for machine " + std::to_string(eh.e_machine) + ", this one is " +
-                  std::to_string(kHostMachine));
-  if (eh.e_shoff == 0) return refuse(std::string(kNoNote) + " (it has no section headers)");
-  if (eh.e_shentsize != sizeof(Elf64_Shdr))
-    return refuse("a damaged ELF file: section header size " + std::to_string(eh.e_shentsize) + ", expected " +
-                  std::to_string(sizeof(Elf64_Shdr)));
-
-  // Section 0 holds the counts when they do not fit the header (extended numbering).
-  Elf64_Shdr first{};
-  if (!f.read(eh.e_shoff, sizeof first, &first)) return refuse(damaged("its section header table", f.size));
-  const std::uint64_t count = eh.e_shnum != 0 ? eh.e_shnum : first.sh_size;
-  const std::uint64_t names_index = eh.e_shstrndx != SHN_XINDEX ? eh.e_shstrndx : first.sh_link;
-  if (count == 0 || count > kMaxSections)
-    return refuse("a damaged ELF file: " + std::to_string(count) + " sections");
-  std::vector<Elf64_Shdr> sections(count);
-  if (!f.read(eh.e_shoff, count * sizeof(Elf64_Shdr), sections.data()))
-    return refuse(damaged("its section header table (" + std::to_string(count) + " entries at offset " +
-                              std::to_string(eh.e_shoff) + ")",
-                          f.size));
-  if (names_index == SHN_UNDEF || names_index >= count || sections[names_index].sh_type != SHT_STRTAB)
-    return refuse("a damaged ELF file: no section name table");
-  const Elf64_Shdr& names_header = sections[names_index];
-  if (names_header.sh_size > kMaxNameTable)
-    return refuse("a damaged ELF file: a section name table of " + std::to_string(names_header.sh_size) + " bytes");
-  std::vector<char> names(names_header.sh_size);
-  if (!f.read(names_header.sh_offset, names.size(), names.data()))
-    return refuse(damaged("its section name table", f.size));
-
-  for (const Elf64_Shdr& s : sections) {
-    if (s.sh_name >= names.size()) continue;
-    const char* name = names.data() + s.sh_name;
-    const std::size_t room = names.size() - s.sh_name;
-    if (strnlen(name, room) == room || std::strcmp(name, kPluginNoteSection) != 0) continue;
+  Sections sections;
+  if (std::string why = readSections(f, sections); !why.empty()) return refuse(why);
+  for (const Elf64_Shdr& s : sections.headers) {
+    if (sections.nameOf(s) != kPluginNoteSection) continue;
     if (s.sh_type != SHT_NOTE)
       return refuse(std::string("a damaged Singularis component note: section ") + kPluginNoteSection +
                     " is not of type SHT_NOTE");
@@ -170,6 +184,87 @@ PluginNoteResult readPluginNote(const std::string& path, int expected) {
     return readNotes(notes, expected);
   }
   return refuse(kNoNote);
+}
+
+std::vector<std::string> splitPath(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t colon = std::min(s.find(':', start), s.size());
+    if (colon > start) out.push_back(s.substr(start, colon - start));
+    start = colon + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+PluginNoteResult readPluginNote(const std::string& path, int expected) {
+  File f(path);
+  if (f.fd() < 0) {
+    PluginNoteResult r;
+    r.reason = std::string("cannot be opened: ") + std::strerror(errno);
+    return r;
+  }
+  return readNote(f, expected);
+}
+
+PluginNoteResult readPluginNote(int fd, int expected) {
+  File f(fd);
+  return readNote(f, expected);
+}
+
+PluginDependencies readPluginDependencies(int fd) {
+  PluginDependencies d;
+  File f(fd);
+  Sections sections;
+  if (std::string why = readSections(f, sections); !why.empty()) {
+    d.reason = why;
+    return d;
+  }
+  for (const Elf64_Shdr& s : sections.headers) {
+    if (s.sh_type != SHT_DYNAMIC) continue;
+    if (s.sh_size > kMaxDynamicEntries * sizeof(Elf64_Dyn) || s.sh_link >= sections.headers.size()) {
+      d.reason = "a damaged ELF file: its dynamic section";
+      return d;
+    }
+    const Elf64_Shdr& strings = sections.headers[s.sh_link];
+    if (strings.sh_type != SHT_STRTAB || strings.sh_size > kMaxNameTable) {
+      d.reason = "a damaged ELF file: the string table of its dynamic section";
+      return d;
+    }
+    std::vector<Elf64_Dyn> entries(s.sh_size / sizeof(Elf64_Dyn));
+    std::vector<char> text(strings.sh_size);
+    if (!f.read(s.sh_offset, entries.size() * sizeof(Elf64_Dyn), entries.data()) ||
+        !f.read(strings.sh_offset, text.size(), text.data())) {
+      d.reason = damaged("its dynamic section", f.size);
+      return d;
+    }
+    auto stringAt = [&](std::uint64_t at, std::string& out) {
+      if (at >= text.size()) return false;
+      const std::size_t room = text.size() - at;
+      if (strnlen(text.data() + at, room) == room) return false;
+      out = text.data() + at;
+      return true;
+    };
+    std::vector<std::string> rpath, runpath;
+    for (const Elf64_Dyn& e : entries) {
+      if (e.d_tag == DT_NULL) break;
+      if (e.d_tag != DT_NEEDED && e.d_tag != DT_RUNPATH && e.d_tag != DT_RPATH) continue;
+      std::string v;
+      if (!stringAt(e.d_un.d_val, v)) {
+        d.reason = "a damaged ELF file: a dynamic entry outside its string table";
+        return d;
+      }
+      if (e.d_tag == DT_NEEDED)
+        d.needed.push_back(v);
+      else
+        (e.d_tag == DT_RUNPATH ? runpath : rpath) = splitPath(v);
+    }
+    d.runpath = runpath.empty() ? rpath : runpath;
+    return d;
+  }
+  return d;  // no dynamic section: nothing needed
 }
 
 }  // namespace singularis::framework

@@ -99,52 +99,6 @@ std::vector<std::string> ComponentRegistry::topicTypeNames() const {
 
 std::vector<const TopicType*> ComponentRegistry::topicTypes() const { return topic_types_; }
 
-void ComponentRegistry::loadPlugin(const std::string& path_in) {
-  const std::string path = absolute(path_in);
-  if (std::find(plugins_.begin(), plugins_.end(), path) != plugins_.end()) return;
-  // Read, not loaded: dlopen would run the file's ELF constructors, whatever the file is.
-  const PluginNoteResult note = readPluginNote(path, kPluginAbiVersion);
-  if (!note.ok()) throw PluginError("plugin '" + path_in + "' not loaded: " + note.reason);
-  ::dlerror();
-  void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) {
-    const char* err = ::dlerror();
-    throw PluginError("cannot load plugin '" + path_in + "': " + (err ? err : "unknown dlopen error"));
-  }
-  using AbiFn = int (*)();
-  using RegisterFn = void (*)(ComponentRegistry&);
-  auto abi = reinterpret_cast<AbiFn>(::dlsym(handle, "singularis_plugin_abi_version"));
-  auto reg = reinterpret_cast<RegisterFn>(::dlsym(handle, "singularis_register_components"));
-  // A second line: the note said Singularis, the symbols must agree.
-  if (abi == nullptr || reg == nullptr) {
-    ::dlclose(handle);
-    throw PluginError("plugin '" + path_in + "' is not a Singularis component library: it does not export " +
-                      std::string(abi == nullptr ? "singularis_plugin_abi_version" : "singularis_register_components") +
-                      " (define its registration function with SINGULARIS_PLUGIN)");
-  }
-  if (abi() != kPluginAbiVersion) {
-    const int v = abi();
-    ::dlclose(handle);
-    throw PluginError("plugin '" + path_in + "' was built for plugin ABI version " + std::to_string(v) +
-                      ", this framework has version " + std::to_string(kPluginAbiVersion) + ": rebuild it");
-  }
-  // Registration is all or nothing: on failure, remove what this library registered.
-  const std::size_t before = entries_.size();
-  const std::size_t types_before = topic_types_.size();
-  loading_ = path;
-  try {
-    reg(*this);
-  } catch (const std::exception& e) {
-    loading_.clear();
-    entries_.resize(before);
-    topic_types_.resize(types_before);
-    throw PluginError("plugin '" + path_in + "': registration failed: " + e.what());
-  }
-  loading_.clear();
-  plugins_.push_back(path);
-  handles_.push_back(handle);
-}
-
 std::vector<std::string> ComponentRegistry::pluginPathFromEnvironment() {
   std::vector<std::string> dirs;
   const char* env = std::getenv("SINGULARIS_PLUGIN_PATH");
@@ -197,6 +151,17 @@ std::string ComponentRegistry::installedPluginDirectory() {
   return own.empty() ? std::string() : own + "/singularis/plugins";
 }
 
+bool ComponentRegistry::isInstalledPlugin(const std::string& path) {
+  char buf[PATH_MAX];
+  if (::realpath(path.c_str(), buf) == nullptr) return false;
+  const std::string dir = std::filesystem::path(buf).parent_path().string();
+  for (const std::string& d : {frameworkLibraryDir(), installedPluginDirectory()}) {
+    char real[PATH_MAX];
+    if (!d.empty() && ::realpath(d.c_str(), real) != nullptr && dir == real) return true;
+  }
+  return false;
+}
+
 std::vector<std::string> ComponentRegistry::installedPlugins() {
   std::vector<std::string> found;
   std::set<std::string> names;
@@ -212,6 +177,7 @@ std::vector<std::string> ComponentRegistry::installedPlugins() {
     for (const std::filesystem::path& f : files) {
       if (!std::filesystem::is_regular_file(f, ec) || names.count(f.filename().string()) > 0) continue;
       if (!readPluginNote(f.string(), kPluginAbiVersion).ok()) continue;
+      // (a library without its manifest is listed: describing it says what is missing)
       names.insert(f.filename().string());
       found.push_back(std::filesystem::absolute(f).lexically_normal().string());
     }

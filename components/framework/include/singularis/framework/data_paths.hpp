@@ -16,6 +16,9 @@ namespace singularis::framework {
 
 // <prefix>/share/singularis/deploy (or $SINGULARIS_DATA_DIR/deploy); "" when there is none.
 std::string installedDeployDirectory();
+// <prefix>/share/singularis as the programs and the shipped plugin find it beside their lib/ (not
+// resolved through links; $SINGULARIS_DATA_DIR when set); "" when it has no deploy/.
+std::string installedDataDirectory();
 
 // `path` as a deployment in `base_dir` names it (see the header comment).
 std::string resolveDataPath(const std::string& base_dir, const std::string& path);

@@ -149,6 +149,8 @@ struct PluginSpec {
   std::string library;  // as written
   std::string path;     // resolved (empty if not found)
   SourceLocation where;
+  // Validation registered its types from its manifest without loading it (ValidateOptions::plugin_code).
+  bool described = false;
 };
 
 // <plugin_dir path="..."/>: a directory from which `singularis switch --load --library` may take a
@@ -249,6 +251,13 @@ struct ValidateOptions {
   std::vector<std::string> plugin_path;
   // Overrides the file's domain.
   std::optional<int> domain;
+  // What of the deployment's plugins validation may run (registry.hpp):
+  enum class PluginCode {
+    kLoad,       // load each (ComponentRegistry::loadPlugin): what a run needs
+    kInstalled,  // load those of the installation (isInstalledPlugin), describe the others
+    kNone,       // describe each from its manifest: nothing of any plugin runs
+  };
+  PluginCode plugin_code = PluginCode::kLoad;
 };
 
 struct ValidationResult {

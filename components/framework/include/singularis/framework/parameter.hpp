@@ -121,6 +121,8 @@ class Parameter final : public ParameterBase {
 
   std::string constraintText() const override;
   std::string valueText() const override;
+  // The accepted interval (double and int; open for bool and string).
+  const Range<T>& range() const noexcept { return range_; }
 
  private:
   friend class Component;

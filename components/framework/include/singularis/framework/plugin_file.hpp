@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace singularis::framework {
 
@@ -44,6 +45,18 @@ struct PluginNoteResult {
 // component note: not built with SINGULARIS_PLUGIN", "built for plugin ABI version N, this
 // framework has M", a damaged or truncated ELF file, not a regular file, cannot be opened.
 PluginNoteResult readPluginNote(const std::string& path, int expected_abi_version);
+// The same of the file open at `fd` (read with pread: its offset is left alone; not closed).
+PluginNoteResult readPluginNote(int fd, int expected_abi_version);
+
+// What the dynamic loader will look for when it loads the library: its DT_NEEDED names and its
+// DT_RUNPATH (else DT_RPATH) directories, as written ("$ORIGIN" not substituted). For a file whose
+// note was read (the same checks of the ELF headers); `reason` is set if its dynamic section is
+// damaged.
+struct PluginDependencies {
+  std::vector<std::string> needed, runpath;
+  std::string reason;
+};
+PluginDependencies readPluginDependencies(int fd);
 
 }  // namespace singularis::framework
 

@@ -9,15 +9,21 @@
 //
 // The deployment names the library (<plugin library="my_components"/>: libmy_components.so on
 // the plugin search path, or a path to the .so). The macro also puts an ELF note in the library
-// (plugin_file.hpp): the registry reads the file first and dlopens only a library carrying the
-// note of its ABI version, so that no other file's ELF constructors ever run; then it checks the
-// exported ABI version and calls the function. Nothing registers itself statically, so a type cannot silently vanish
-// at link time: a missing library or symbol is an error naming the library and dlerror().
+// (plugin_file.hpp), and the build writes the library's manifest beside it (plugin_manifest.hpp:
+// its component and topic types, and the SHA-256 of its bytes). A plugin is either
+//  * described (describePlugin): its types registered from the manifest, none of its code run,
+//    what singularis describe and validate do; or
+//  * loaded (loadPlugin): only a library carrying the note of this ABI version and whose bytes
+//    have the digest its manifest states is dlopened (its constructors run), then the exported
+//    ABI version is checked and the registration function called.
+// Nothing registers itself statically, so a type cannot silently vanish at link time: a missing
+// library or symbol is an error naming the library and dlerror().
 #pragma once
 
 #include "singularis/framework/component.hpp"
 #include "singularis/framework/plugin_file.hpp"
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -45,6 +51,9 @@ class ComponentRegistry {
     std::string description;
     std::string library;  // the plugin that registered it (empty: registered in-process)
     Factory make;
+    // From the plugin's manifest (describePlugin): make() gives the declarations only, a
+    // component that cannot run.
+    bool described = false;
   };
 
   // Starts with the built-in topic types and no component type.
@@ -77,14 +86,35 @@ class ComponentRegistry {
   // can describe.
   std::vector<const TopicType*> topicTypes() const;
 
-  // Loads a plugin library (a path to a .so); loading the same file again does nothing. Before
-  // dlopen, reads the file's Singularis note (readPluginNote): a file without it, or of another
-  // ABI version, is refused unloaded: "plugin 'PATH' not loaded: <reason>". Throws PluginError:
-  // that, "cannot load plugin 'PATH': <dlerror>", a missing registration symbol, an ABI
-  // version mismatch, or what the registration function threw.
-  void loadPlugin(const std::string& path);
-  // The libraries loaded so far (absolute paths).
+  // Loads a plugin library (a path to a .so); loading the same file again does nothing. Nothing
+  // of it runs unless, read as files: it carries the Singularis note of this ABI version
+  // (readPluginNote), its manifest PATH.manifest.json is well-formed, and the SHA-256 of its
+  // bytes is the manifest's (or `sha256` when given: a digest the caller has verified, e.g. from
+  // a manifest signed by the deployment's CA). The file is opened once: the note, the digest and
+  // dlopen (of /proc/self/fd/N) all read that descriptor, so a file renamed or linked over the
+  // path meanwhile is never what runs; a file that its group or others may write is refused (they
+  // could rewrite it in place between the digest and the load). Refused unloaded: "plugin 'PATH'
+  // not loaded: <reason>" (the note's reason; the manifest's file:line: field; "its bytes are
+  // not the ones its manifest describes: ..." naming both digests). Then: "cannot load plugin
+  // 'PATH': <dlerror>", a missing registration symbol, an ABI version mismatch, or what the
+  // registration function threw. Throws PluginError.
+  void loadPlugin(const std::string& path, const std::string& sha256 = "");
+  // Registers the plugin's component and topic types from its manifest, with the same checks of
+  // the file as loadPlugin (note, manifest, digest) and without loading it: its entries are
+  // `described`, its topic types have no type support (no DDS entity can be made with them).
+  // Describing the same file again does nothing. Throws PluginError as loadPlugin does.
+  void describePlugin(const std::string& path);
+  // Loads the library `path` with its note checked and no manifest: only for the build's own
+  // freshly linked output, which singularis-plugin-manifest loads to write the manifest.
+  void loadBuildOutput(const std::string& path);
+  // The libraries loaded so far, and those described (absolute paths).
   const std::vector<std::string>& plugins() const { return plugins_; }
+  const std::vector<std::string>& describedPlugins() const { return described_; }
+  // Whether `path` (after realpath) lies directly in the installation's own directories: the
+  // framework library's directory or installedPluginDirectory(). Code there is as trusted as the
+  // program itself (whoever can write there can replace it), so singularis validate loads such
+  // a plugin to run its components' own checks (Component::checkParameters); others it describes.
+  static bool isInstalledPlugin(const std::string& path);
 
   // Where a <plugin library="X"> is: X itself if it contains a '/' (relative to base_dir), else
   // libX.so (or X if it ends in .so) in each of pluginDirectories(search_dirs). Returns the path
@@ -108,11 +138,15 @@ class ComponentRegistry {
   static std::vector<std::string> installedPlugins();
 
  private:
+  // dlsym, ABI check and the all-or-nothing registration of a library dlopened as `handle`.
+  void registerLoaded(void* handle, const std::string& path_in, const std::string& path);
+
   std::vector<Entry> entries_;
   std::vector<const TopicType*> topic_types_;  // built-in, then added
-  std::vector<std::string> plugins_;
+  std::vector<std::string> plugins_, described_;
   std::vector<void*> handles_;  // never closed: components and type information live in them
-  std::string loading_;         // the library whose registration function is running
+  std::deque<TopicType> described_types_;  // the manifests' topic types (stable addresses)
+  std::string loading_;                    // the library whose registration function is running
 };
 
 }  // namespace singularis::framework
