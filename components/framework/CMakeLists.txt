@@ -68,6 +68,7 @@ add_library(singularis_framework SHARED
   src/security/policy.cpp
   src/security/openssl.cpp
   src/security/keystore.cpp
+  src/security/plugin_signature.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/schema_text.cpp
 )
 add_library(singularis::framework ALIAS singularis_framework)

@@ -44,3 +44,10 @@ add_test(NAME plugin_guard.cli
                  $<TARGET_FILE:singularis_test_probe> ${PROJECT_SOURCE_DIR}/deploy/profiles/singularis-qos.xml 232
                  $<TARGET_FILE:singularis_test_forged>)
 set_tests_properties(plugin_guard.cli PROPERTIES TIMEOUT 180)
+
+# With security, only the code the keystore's CA signed is loaded (DDS domain 141).
+add_test(NAME plugin_guard.signature
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin_signature.py $<TARGET_FILE:singularis>
+                 $<TARGET_FILE:singularis_test_probe> $<TARGET_FILE:singularis_test_forged>
+                 ${PROJECT_SOURCE_DIR}/deploy/profiles/singularis-qos.xml 141)
+set_tests_properties(plugin_guard.signature PROPERTIES TIMEOUT 300)

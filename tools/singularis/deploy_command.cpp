@@ -414,9 +414,32 @@ int runDeployCommand(int argc, char** argv) {
 
   checkOutputOptions(args, {"metrics", "record", "report-out"});
 
-  fw::ComponentRegistry registry;
   fw::ValidateOptions vo;
   vo.domain = o.domain;
+  {
+    // With security, the keystore is checked before any plugin is loaded (its signatures say
+    // which may be): the deployment is read first with its plugins described, none run.
+    fw::ComponentRegistry described;
+    fw::ValidateOptions dv = vo;
+    dv.plugin_code = fw::ValidateOptions::PluginCode::kNone;
+    const fw::ValidationResult d = fw::validateDeployment(o.file, described, dv);
+    if (d.ok() && d.deployment.security.enabled) {
+      // Every identity this run uses, before anything starts.
+      std::vector<fw::SecurityIdentity> ids;
+      for (const fw::ProcessSpec& p : d.deployment.processes)
+        if (!o.process || p.name == *o.process) ids.push_back(fw::processIdentity(p.name));
+      if (o.record) ids.push_back(fw::toolIdentity("recorder"));
+      for (const fw::SecurityIdentity& id : ids) {
+        try {
+          fw::checkKeystore(d.deployment.security.path, id, &d.deployment);
+        } catch (const fw::SecurityError& e) {
+          std::cerr << d.deployment.security.where.str() << ": error: " << e.what() << "\n";
+          return 1;
+        }
+      }
+    }
+  }
+  fw::ComponentRegistry registry;
   fw::ValidationResult v = fw::validateDeployment(o.file, registry, vo);
   if (!v.ok()) {
     std::cerr << v.diagnostics.format();
@@ -444,21 +467,6 @@ int runDeployCommand(int argc, char** argv) {
     const std::vector<fw::ParameterRef> results = resultFiles(deployment, registry, o.process.value_or(""));
     checkResultFile(results, o);
     if (o.process) setParameter(deployment, registry, results.front(), *o.metrics);
-  }
-  if (deployment.security.enabled) {
-    // Every identity this run uses, before anything starts.
-    std::vector<fw::SecurityIdentity> ids;
-    for (const fw::ProcessSpec& p : deployment.processes)
-      if (!o.process || p.name == *o.process) ids.push_back(fw::processIdentity(p.name));
-    if (o.record) ids.push_back(fw::toolIdentity("recorder"));
-    for (const fw::SecurityIdentity& id : ids) {
-      try {
-        fw::checkKeystore(deployment.security.path, id, &deployment);
-      } catch (const fw::SecurityError& e) {
-        std::cerr << deployment.security.where.str() << ": error: " << e.what() << "\n";
-        return 1;
-      }
-    }
   }
   // What dead processes left in /dev/shm (a peer killed with SIGKILL: Fast DDS's data-sharing and
   // SHM-transport files) goes at the start and at the exit of every process and of the supervisor

@@ -12,9 +12,12 @@
 #include "singularis/framework/deployment.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/security.hpp"
+#include "singularis/framework/sha256.hpp"
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <optional>
 
 namespace singularis::cli {
@@ -22,7 +25,8 @@ namespace singularis::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "singularis security init FILE.xml [--keystore DIR] [--force] [--days N] | security check FILE.xml [--keystore DIR]";
+    "singularis security init FILE.xml [--keystore DIR] [--force] [--days N] | security check FILE.xml [--keystore DIR] "
+    "| security sign-plugins FILE.xml [--keystore DIR]";
 
 // The deployment, or nothing when it is not valid (its problems are printed, one line each).
 std::optional<framework::Deployment> readDeployment(const std::string& path, framework::ComponentRegistry& registry) {
@@ -34,6 +38,12 @@ std::optional<framework::Deployment> readDeployment(const std::string& path, fra
     return std::nullopt;
   }
   return v.deployment;
+}
+
+std::string readBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw framework::SecurityError(path + ": cannot be read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 // --keystore, else the deployment's <security keystore>.
@@ -49,7 +59,8 @@ std::string keystoreOf(const Args& args, const framework::Deployment& d) {
 int runSecurityCommand(int argc, char** argv) {
   if (argc < 3) throw UsageError(std::string("expected a sub-command: ") + kUsage);
   const std::string sub = argv[2];
-  if (sub != "init" && sub != "check") throw UsageError("unknown sub-command '" + sub + "': " + kUsage);
+  if (sub != "init" && sub != "check" && sub != "sign-plugins")
+    throw UsageError("unknown sub-command '" + sub + "': " + kUsage);
   const Args args(argc, argv, 3, verbSpec("security"));
   if (args.positional().size() != 1) throw UsageError(std::string("expected one deployment file: ") + kUsage);
   framework::ComponentRegistry registry;
@@ -58,11 +69,28 @@ int runSecurityCommand(int argc, char** argv) {
   const framework::Deployment& d = *valid;
   const std::string dir = keystoreOf(args, d);
   try {
+    const std::vector<std::string> plugins = framework::deploymentPlugins(d);
     if (sub == "check") {
       for (const framework::SecurityGrant& g : framework::securityGrants(d))
         framework::checkKeystore(dir, g.identity, &d);
+      // Each plugin the deployment may load: signed by the CA, for the bytes it has now.
+      for (const std::string& lib : plugins) {
+        const std::string digest = framework::signedPluginDigest(dir, lib);
+        const std::string actual = framework::sha256Hex(readBytes(lib));
+        if (digest != actual)
+          throw framework::SecurityError(framework::pluginSignaturePath(dir, lib) + ": signs the manifest of " + lib +
+                                         " with SHA-256 " + digest + ", the file has " + actual +
+                                         " (sign it again: singularis security sign-plugins " + d.file + ")");
+      }
       std::cout << dir << ": ok for deployment '" << d.name << "' (" << framework::securityGrants(d).size()
-                << " identities)\n";
+                << " identities, " << plugins.size() << " plugins signed)\n";
+      return 0;
+    }
+    if (sub == "sign-plugins") {
+      const std::vector<std::string> written = framework::signPluginManifests(dir, plugins);
+      std::cout << dir << ": signed the manifests of " << written.size() << " plugin" << (written.size() == 1 ? "" : "s")
+                << " (deployment '" << d.name << "')\n";
+      for (const std::string& lib : plugins) std::cout << "  " << lib << "\n";
       return 0;
     }
     framework::KeystoreInitOptions o;
@@ -75,7 +103,7 @@ int runSecurityCommand(int argc, char** argv) {
                        : r == framework::KeystoreInitResult::kRemade  ? "remade"
                                                                       : "created";
     std::cout << dir << ": " << what << " (deployment '" << d.name << "', " << framework::securityGrants(d).size()
-              << " identities)\n";
+              << " identities" << (r == framework::KeystoreInitResult::kUpToDate ? "" : ", " + std::to_string(plugins.size()) + " plugins signed") << ")\n";
     return 0;
   } catch (const framework::SecurityError& e) {
     std::cerr << "singularis security " << sub << ": error: " << e.what() << "\n";

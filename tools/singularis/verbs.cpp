@@ -106,12 +106,14 @@ std::vector<VerbSpec> makeVerbs() {
   v.push_back(verb("validate", "check a deployment file as a whole; nothing is started or loaded", "FILE.xml [options]",
                {domain()}, "Exit status: 0 valid, 2 not valid (every problem printed with file:line:column).",
                runValidateCommand));
-  v.push_back(verb("security", "make or check the keystore of a secure deployment", "init|check FILE.xml [options]",
+  v.push_back(verb("security", "make or check the keystore of a secure deployment", "init|check|sign-plugins FILE.xml [options]",
                {value("keystore", "DIR", "the keystore (default: the deployment's <security keystore>)"),
                 value("days", "N", "init: validity of the certificates and permissions, days (default 3650)"),
                 flag("force", "init: replace an existing keystore")},
                "init makes a CA, one identity per process and per tool, governance and permissions derived from "
-               "the deployment (idempotent; refuses to overwrite without --force); check verifies them against it.",
+               "the deployment (idempotent; refuses to overwrite without --force), and signs the manifests of "
+               "the plugins it may load; check verifies them against it; sign-plugins signs the plugins' manifests "
+               "again (after a rebuild, or a library added to a <plugin_dir>).",
                runSecurityCommand));
   v.push_back(verb("deploy", "run a deployment: every process, or one",
                "FILE.xml|NAME [options] (NAME: a shipped deployment, e.g. wrist-crossing)",

@@ -4,6 +4,7 @@
 #include "deployment_guard.hpp"
 #include "deployment_internal.hpp"
 #include "singularis/framework/registry.hpp"
+#include "singularis/framework/security.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -68,12 +69,24 @@ void Checker::loadPlugins() {
     p.described = options_.plugin_code == Code::kNone ||
                   (options_.plugin_code == Code::kInstalled && !ComponentRegistry::isInstalledPlugin(p.path));
     try {
-      if (p.described)
+      if (p.described) {
         registry_.describePlugin(p.path);
-      else
+      } else if (d_.security.enabled && options_.plugin_code == Code::kLoad) {
+        // With security, only what the keystore's CA signed runs (security.hpp, "Plugins").
+        const std::string signature = pluginSignaturePath(d_.security.path, p.path);
+        registry_.loadPlugin(p.path, signedPluginDigest(d_.security.path, p.path),
+                             "that the keystore's CA signed (" + signature + "): if the change is yours, sign it "
+                             "again: singularis security sign-plugins " + d_.file);
+      } else {
         registry_.loadPlugin(p.path);
+      }
     } catch (const PluginError& e) {
       diag_.error(p.where, "", "", e.what());
+    } catch (const SecurityError& e) {
+      diag_.error(p.where, "", "",
+                  "plugin '" + p.path + "' not loaded: the deployment runs with security, and its manifest is not "
+                  "signed by the keystore's CA: " + e.what() + " (sign it: singularis security sign-plugins " +
+                  d_.file + ")");
     }
   }
 }

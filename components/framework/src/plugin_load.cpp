@@ -135,7 +135,8 @@ std::string writableByOthers(int fd) {
 
 }  // namespace
 
-void ComponentRegistry::loadPlugin(const std::string& path_in, const std::string& sha256) {
+void ComponentRegistry::loadPlugin(const std::string& path_in, const std::string& sha256,
+                                   const std::string& sha256_source) {
   const std::string path = absolute(path_in);
   if (std::find(plugins_.begin(), plugins_.end(), path) != plugins_.end()) return;
   if (std::find(described_.begin(), described_.end(), path) != described_.end())
@@ -149,7 +150,8 @@ void ComponentRegistry::loadPlugin(const std::string& path_in, const std::string
   if (digest.empty()) refuse(path_in, why);
   checkDigest(path_in, manifest, digest);
   if (!sha256.empty() && digest != sha256)
-    refuse(path_in, "its bytes have SHA-256 " + digest + ", not the " + sha256 + " required of it");
+    refuse(path_in, "its bytes have SHA-256 " + digest + ", not the " + sha256 + " " +
+                        (sha256_source.empty() ? std::string("required of it") : sha256_source));
   preloadOriginDependencies(file.get(), std::filesystem::path(path).parent_path().string());
 
   // dlopen the descriptor just hashed, not the path: whatever the path names by now, the loader

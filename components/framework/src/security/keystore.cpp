@@ -294,6 +294,8 @@ KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, con
     fs::remove_all(tmp, ec);
     throw SecurityError(e.what());
   }
+  // The code the deployment may load, vouched for by the new CA.
+  signPluginManifests(dir, deploymentPlugins(d));
   return exists ? KeystoreInitResult::kRemade : KeystoreInitResult::kCreated;
 }
 

@@ -97,8 +97,9 @@ class ComponentRegistry {
   // not loaded: <reason>" (the note's reason; the manifest's file:line: field; "its bytes are
   // not the ones its manifest describes: ..." naming both digests). Then: "cannot load plugin
   // 'PATH': <dlerror>", a missing registration symbol, an ABI version mismatch, or what the
-  // registration function threw. Throws PluginError.
-  void loadPlugin(const std::string& path, const std::string& sha256 = "");
+  // registration function threw. Throws PluginError. `sha256_source` says, in the refusal, where
+  // `sha256` comes from ("that the keystore's CA signed (FILE)").
+  void loadPlugin(const std::string& path, const std::string& sha256 = "", const std::string& sha256_source = "");
   // Registers the plugin's component and topic types from its manifest, with the same checks of
   // the file as loadPlugin (note, manifest, digest) and without loading it: its entries are
   // `described`, its topic types have no type support (no DDS entity can be made with them).

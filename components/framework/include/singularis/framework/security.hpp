@@ -15,6 +15,7 @@
 //   DIR/private/ca.key.pem            its key (0600); only `security init` reads it
 //   DIR/governance.xml, governance.p7s
 //   DIR/<kind>/<name>/cert.pem, key.pem (0600), permissions.xml, permissions.p7s
+//   DIR/plugins/<library>.manifest.p7s   each plugin's manifest (see "Plugins" below)
 // The .p7s files are S/MIME signed by the CA, as `openssl smime -sign -text` writes them.
 //
 // Not for a real-time thread.
@@ -97,6 +98,24 @@ KeystoreInitResult initKeystore(const Deployment& d, const std::string& dir, con
 // deployment implies (the keystore was made for this deployment as it is now). Throws
 // SecurityError("<identity>: <file>: <what is wrong>").
 void checkKeystore(const std::string& dir, const SecurityIdentity& identity, const Deployment* d);
+
+// Plugins. With security, a deployment loads only the code the keystore's CA vouches for: each
+// library's manifest (plugin_manifest.hpp, with the SHA-256 of its bytes) signed by the CA, as
+// DIR/plugins/<library file name>.manifest.p7s (S/MIME, as the permissions). initKeystore signs
+// those of deploymentPlugins(d) when it makes a keystore; signPluginManifests signs them again
+// (singularis security sign-plugins), after a plugin was rebuilt or added to a <plugin_dir>.
+std::string pluginSignaturePath(const std::string& dir, const std::string& library);
+// The deployment's <plugin> files and the libraries with a manifest directly in its <plugin_dir>s
+// (absolute paths; what `switch --load` may take).
+std::vector<std::string> deploymentPlugins(const Deployment& d);
+// Signs each library's manifest with the CA of keystore `dir` (its private key), after checking
+// that the manifest describes the library's bytes (note, manifest, digest). Returns the files
+// written. Throws SecurityError naming the library or the file.
+std::vector<std::string> signPluginManifests(const std::string& dir, const std::vector<std::string>& libraries);
+// The SHA-256 that the CA of keystore `dir` signed for `library` (its signature verified against
+// DIR/ca.cert.pem). Throws SecurityError naming the signature file: missing, not signed by that
+// CA, not a manifest.
+std::string signedPluginDigest(const std::string& dir, const std::string& library);
 
 // The participant properties (dds.sec.*) that make a participant use `identity` of keystore
 // `dir`: PKI-DH authentication, permissions access control, AES-GCM-GMAC cryptography.
