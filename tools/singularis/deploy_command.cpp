@@ -53,6 +53,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -377,6 +378,14 @@ void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options
   }
 }
 
+// Whether the deployment file has a <security> element, or might (the text is not parsed: a
+// mention in a comment only costs a second, described, validation).
+bool mentionsSecurity(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return text.find("<security") != std::string::npos;
+}
+
 }  // namespace
 
 int runDeployCommand(int argc, char** argv) {
@@ -416,7 +425,7 @@ int runDeployCommand(int argc, char** argv) {
 
   fw::ValidateOptions vo;
   vo.domain = o.domain;
-  {
+  if (mentionsSecurity(o.file)) {
     // With security, the keystore is checked before any plugin is loaded (its signatures say
     // which may be): the deployment is read first with its plugins described, none run.
     fw::ComponentRegistry described;

@@ -86,13 +86,13 @@ void checkDigest(const std::string& path_in, const PluginManifest& m, const std:
 // The descriptors dlopened in this process, by the digest of the bytes they were checked for:
 // kept open for the life of the process (the loader knows each library by its /proc/self/fd/N
 // name, which must never name another file), and reused for the same bytes found again.
-std::mutex& copiesMutex() {
+std::mutex& mappedMutex() {
   static std::mutex m;
   return m;
 }
-std::map<std::string, int>& copies() {
-  static std::map<std::string, int> c;
-  return c;
+std::map<std::string, int>& mapped() {
+  static std::map<std::string, int> m;
+  return m;
 }
 
 // dlopen of /proc/self/fd/N finds the libraries the plugin needs by its RUNPATH; "$ORIGIN" there would be
@@ -104,7 +104,8 @@ void preloadOriginDependencies(int fd, const std::string& real_dir) {
   for (const std::string& r : deps.runpath) {
     std::string d = r;
     for (const char* token : {"${ORIGIN}", "$ORIGIN"})
-      for (std::size_t at; (at = d.find(token)) != std::string::npos;) d.replace(at, std::strlen(token), real_dir);
+      for (std::size_t at = d.find(token); at != std::string::npos; at = d.find(token, at + real_dir.size()))
+        d.replace(at, std::strlen(token), real_dir);
     if (d != r) dirs.push_back(d);
   }
   if (dirs.empty()) return;
@@ -158,20 +159,21 @@ void ComponentRegistry::loadPlugin(const std::string& path_in, const std::string
   // maps the file whose bytes were checked.
   void* handle = nullptr;
   {
-    const std::lock_guard<std::mutex> lock(copiesMutex());
-    auto it = copies().find(digest);
-    const int mapped = it != copies().end() ? it->second : file.get();
-    const std::string name = "/proc/self/fd/" + std::to_string(mapped);
+    const std::lock_guard<std::mutex> lock(mappedMutex());
+    auto it = mapped().find(digest);
+    const int fd = it != mapped().end() ? it->second : file.get();
+    const std::string name = "/proc/self/fd/" + std::to_string(fd);
     ::dlerror();
     handle = ::dlopen(name.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       // (the loader names the library by its /proc/self/fd name: say the file's)
       const char* err = ::dlerror();
       std::string e = err ? err : "unknown dlopen error";
-      for (std::size_t at; (at = e.find(name)) != std::string::npos;) e.replace(at, name.size(), path);
+      for (std::size_t at = e.find(name); at != std::string::npos; at = e.find(name, at + path.size()))
+        e.replace(at, name.size(), path);
       throw PluginError("cannot load plugin '" + path_in + "': " + e);
     }
-    if (it == copies().end()) copies().emplace(digest, file.release());
+    if (it == mapped().end()) mapped().emplace(digest, file.release());
   }
   registerLoaded(handle, path_in, path);
 }
