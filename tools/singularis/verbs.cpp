@@ -103,8 +103,10 @@ std::vector<VerbSpec> makeVerbs() {
   for (OptionSpec& o : conditions()) sim.push_back(o);
   v.push_back(verb("sim", "a scenario against the plant, direct calls (no DDS)",
                "--scenario NAME --controller NAME [options] | --compare [options] | --family NAME [options]", sim, "", runSimCommand));
-  v.push_back(verb("validate", "check a deployment file as a whole; nothing is started or loaded", "FILE.xml [options]",
-               {domain()}, "Exit status: 0 valid, 2 not valid (every problem printed with file:line:column).",
+  v.push_back(verb("validate", "check a deployment file as a whole; nothing is started", "FILE.xml [options]",
+               {domain()}, "A plugin outside the installation is checked from its manifest and never loaded (the "
+               "installation's own are loaded, to run their components' checks). Exit status: 0 valid, 2 not valid "
+               "(every problem printed with file:line:column).",
                runValidateCommand));
   v.push_back(verb("security", "make or check the keystore of a secure deployment", "init|check|sign-plugins FILE.xml [options]",
                {value("keystore", "DIR", "the keystore (default: the deployment's <security keystore>)"),
@@ -235,7 +237,7 @@ std::vector<VerbSpec> makeVerbs() {
                {repeated("plugin", "LIB", "only this plugin's component types (default: every plugin in the plugin directories)"),
                 flag("json", "print JSON"),
                 flag("markdown", "print Markdown tables (the README's)")},
-               "", runDescribeCommand));
+               "Read from the plugins' manifests: no plugin is loaded.", runDescribeCommand));
   v.push_back(verb("list-controllers", "every switch group's controllers and their state (like ros2 control list_controllers)",
                "--deployment FILE.xml [options]",
                plus({value("deployment", "FILE.xml", "the running deployment's file (its switch groups)")},
