@@ -380,9 +380,15 @@ void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options
 
 // Whether the deployment file has a <security> element, or might (the text is not parsed: a
 // mention in a comment only costs a second, described, validation).
+// Only a regular file of a deployment's size is read (the validator refuses anything else).
 bool mentionsSecurity(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec) || std::filesystem::file_size(file, ec) > (4u << 20) || ec)
+    return false;
   std::ifstream in(file, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text(4u << 20, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
   return text.find("<security") != std::string::npos;
 }
 
