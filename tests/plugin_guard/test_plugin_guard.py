@@ -180,6 +180,13 @@ with tempfile.TemporaryDirectory() as tmp:
     r = validate(guard)
     check(r.returncode == 0 and "ok (1 process, 1 components)" in r.stdout,
           "validate genuine: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
+    # The probe plugin lies outside the installation: described; the shipped plugin is loaded,
+    # unless --manifests-only.
+    check(("plugin '%s': described by its manifest, not loaded (it lies outside the installation)" % probe) in r.stdout
+          and "libsingularis_components.so': described" not in r.stdout, "validate genuine: %r" % r.stdout)
+    r = validate(guard, "--manifests-only")
+    check(r.returncode == 0 and r.stdout.count("described by its manifest, not loaded (--manifests-only)") == 2,
+          "validate --manifests-only: exit %d, %r %r" % (r.returncode, r.stdout, r.stderr))
 
     # The help and the switch usage state the rule.
     r = subprocess.run([exe, "switch", "--help"], capture_output=True, text=True)

@@ -18,7 +18,8 @@ int runValidateCommand(int argc, char** argv) {
   framework::ValidateOptions options;
   options.domain = domainOption(args);
   // Nothing of a plugin outside the installation runs: it is checked from its manifest.
-  options.plugin_code = framework::ValidateOptions::PluginCode::kInstalled;
+  options.plugin_code = args.has("manifests-only") ? framework::ValidateOptions::PluginCode::kNone
+                                                    : framework::ValidateOptions::PluginCode::kInstalled;
   framework::ComponentRegistry registry;
   const std::string path = deploymentFile(args.positional().front());  // a file, or a shipped deployment's name
   const framework::ValidationResult result = framework::validateDeployment(path, registry, options);
@@ -32,8 +33,9 @@ int runValidateCommand(int argc, char** argv) {
             << (result.deployment.processes.size() == 1 ? "" : "es") << ", " << components << " components)\n";
   for (const framework::PluginSpec& p : result.deployment.plugins)
     if (p.described)
-      std::cout << "  plugin '" << p.path << "': described by its manifest, not loaded (it lies outside the "
-                << "installation): its components' own parameter checks run when it is deployed\n";
+      std::cout << "  plugin '" << p.path << "': described by its manifest, not loaded ("
+                << (args.has("manifests-only") ? "--manifests-only" : "it lies outside the installation")
+                << "): its components' own parameter checks run when it is deployed\n";
   return 0;
 }
 

@@ -104,7 +104,9 @@ std::vector<VerbSpec> makeVerbs() {
   v.push_back(verb("sim", "a scenario against the plant, direct calls (no DDS)",
                "--scenario NAME --controller NAME [options] | --compare [options] | --family NAME [options]", sim, "", runSimCommand));
   v.push_back(verb("validate", "check a deployment file as a whole; nothing is started", "FILE.xml [options]",
-               {domain()}, "A plugin outside the installation is checked from its manifest and never loaded (the "
+               {domain(), flag("manifests-only", "load no plugin, not even the installation's (their components' "
+                                                  "own parameter checks are then not made)")},
+               "A plugin outside the installation is checked from its manifest and never loaded (the "
                "installation's own are loaded, to run their components' checks). Exit status: 0 valid, 2 not valid "
                "(every problem printed with file:line:column).",
                runValidateCommand));
