@@ -12,7 +12,7 @@ FIFO 80, its budgets) runs alone, then beside a flood on its command topic `torq
     writes `torque` at 1 kHz and whose plant writes the victim's state topics).
 
 Each flood runs from before the victim starts to after it ended. For each: the victim exits 0 (it
-stopped cleanly, with its report and within its budgets), its plant counted foreign commands (the
+stopped cleanly, with its report; its copy has no budgets and a 0.5 s lease, see below), its plant counted foreign commands (the
 flood reached it and was refused), and its max position error is within 1.1 times the run alone
 (the metrics JSON). The figures (bench/floods/figures.py for more runs and rates) are printed.
 """
@@ -73,7 +73,17 @@ def victim(tmp, tag):
 
 try:
     with tempfile.TemporaryDirectory() as tmp:
-        split = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, tmp)
+        # As shipped (FIFO 80, memory locked) but without its budgets and with a 0.5 s lease, for
+        # the run alone and every flood alike: on a 2-vCPU VM whose busy CPUs stall even FIFO
+        # threads for ~100 ms (docs/realtime.md), the 50 ms lease and the hold budget measure the
+        # machine under the flood's own CPU load, not the command reader. The subject here is the
+        # reader: the error against the run alone, the refused samples, the clean stop.
+        split = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, tmp, budgets=False)
+        with open(split) as f:
+            text = f.read()
+        check('<liveliness lease="0.05"/>' in text, "the shipped split no longer has its 0.05 s lease (test bug)")
+        with open(split, "w") as f:
+            f.write(text.replace('<liveliness lease="0.05"/>', '<liveliness lease="0.5"/>'))
         other = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime.xml"), deploy_dir, tmp, budgets=False)
         rc, err, alone = victim(tmp, "alone")
         check(rc == 0, "alone: exit %d: %s" % (rc, err[-2000:]))
