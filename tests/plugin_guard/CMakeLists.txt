@@ -49,5 +49,5 @@ set_tests_properties(plugin_guard.cli PROPERTIES TIMEOUT 180)
 add_test(NAME plugin_guard.signature
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin_signature.py $<TARGET_FILE:singularis>
                  $<TARGET_FILE:singularis_test_probe> $<TARGET_FILE:singularis_test_forged>
-                 ${PROJECT_SOURCE_DIR}/deploy/profiles/singularis-qos.xml 234)
+                 ${PROJECT_SOURCE_DIR}/deploy/profiles/singularis-qos.xml 226)
 set_tests_properties(plugin_guard.signature PROPERTIES TIMEOUT 300)
