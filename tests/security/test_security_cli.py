@@ -159,12 +159,21 @@ with tempfile.TemporaryDirectory() as tmp:
         # Types on the wire under DDS Security: with the keystore (the recorder identity), topic echo
         # decodes joint_state with no plugin, its type learned from the encrypted singularis/types;
         # without one, nothing of the deployment is seen, its types neither.
-        rc, out, err = run("topic", "echo", "joint_state", "--count", "1", "--domain", str(d), "--keystore", swap_ks,
-                           "--wait", "30", timeout=90)
+        # Each tool is a new participant joining a running secure deployment, the case in which Fast
+        # DDS 2.9's handshake stalls most often (docs/security.md, Limits): made again up to 3 times,
+        # as docs/security.md tells a user to, and as bridge.secure runs its tools again.
+        for _ in range(3):
+            rc, out, err = run("topic", "echo", "joint_state", "--count", "1", "--domain", str(d), "--keystore",
+                               swap_ks, "--wait", "15", timeout=90)
+            if rc == 0:
+                break
         check(rc == 0 and '"stamp"' in out and '"q"' in out, "secure topic echo, the type learned: %d %s %s"
               % (rc, out[-500:], err[-1500:]))
-        rc, out, err = run("topic", "info", "joint_state", "--domain", str(d), "--keystore", swap_ks, "--json",
-                           timeout=60)
+        for _ in range(3):
+            rc, out, err = run("topic", "info", "joint_state", "--domain", str(d), "--keystore", swap_ks, "--json",
+                               "--wait", "5", timeout=60)
+            if rc == 0:
+                break
         info = json.loads(out) if rc == 0 else {}
         check(rc == 0 and info["types"][0]["known"] is True, "secure topic info: %d %s %s" % (rc, out[-500:], err[-500:]))
         rc, out, err = run("topic", "info", "singularis/types", "--domain", str(d), "--wait", "2", timeout=60)
