@@ -9,6 +9,8 @@
 #include "singularis/control/trajectory.hpp"
 #include "singularis/model/singularity.hpp"
 
+#include "puma_fixture.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
@@ -24,10 +26,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-const Model& puma() {
-  static const Model m = buildModelFromUrdfFile(defaultUrdfPath());
-  return m;
-}
+using test::puma;
 
 VectorX vec(std::initializer_list<double> v) {
   VectorX x(static_cast<Eigen::Index>(v.size()));
@@ -36,13 +35,7 @@ VectorX vec(std::initializer_list<double> v) {
   return x;
 }
 
-ModelState stateAt(const VectorX& q, const VectorX& qd) {
-  const Model& m = puma();
-  Data d(m);
-  ModelState ms(m.dof());
-  computeModelState(m, d, q, qd, m.frameIndex("flange"), Vector3d::Zero(), ms);
-  return ms;
-}
+ModelState stateAt(const VectorX& q, const VectorX& qd) { return test::pumaStateAt(q, qd); }
 
 int rank(const Eigen::MatrixXd& M, double tol = 1e-9) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(M);

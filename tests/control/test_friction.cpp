@@ -8,6 +8,8 @@
 #include "singularis/control/joint_observer.hpp"
 #include "singularis/model/sensors.hpp"
 
+#include "puma_fixture.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,10 +18,7 @@
 namespace singularis {
 namespace {
 
-const Model& puma() {
-  static const Model m = buildModelFromUrdfFile(defaultUrdfPath());
-  return m;
-}
+using test::puma;
 
 VectorX pose() {
   VectorX q(6);
@@ -27,13 +26,7 @@ VectorX pose() {
   return q;
 }
 
-ModelState stateAt(const VectorX& q, const VectorX& qd) {
-  const Model& m = puma();
-  Data d(m);
-  ModelState ms(m.dof());
-  computeModelState(m, d, q, qd, m.frameIndex("flange"), Vector3d::Zero(), ms);
-  return ms;
-}
+ModelState stateAt(const VectorX& q, const VectorX& qd) { return test::pumaStateAt(q, qd); }
 
 // Joint 1's Coulomb level from the URDF: |G| Tc+ and |G| |Tc-| (62.6111 x 0.395, x 0.435).
 double coulombPlus(int j) { return std::abs(puma().bodies[j].motor.gear_ratio) * puma().bodies[j].motor.coulomb_positive; }

@@ -7,6 +7,8 @@
 #include "singularis/control/singularity_type.hpp"
 #include "singularis/model/singularity.hpp"
 
+#include "puma_fixture.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,18 +22,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-const Model& arm() {
-  static const Model m = buildModelFromUrdfFile(defaultUrdfPath());
-  return m;
-}
+const Model& arm() { return test::puma(); }
 
-ModelState at(const VectorX& q) {
-  const Model& m = arm();
-  Data d(m);
-  ModelState ms(m.dof());
-  computeModelState(m, d, q, VectorX::Zero(m.dof()), m.frameIndex("flange"), Vector3d::Zero(), ms);
-  return ms;
-}
+ModelState at(const VectorX& q) { return test::pumaStateAt(q, VectorX::Zero(arm().dof())); }
 
 // The same singular poses as tests/control/test_control.cpp (det J's factors zero there).
 struct Pose_ {
