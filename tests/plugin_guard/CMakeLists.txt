@@ -10,7 +10,8 @@ target_link_libraries(singularis_test_evil PRIVATE singularis::framework)
 set_target_properties(singularis_test_evil PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${pgtest_dir})
 
 # The same with a forged Singularis note: only the manifest check stands before dlopen.
-add_library(singularis_test_forged MODULE forged.cpp)
+add_library(singularis_test_forged MODULE evil.cpp)
+target_compile_definitions(singularis_test_forged PRIVATE SINGULARIS_TEST_FORGED_NOTE)
 target_link_libraries(singularis_test_forged PRIVATE singularis::framework)
 set_target_properties(singularis_test_forged PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${pgtest_dir})
 
