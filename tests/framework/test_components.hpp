@@ -67,7 +67,9 @@ class Plant final : public Component {
 
 // The reference of cycle k: p_x = 0.5 + offset. With drop_count > 0, the references of cycles
 // [drop_from, drop_from + drop_count) are not written (samples lost on the way, as a reader that
-// fell behind its KEEP_LAST history loses them).
+// fell behind its KEEP_LAST history loses them). With lag L > 0, the update of cycle k writes the
+// reference of cycle k - L (none before cycle L): a writer in another process whose samples come
+// late, as a delayed Fast DDS listener thread delivers them.
 class Reference final : public Component {
  public:
   Reference() {
@@ -76,12 +78,16 @@ class Reference final : public Component {
     declareParameter(offset_, "offset", 0.0, "added to p_x, m");
     declareParameter(drop_from_, "drop_from", 0, "first cycle not written", Range<int>::atLeast(0));
     declareParameter(drop_count_, "drop_count", 0, "cycles not written", Range<int>::atLeast(0));
+    declareParameter(lag_, "lag", 0, "cycles by which the reference written lags the update", Range<int>::atLeast(0));
   }
   UpdateCode update(const CycleInfo& c) noexcept override {
     const auto from = static_cast<std::uint64_t>(*drop_from_);
     if (c.cycle >= from && c.cycle < from + static_cast<std::uint64_t>(*drop_count_)) return UpdateCode::kOk;
     ref_.sample().p()[0] = 0.5 + *offset_;
-    return ref_.write() ? UpdateCode::kOk : UpdateCode::kError;
+    const auto lag = static_cast<std::uint64_t>(*lag_);
+    if (lag == 0) return ref_.write() ? UpdateCode::kOk : UpdateCode::kError;
+    if (c.cycle < lag) return UpdateCode::kOk;
+    return ref_.write(c.cycle - lag, c.time) ? UpdateCode::kOk : UpdateCode::kError;
   }
 
  private:
@@ -90,6 +96,7 @@ class Reference final : public Component {
   Parameter<double> offset_;
   Parameter<int> drop_from_;
   Parameter<int> drop_count_;
+  Parameter<int> lag_;
 };
 
 // Watches a loop from beside it: triggered by the state and the reference of a cycle, writes

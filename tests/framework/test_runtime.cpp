@@ -120,6 +120,46 @@ TEST(Runtime, CyclesThatCanNoLongerCompleteAreSkipped) {
   EXPECT_GE(missed, 50u);
 }
 
+// A lockstep watcher on the shared executor whose trigger inputs are one written on its own thread
+// (the loop's state) and one from another participant that lags it by 200 cycles: it falls 200
+// cycles behind its state input, 50 times its ring's depth (4), and still runs every cycle in
+// order. With the state delivered locally into its ring (as before the fix), the ring was
+// overwritten and the watcher lost most cycles; the metrics observer of the split lockstep
+// deployments lost cycles so (deploy.equivalence.*.split, on a loaded machine).
+TEST(Runtime, LockstepWatcherFarBehindItsLocalInputLosesNoCycle) {
+  ComponentRegistry reg;
+  fwtest::registerTestComponents(reg);
+  ValidationResult v = validated("good/lagging_watch.xml", reg);
+  Runtime main_side(v.deployment, "main", reg, onDomain(84));
+  Runtime side(v.deployment, "side", reg, onDomain(84));
+  std::exception_ptr failure;
+  std::thread other([&] {
+    try {
+      side.start();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  main_side.start();
+  other.join();
+  ASSERT_FALSE(failure);
+  ASSERT_EQ(main_side.wait(30.0), Runtime::WaitResult::kFinished) << formatReport(main_side.report());
+  // The plant wrote the states of cycles 0..500, the lagging reference those of cycles 0..300.
+  ASSERT_TRUE(waitFor([&] { return fwtest::lastCycle(main_side, "watch") >= 300; }, 10.0))
+      << formatReport(main_side.report());
+  main_side.stop();
+  side.stop();
+  const auto* watch = dynamic_cast<const fwtest::Watch*>(main_side.find("watch"));
+  ASSERT_NE(watch, nullptr);
+  ASSERT_EQ(watch->cycles.size(), 301u);
+  for (std::size_t k = 0; k < watch->cycles.size(); ++k) ASSERT_EQ(watch->cycles[k], k);
+  EXPECT_EQ(watch->mismatched_cycles, 0);
+  for (const ComponentReport& r : main_side.report())
+    if (r.name == "watch") {
+      EXPECT_EQ(r.missed_cycles, 0u);
+    }
+}
+
 TEST(Runtime, SwitchAtACycleBoundaryGivesOneCommandPerCycle) {
   ComponentRegistry reg;
   fwtest::registerTestComponents(reg);

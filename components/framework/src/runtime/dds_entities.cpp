@@ -101,14 +101,34 @@ fdds::Topic* DdsEntities::topic(const std::string& name, const TopicType& type) 
   }
 }
 
-bool DdsEntities::isLocal(const Instance& in, const PortBinding& b, const Deployment& dep,
-                          const ProcessSpec* here) const {
+bool DdsEntities::writtenOnSharedExecutor(const Instance& in, const PortBinding& b, const Deployment& dep,
+                                          const ProcessSpec* here) const {
   if (!runsOnSharedExecutor(*here, *in.spec)) return false;
   if (b.direction != PortDirection::kInput) return false;
   const auto writers = dep.endpoints(b.topic, PortDirection::kOutput);
   if (writers.empty()) return false;
   for (const Deployment::Endpoint& e : writers)
     if (e.process != here || !runsOnSharedExecutor(*here, *e.component)) return false;
+  return true;
+}
+
+bool DdsEntities::isLocal(const Instance& in, const PortBinding& b, const Deployment& dep,
+                          const ProcessSpec* here) const {
+  if (!writtenOnSharedExecutor(in, b, dep, here)) return false;
+  const TriggerSpec& trigger = in.spec->trigger;
+  if (trigger.kind != TriggerSpec::Kind::kData ||
+      std::find(trigger.inputs.begin(), trigger.inputs.end(), b.port) == trigger.inputs.end())
+    return true;
+  const PortBase* port = in.comp->findPort(b.port);
+  const bool holds_back = dep.time_mode == TimeMode::kLockstep || (port != nullptr && port->options().lossless);
+  if (!holds_back) return true;
+  // A trigger input that may not lose a cycle, of a component with a trigger input from DDS: see
+  // the header. Every trigger input local, or none.
+  for (const PortBinding& other : in.spec->bindings)
+    if (other.direction == PortDirection::kInput &&
+        std::find(trigger.inputs.begin(), trigger.inputs.end(), other.port) != trigger.inputs.end() &&
+        !writtenOnSharedExecutor(in, other, dep, here))
+      return false;
   return true;
 }
 

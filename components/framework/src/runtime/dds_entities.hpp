@@ -94,10 +94,21 @@ class DdsEntities {
  private:
   // Whether both ends of binding `b` of `in` run on the shared executor, in `dep` where this
   // process is `here`: `in` is data-triggered and every writer of the topic is a data-triggered
-  // component of this process. Then the sample goes from the writer's port into the reader's ring
-  // in the writer's update (the thread that will run the reader next), as well as to DDS for every
-  // other reader (other processes, recorders): a lockstep cycle in one process costs no DDS
-  // delivery, and nothing is lost or reordered.
+  // component of this process.
+  bool writtenOnSharedExecutor(const Instance& in, const PortBinding& b, const Deployment& dep,
+                               const ProcessSpec* here) const;
+  // Whether input `b` is delivered locally: the sample goes from the writer's port into the
+  // reader's ring in the writer's update (the thread that will run the reader next), as well as to
+  // DDS for every other reader (other processes, recorders): a lockstep cycle in one process costs
+  // no DDS delivery, and nothing is lost or reordered. Such is every input written on the shared
+  // executor (writtenOnSharedExecutor), except a trigger input that may not lose a cycle (lockstep,
+  // or a lossless port) of a component whose other trigger inputs are not all local too: waiting
+  // for one of those (from another process, through a Fast DDS thread that a loaded machine may
+  // delay by tens of milliseconds) the component can fall behind its local inputs by more than
+  // their rings hold, and a local delivery cannot hold a sample back as a DDS reader's KEEP_ALL
+  // history does (Executor::drain); it would overwrite cycles not yet run. Such an input gets a
+  // DDS reader (intra-process delivery). Seen: the metrics observer of a split lockstep
+  // deployment, whose `truth` comes from the plant's process, lost cycles of its local `cmd`.
   bool isLocal(const Instance& in, const PortBinding& b, const Deployment& dep, const ProcessSpec* here) const;
   // The binding's writer or reader; `where` prefixes the error message.
   std::unique_ptr<DdsWriter> makeWriter(Instance& in, const PortBinding& b, const Deployment& dep,
