@@ -52,14 +52,29 @@ bool DdsWriter::write(void* sample) noexcept {
   // from write() when a reader's process died or was stopped inside a shared-memory or
   // data-sharing operation and holds its lock: that is a failed write (counted by the caller,
   // the process's supervision names the peer), never an escape from this noexcept function.
+  //
+  // The wait is short at first. A data-sharing reader acknowledges a sample when it takes it, and
+  // only then: Fast DDS 2.9 answers no heartbeat of a data-sharing writer with an ACKNACK
+  // (StatefulReader::send_acknack), so an acknowledgement lost on the way (a full shared-memory
+  // port of a loaded machine) is repaired by the reader's next take alone. Waiting for every
+  // acknowledgement right after the sample whose acknowledgement was lost would wait for ever,
+  // with the readers waiting for the next sample (seen: a split lockstep deployment stopped for
+  // 30 s at a flow-control point, its readers having run every cycle). So after kAckSlice without
+  // them the writer goes on (its history holds three quarters more); only the third such wait in
+  // a row, with the history then three quarters full, waits the full kAckBound and fails.
   bool ok = false;
   try {
     if (ack_every > 0 && writer != nullptr && ++since_ack >= ack_every) {
       since_ack = 0;
-      const ReturnCode_t rc = writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0));
-      if (rc != ReturnCode_t::RETCODE_OK) {
+      const bool last_chance = unacked_waits + 1 >= kUnackedWaits;
+      const ReturnCode_t rc = writer->wait_for_acknowledgments(last_chance ? kAckBound : kAckSlice);
+      if (rc == ReturnCode_t::RETCODE_OK) {
+        unacked_waits = 0;
+      } else if (last_chance) {
         fail("the readers did not acknowledge within 30 s: wait_for_acknowledgments() returned ", returnCodeName(rc));
         return false;
+      } else {
+        ++unacked_waits;
       }
     }
     if (writer == nullptr) {

@@ -79,7 +79,11 @@ class DdsWriter final : public detail::WriterHandle {
   // (at once for a best-effort writer). The end of a run, never a cycle.
   void waitForAcknowledgments(double seconds) noexcept;
   std::vector<InputBase*> local;  // input ports fed directly by this writer (DdsEntities::connect)
-  int ack_every = 0, since_ack = 0;
+  // Lockstep flow control (write()): every ack_every samples, wait for the readers'
+  // acknowledgements: kAckSlice, or kAckBound at the kUnackedWaits-th wait in a row without them.
+  int ack_every = 0, since_ack = 0, unacked_waits = 0;
+  static constexpr int kUnackedWaits = 3;
+  static inline const eprosima::fastrtps::Duration_t kAckSlice{0, 500000000u}, kAckBound{30, 0};
   OutputBase* port = nullptr;
   const PortBinding* binding = nullptr;
   fdds::DataWriter* writer = nullptr;
