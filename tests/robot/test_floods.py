@@ -12,9 +12,16 @@ FIFO 80, its budgets) runs alone, then beside a flood on its command topic `torq
     writes `torque` at 1 kHz and whose plant writes the victim's state topics).
 
 Each flood runs from before the victim starts to after it ended. For each: the victim exits 0 (it
-stopped cleanly, with its report; its copy has no budgets and a 0.5 s lease, see below), its plant counted foreign commands (the
-flood reached it and was refused), and its max position error is within 1.1 times the run alone
-(the metrics JSON). The figures (bench/floods/figures.py for more runs and rates) are printed.
+stopped cleanly, with its report; its copy has no budgets and a 0.5 s lease, see below), its plant
+counted foreign commands (the flood reached it and was refused), no safety trip, and its max
+position error (the metrics JSON) stays under 50 mm: the flood did not take the arm. The flood's
+command is 40 N m on every joint, twice the wrist's limits (24.2, 20.1, 21.3 N m): applied in a
+fraction of the cycles it would overpower the controller on the wrist and carry the arm away from
+its path by far more. The error against the run alone is printed, not asserted: on a 2-vCPU VM the
+flooder's own CPU load stalls even the victim's FIFO threads by up to ~100 ms (docs/realtime.md),
+which measured 8.8 mm against 0.88 mm alone on a quiet machine and 14.7 mm against 7.0 mm under a
+loaded CI run, so the ratio measures the machine; bench/floods/figures.py measures it over runs
+(medians and worst).
 """
 import json
 import os
@@ -106,8 +113,10 @@ try:
                            (what, err_mm, foreign, rc, ("; " + fout.strip().splitlines()[-1]) if fout.strip() else ""))
             check(rc == 0, "%s: the victim's exit %d: %s" % (what, rc, err[-2500:]))
             check(foreign is not None and foreign > 0, "%s: no foreign command counted (%r): %s" % (what, foreign, err[-1500:]))
-            check(base is not None and err_mm is not None and err_mm <= 1.1 * base,
-                  "%s: max error %r mm against %r mm alone (limit 1.1x)" % (what, err_mm, base))
+            trips = counter(err, "safety_trips")
+            check(trips == 0, "%s: the victim's plant tripped its safety (%r): %s" % (what, trips, err[-1500:]))
+            check(base is not None and err_mm is not None and err_mm < 50.0,
+                  "%s: max error %r mm (alone %r mm): the flood carried the arm away (limit 50 mm)" % (what, err_mm, base))
         print("deploy.floods: " + "; ".join(figures))
 finally:
     for p in children:
