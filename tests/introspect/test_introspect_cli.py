@@ -79,8 +79,10 @@ def stop(p):
 def expected_counts(path):
     """topic -> (type, writers, readers), from the deployment file alone."""
     root = ET.parse(path).getroot()
+    if root.get("time_mode", "lockstep") != "lockstep":
+        fail("the rule below assumes lockstep")
     types = {t.get("name"): t.get("type") for t in root.findall("topic")}
-    outputs, inputs = [], []  # (process, topic)
+    outputs, inputs = [], []  # (process, topic), (process, topic, port, component)
     for proc in root.findall("process"):
         if proc.get("executor", "shared") != "shared":
             fail("the rule below assumes shared executors")
@@ -88,12 +90,27 @@ def expected_counts(path):
             if comp.find("scheduling") is not None:
                 fail("the rule below assumes no component thread of its own")
             outputs += [(proc.get("name"), o.get("topic")) for o in comp.findall("output")]
-            inputs += [(proc.get("name"), i.get("topic")) for i in comp.findall("input")]
+            inputs += [(proc.get("name"), i.get("topic"), i.get("port"), comp) for i in comp.findall("input")]
+
+    def written_here(topic, proc):
+        writers = [p for p, t in outputs if t == topic]
+        return bool(writers) and all(w == proc for w in writers)
+
+    def local(proc, topic, port, comp):
+        # Written on the reader's executor; and, for a trigger input (lockstep: none may lose a
+        # cycle), only if every trigger input of its component is (docs/framework.md, "One process").
+        if not written_here(topic, proc):
+            return False
+        trigger = (comp.find("trigger").get("inputs") or "").split() if comp.find("trigger") is not None else []
+        if port not in trigger:
+            return True
+        topics = {i.get("port"): i.get("topic") for i in comp.findall("input")}
+        return all(written_here(topics[t], proc) for t in trigger)
+
     out = {}
     for topic, typ in types.items():
         writers = [p for p, t in outputs if t == topic]
-        local = lambda proc: writers and all(w == proc for w in writers)  # noqa: E731
-        readers = [p for p, t in inputs if t == topic and not local(p)]
+        readers = [p for p, t, port, comp in inputs if t == topic and not local(p, t, port, comp)]
         out[topic] = (typ, len(writers), len(readers))
     return out
 
