@@ -92,9 +92,18 @@ with tempfile.TemporaryDirectory() as tmp:
     print("Cyclone read %d joint_state samples; the plant stepped %s times; sim wrote %d rows" %
           (len(states), steps, len(rows)))
     check(steps is not None and steps > 1000, "the plant's steps: %r: %s" % (steps, r.stderr))
-    check(steps is not None and sorted(states) == list(range(steps + 1)),
-          "Cyclone did not read cycles 0..%r exactly once each (read %d, first %r, last %r)" %
-          (steps, len(states), min(states) if states else None, max(states) if states else None))
+    # From the first cycle it read to the last, every cycle exactly once. The first is 0 unless
+    # Cyclone discovered the deployment more than the deployment's 1 s settle after the deployment
+    # discovered it (a VOLATILE reader drops what was sent before it matched the writer on its side,
+    # which the deployment cannot observe: docs/foreign-participants.md, "Match before the first
+    # answer"): seen once in a loaded full suite (first 1). At most 1000 cycles may be missed.
+    first = min(states) if states else None
+    check(steps is not None and first is not None and sorted(states) == list(range(first, steps + 1)),
+          "Cyclone did not read cycles %r..%r exactly once each (read %d, last %r)" %
+          (first, steps, len(states), max(states) if states else None))
+    check(first is not None and first <= 1000, "Cyclone's first cycle read: %r (more than 1000 cycles missed)" % first)
+    if first:
+        print("Cyclone's first cycle read: %d (it matched the deployment's writer late)" % first)
     compared = 0
     for row in rows:
         k = int(round(float(row["t"]) / 0.001))
@@ -106,7 +115,7 @@ with tempfile.TemporaryDirectory() as tmp:
             check(False, "cycle %d: Cyclone read q %r, sim measured %r" % (k, states[k], qm))
             break
         compared += 1
-    moved = max(abs(states[max(states)][j] - states[0][j]) for j in range(6)) if 0 in states else 0.0
+    moved = max(abs(states[max(states)][j] - states[first][j]) for j in range(6)) if states else 0.0
     check(moved > 0.1, "the arm moved only %g rad: nothing to compare" % moved)
     check(compared > 1000, "compared only %d cycles with sim" % compared)
 
