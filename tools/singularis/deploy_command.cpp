@@ -53,6 +53,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -230,7 +231,7 @@ std::string secondsText(double s) {
 }
 
 // Attempts at starting a secure deployment whose start stalls (docs/security.md).
-constexpr int kSecureStartAttempts = 4;
+constexpr int kSecureStartAttempts = 8;
 
 // Whether a run ended before any component ran a cycle because endpoints did not match or
 // processes did not become ready: the start stalled (with DDS Security, a Fast DDS 2.9
@@ -377,6 +378,20 @@ void checkResultFile(const std::vector<fw::ParameterRef>& results, const Options
   }
 }
 
+// Whether the deployment file has a <security> element, or might (the text is not parsed: a
+// mention in a comment only costs a second, described, validation).
+// Only a regular file of a deployment's size is read (the validator refuses anything else).
+bool mentionsSecurity(const std::string& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec) || std::filesystem::file_size(file, ec) > (4u << 20) || ec)
+    return false;
+  std::ifstream in(file, std::ios::binary);
+  std::string text(4u << 20, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return text.find("<security") != std::string::npos;
+}
+
 }  // namespace
 
 int runDeployCommand(int argc, char** argv) {
@@ -414,9 +429,32 @@ int runDeployCommand(int argc, char** argv) {
 
   checkOutputOptions(args, {"metrics", "record", "report-out"});
 
-  fw::ComponentRegistry registry;
   fw::ValidateOptions vo;
   vo.domain = o.domain;
+  if (mentionsSecurity(o.file)) {
+    // With security, the keystore is checked before any plugin is loaded (its signatures say
+    // which may be): the deployment is read first with its plugins described, none run.
+    fw::ComponentRegistry described;
+    fw::ValidateOptions dv = vo;
+    dv.plugin_code = fw::ValidateOptions::PluginCode::kNone;
+    const fw::ValidationResult d = fw::validateDeployment(o.file, described, dv);
+    if (d.ok() && d.deployment.security.enabled) {
+      // Every identity this run uses, before anything starts.
+      std::vector<fw::SecurityIdentity> ids;
+      for (const fw::ProcessSpec& p : d.deployment.processes)
+        if (!o.process || p.name == *o.process) ids.push_back(fw::processIdentity(p.name));
+      if (o.record) ids.push_back(fw::toolIdentity("recorder"));
+      for (const fw::SecurityIdentity& id : ids) {
+        try {
+          fw::checkKeystore(d.deployment.security.path, id, &d.deployment);
+        } catch (const fw::SecurityError& e) {
+          std::cerr << d.deployment.security.where.str() << ": error: " << e.what() << "\n";
+          return 1;
+        }
+      }
+    }
+  }
+  fw::ComponentRegistry registry;
   fw::ValidationResult v = fw::validateDeployment(o.file, registry, vo);
   if (!v.ok()) {
     std::cerr << v.diagnostics.format();
@@ -444,21 +482,6 @@ int runDeployCommand(int argc, char** argv) {
     const std::vector<fw::ParameterRef> results = resultFiles(deployment, registry, o.process.value_or(""));
     checkResultFile(results, o);
     if (o.process) setParameter(deployment, registry, results.front(), *o.metrics);
-  }
-  if (deployment.security.enabled) {
-    // Every identity this run uses, before anything starts.
-    std::vector<fw::SecurityIdentity> ids;
-    for (const fw::ProcessSpec& p : deployment.processes)
-      if (!o.process || p.name == *o.process) ids.push_back(fw::processIdentity(p.name));
-    if (o.record) ids.push_back(fw::toolIdentity("recorder"));
-    for (const fw::SecurityIdentity& id : ids) {
-      try {
-        fw::checkKeystore(deployment.security.path, id, &deployment);
-      } catch (const fw::SecurityError& e) {
-        std::cerr << deployment.security.where.str() << ": error: " << e.what() << "\n";
-        return 1;
-      }
-    }
   }
   // What dead processes left in /dev/shm (a peer killed with SIGKILL: Fast DDS's data-sharing and
   // SHM-transport files) goes at the start and at the exit of every process and of the supervisor
