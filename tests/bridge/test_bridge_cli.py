@@ -274,9 +274,11 @@ def hostile():
                         # A time of the run (its reception by the bridge), not a comparison of
                         # clocks: Fast DDS's reception_timestamp is its own read of the system
                         # clock, seen once (on a quiet machine) 1 frame ahead of this thread's later
-                        # read; so 0.5 s of slack, and the difference in the message.
+                        # read, and once (CI-like fresh clone) 25 us before t0, which this thread
+                        # read after the subscription's pong; so 0.5 s of slack on both sides, and
+                        # the difference in the message.
                         now = time.time_ns()
-                        if not t0 <= ts <= now + 500_000_000:
+                        if not t0 - 500_000_000 <= ts <= now + 500_000_000:
                             bad.append("log time %d outside the run (%.6f s after t0, %.6f s after now)"
                                        % (ts, (ts - t0) / 1e9, (ts - now) / 1e9))
                         frames[sub] = frames.get(sub, 0) + 1
