@@ -5,6 +5,7 @@
 #include "singularis/control/joint_observer.hpp"
 #include "singularis/control/regions.hpp"
 #include "singularis/control/scenario.hpp"
+#include "singularis/control/tuning.hpp"
 #include "singularis/framework/registry.hpp"
 #include "singularis/framework/testing.hpp"
 #include "singularis/model/sensors.hpp"
@@ -84,6 +85,7 @@ TEST_P(RobotComponentsWithLaw, EachMatchesItsLibraryOnTheWristCrossing) {
   ControllerConfig ccfg;
   ASSERT_TRUE(parseController(law, ccfg));
   ccfg.friction_compensation = sc.friction;
+  applyTunedConstants(model.name, law, ccfg);  // the robot's tuned constants, as sim and osc_controller apply them
   OperationalSpaceController controller(model, ccfg);
   JointObserver observer(model, frictionFor(ccfg));
   TrajectoryGenerator generator(replanConfigFor(ccfg));
