@@ -168,7 +168,11 @@ except subprocess.TimeoutExpired:
     sup.kill()
     _, err = sup.communicate()
 check(sup.returncode == 1, "supervised: deploy exit %r, expected 1: %s" % (sup.returncode, err))
-fails = [l for l in err.splitlines() if l.startswith("singularis deploy: process '")]
+# The supervisor's headlines ("singularis deploy: process 'P' failed ..."). The stopped child's
+# own last words may come first when the supervisor's SIGTERM wakes it ("singularis deploy:
+# process 'estimation': Fast DDS threw from one of its threads: ...", seen in a fresh-clone run);
+# they name it too, and are not a headline.
+fails = [l for l in err.splitlines() if re.match(r"singularis deploy: process '[^']+' failed", l)]
 # The headline names the process that failed, not the one that reported it first.
 check(bool(fails) and fails[0].startswith("singularis deploy: process 'estimation' failed"),
       "supervised: the first failure does not name 'estimation' as the process that failed: %s" %

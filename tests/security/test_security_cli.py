@@ -139,7 +139,10 @@ with tempfile.TemporaryDirectory() as tmp:
     rc, out, err = run("security", "init", swap)
     check(rc == 0, "security init (swap): %d %s %s" % (rc, out, err))
     d = base + 2
-    dep = subprocess.Popen([exe, "deploy", swap, "--domain", str(d), "--duration", "60"], stdout=subprocess.PIPE,
+    # Long enough for the tools below on a loaded machine (the start's secure retries, then up to
+    # 3 joins of each tool): ended by SIGINT after them. With 60 s, a loaded fresh-clone run's
+    # topic echo found no writer three times in a row, the deployment over.
+    dep = subprocess.Popen([exe, "deploy", swap, "--domain", str(d), "--duration", "600"], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True)
     try:
         ok = None
@@ -162,6 +165,7 @@ with tempfile.TemporaryDirectory() as tmp:
         # Each tool is a new participant joining a running secure deployment, the case in which Fast
         # DDS 2.9's handshake stalls most often (docs/security.md, Limits): made again up to 3 times,
         # as docs/security.md tells a user to, and as bridge.secure runs its tools again.
+        check(dep.poll() is None, "the secure swap deployment ended before the tools joined it")
         for _ in range(3):
             rc, out, err = run("topic", "echo", "joint_state", "--count", "1", "--domain", str(d), "--keystore",
                                swap_ks, "--wait", "15", timeout=90)
