@@ -85,12 +85,8 @@ try:
         # threads for ~100 ms (docs/realtime.md), the 50 ms lease and the hold budget measure the
         # machine under the flood's own CPU load, not the command reader. The subject here is the
         # reader: the error against the run alone, the refused samples, the clean stop.
-        split = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, tmp, budgets=False)
-        with open(split) as f:
-            text = f.read()
-        check('<liveliness lease="0.05"/>' in text, "the shipped split no longer has its 0.05 s lease (test bug)")
-        with open(split, "w") as f:
-            f.write(text.replace('<liveliness lease="0.05"/>', '<liveliness lease="0.5"/>'))
+        split = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime-split.xml"), deploy_dir, tmp, budgets=False,
+                        lease="0.5")
         other = copy_of(os.path.join(deploy_dir, "wrist-crossing-realtime.xml"), deploy_dir, tmp, budgets=False)
         rc, err, alone = victim(tmp, "alone")
         check(rc == 0, "alone: exit %d: %s" % (rc, err[-2000:]))

@@ -83,7 +83,10 @@ try:
         hostile = os.path.join(tmp, "hostile.xml")
         with open(hostile, "w") as f:
             f.write(HOSTILE)
-        swap = copy_of(os.path.join(deploy_dir, "controller-swap.xml"), deploy_dir, tmp, budgets=False)
+        # Without its budgets and with a 0.5 s lease (run_checks.copy_of): the subject is who may
+        # operate; in a loaded fresh-clone run the shipped 50 ms lease ended the deployment after 2
+        # cycles, before the intruder's requests.
+        swap = copy_of(os.path.join(deploy_dir, "controller-swap.xml"), deploy_dir, tmp, budgets=False, lease="0.5")
         check('<operator participant="singularis/operator" load="true"/>' in open(swap).read(),
               "the shipped controller swap does not declare singularis switch as its operator")
 

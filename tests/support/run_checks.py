@@ -53,7 +53,7 @@ def absolutise(text, deploy_dir):
     return text
 
 
-def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
+def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True, lease=None):
     """A copy of a shipped deployment (paths made absolute), without its <scheduling> and/or its
     <budget> elements.
 
@@ -66,7 +66,12 @@ def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
     * budgets=False: a test whose subject is not timing (a signal, a switch, a recording) does not
       assert the deployment's overload budget, which is a timing figure: on a loaded test machine
       it may be exceeded. The budgets are tested by deploy.budget and measured by
-      bench/deploy/load_figure.py."""
+      bench/deploy/load_figure.py.
+    * lease="0.5": the deployment's <liveliness> lease (s) instead of the shipped one. A test of
+      something else than detection (a refusal, a flood) on a 2-vCPU VM whose busy CPUs stall even
+      FIFO 80 threads by ~100 ms (docs/realtime.md) would otherwise measure the machine: the
+      shipped 50 ms lease then ends the run. Detection within the shipped lease is tested by
+      deploy.faults and measured by bench/faults/detection.py."""
     with open(path) as fh:
         text = fh.read()
     if not scheduling:
@@ -76,6 +81,10 @@ def copy_of(path, deploy_dir, tmp, scheduling=True, budgets=True):
     if not budgets:
         text = re.sub(r"\s*<!--[^>]*budget[^>]*-->", "", text)
         text = re.sub(r"\s*<budget [^>]*/>", "", text)
+    if lease is not None:
+        text, n = re.subn(r'<liveliness lease="[^"]*"/>', '<liveliness lease="%s"/>' % lease, text)
+        if n != 1:
+            raise ValueError("%s: no <liveliness lease> to change (test bug)" % path)
     text = absolutise(text, deploy_dir)
     name = ("" if scheduling else "unscheduled-") + ("" if budgets else "nobudget-") + os.path.basename(path)
     out = os.path.join(tmp, name)
