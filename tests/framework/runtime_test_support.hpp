@@ -1,5 +1,6 @@
 // What the runtime tests share: validating a test deployment, a runtime on a test domain, waiting
-// for a condition, and a component's last cycle from the runtime's report.
+// for a condition, a component's last cycle from the runtime's report, and starting the two
+// participants of a split deployment together.
 #pragma once
 
 #include "singularis/framework/runtime.hpp"
@@ -8,6 +9,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <thread>
 
@@ -43,6 +45,27 @@ inline std::uint64_t lastCycle(const singularis::framework::Runtime& rt, const s
   for (const singularis::framework::ComponentReport& r : rt.report())
     if (r.name == name) return r.last_cycle;
   return 0;
+}
+
+// Starts `a` and `b` together (each start() waits for the other's writers and readers); the
+// exception of either start, or none.
+inline std::exception_ptr startTogether(singularis::framework::Runtime& a, singularis::framework::Runtime& b) {
+  std::exception_ptr failure;
+  std::thread other([&] {
+    try {
+      b.start();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  try {
+    a.start();
+  } catch (...) {
+    other.join();
+    return std::current_exception();
+  }
+  other.join();
+  return failure;
 }
 
 }  // namespace fwtest

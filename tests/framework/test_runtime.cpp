@@ -132,17 +132,7 @@ TEST(Runtime, LockstepWatcherFarBehindItsLocalInputLosesNoCycle) {
   ValidationResult v = validated("good/lagging_watch.xml", reg);
   Runtime main_side(v.deployment, "main", reg, onDomain(84));
   Runtime side(v.deployment, "side", reg, onDomain(84));
-  std::exception_ptr failure;
-  std::thread other([&] {
-    try {
-      side.start();
-    } catch (...) {
-      failure = std::current_exception();
-    }
-  });
-  main_side.start();
-  other.join();
-  ASSERT_FALSE(failure);
+  ASSERT_FALSE(fwtest::startTogether(main_side, side));
   ASSERT_EQ(main_side.wait(30.0), Runtime::WaitResult::kFinished) << formatReport(main_side.report());
   // The plant wrote the states of cycles 0..500, the lagging reference those of cycles 0..300.
   ASSERT_TRUE(waitFor([&] { return fwtest::lastCycle(main_side, "watch") >= 300; }, 10.0))
@@ -281,18 +271,7 @@ TEST(Runtime, LoopSplitOverTwoParticipants) {
   ValidationResult v = validated("good/split.xml", reg);
   Runtime plant_side(v.deployment, "plant_side", reg, onDomain(94));
   Runtime control_side(v.deployment, "control_side", reg, onDomain(94));
-  // Each start() waits for the other's writers and readers: start them together.
-  std::exception_ptr failure;
-  std::thread other([&] {
-    try {
-      control_side.start();
-    } catch (...) {
-      failure = std::current_exception();
-    }
-  });
-  plant_side.start();
-  other.join();
-  ASSERT_FALSE(failure);
+  ASSERT_FALSE(fwtest::startTogether(plant_side, control_side));
   ASSERT_EQ(plant_side.wait(30.0), Runtime::WaitResult::kFinished);
   auto* plant = dynamic_cast<fwtest::Plant*>(plant_side.find("plant"));
   ASSERT_NE(plant, nullptr);
